@@ -1,0 +1,71 @@
+"""Named numerical tolerances: the one place the package's tolerance rules live.
+
+Every numerical predicate in the package takes an explicit tolerance; when the caller gives
+none, the default comes from here, scaled by the problem's own size (a length scale, an
+area, the largest entry of a matrix).  A tolerance is therefore always *relative*: multiply
+it by the scale it refers to.
+
+=============================  =======  ====================================================
+name                           value    meaning
+=============================  =======  ====================================================
+:data:`GEOMETRY_RTOL`          1e-9     lengths below this x the pattern size are zero:
+                                        coincident vertices, points on edges, flatness of a
+                                        pattern, planarity of faces
+:data:`DEGENERACY_RTOL`        1e-12    a determinant, cross product or area below this x
+                                        its scale is degenerate (parallel segments, sliver
+                                        triangles); also round-off slack on range checks
+:data:`CLOSURE_ATOL`           1e-12    closure / constraint residual (radians, or
+                                        relative) that counts as solved
+:data:`LSTSQ_RCOND`            1e-12    singular values below this x the largest are
+                                        dropped in least-squares solves
+:data:`ANGLE_SLACK_DEG`        1e-9     round-off slack on angle ranges, degrees
+:data:`DEFAULT_FRICTION`       -        MuJoCo contact friction (slide, torsion, roll)
+=============================  =======  ====================================================
+
+Examples
+--------
+>>> from origami.tolerances import GEOMETRY_RTOL, scaled
+>>> scaled(GEOMETRY_RTOL, 2.0)
+2e-09
+>>> scaled(GEOMETRY_RTOL, 0.0)   # a zero scale never gives a zero tolerance
+1e-309
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "ANGLE_SLACK_DEG",
+    "CLOSURE_ATOL",
+    "DEFAULT_FRICTION",
+    "DEGENERACY_RTOL",
+    "GEOMETRY_RTOL",
+    "LSTSQ_RCOND",
+    "scaled",
+]
+
+GEOMETRY_RTOL: float = 1e-9
+DEGENERACY_RTOL: float = 1e-12
+CLOSURE_ATOL: float = 1e-12
+LSTSQ_RCOND: float = 1e-12
+ANGLE_SLACK_DEG: float = 1e-9
+DEFAULT_FRICTION: tuple[float, float, float] = (1.0, 0.005, 1e-4)
+
+_TINY = 1e-300
+
+
+def scaled(rtol: float, scale: float) -> float:
+    """A relative tolerance times its scale, never exactly zero.
+
+    Parameters
+    ----------
+    rtol : float
+        Relative tolerance, e.g. :data:`GEOMETRY_RTOL`.
+    scale : float
+        The size it refers to (pattern size, area, matrix norm); its absolute value is used.
+
+    Returns
+    -------
+    float
+        ``rtol * max(|scale|, 1e-300)``.
+    """
+    return float(rtol) * max(abs(float(scale)), _TINY)
