@@ -393,17 +393,10 @@ def _looks_like_scene(path: Path) -> bool:
 
 
 def _read_scene_document(path: Path) -> dict:
+    from origami.documents import read_document
     from origami.errors import SceneError
 
-    text = path.read_text(encoding="utf-8")
-    try:
-        if path.suffix.lower() == ".toml":
-            import tomllib
-
-            return tomllib.loads(text)
-        return json.loads(text)
-    except ValueError as exc:
-        raise SceneError(f"cannot parse: {exc}", source=path.name) from None
+    return read_document(path, error=SceneError, label=path.name)
 
 
 def compute_derived(design: Design) -> dict[str, Any]:

@@ -509,16 +509,9 @@ def _err(key: str, msg: str, source: str | None) -> StudyError:
 
 
 def _read(path: Path) -> dict:
-    text = path.read_text(encoding="utf-8")
-    try:
-        if path.suffix.lower() == ".toml":
-            import tomllib
+    from origami.documents import read_document
 
-            return tomllib.loads(text)
-        return json.loads(text)
-    except ValueError as exc:
-        raise StudyError(f"not valid {'TOML' if path.suffix == '.toml' else 'JSON'}: {exc}",
-                         source=str(path)) from None
+    return read_document(path, error=StudyError)
 
 
 def _number(x, key, src, *, positive=False):

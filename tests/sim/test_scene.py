@@ -33,7 +33,7 @@ def doc(**extra):
     [
         ({"version": 2}, "version", "must be 1"),
         ({"bogus": 1}, "bogus", "unknown key"),
-        ({"sim": {"timestep": -1}}, "sim.timestep", "> 0"),
+        ({"sim": {"timestep": -1}}, "sim.timestep", "(0, 1]"),
         ({"sim": {"timestep": "fast"}}, "sim.timestep", "auto"),
         ({"sim": {"integrator": "implicitfast"}}, "sim.integrator", "discrete"),
         ({"sim": {"solver": "PGS"}}, "sim.solver", "CG"),
@@ -66,7 +66,7 @@ def doc(**extra):
                                                       "name": "act0"}]},
          "actuators[1].name", "duplicate"),
         ({"objects": [{"shape": "sphere", "size": [-1], "mass": 1}]}, "objects[0].size[0]",
-         "> 0"),
+         "sphere radius must be a finite number in (0, 1e+06]"),
         ({"objects": [{"shape": "cone", "size": [1], "mass": 1}]}, "objects[0].shape",
          "sphere"),
         ({"objects": [{"shape": "sphere", "size": [1]}]}, "objects[0].mass", "required"),
@@ -99,7 +99,7 @@ def test_pattern_sources(tmp_path):
     with pytest.raises(SceneError) as info:
         load_scene({"version": 1, "pattern": {"library": "degree4_vertex",
                                               "params": {"sides": 3}}})
-    assert info.value.key == "pattern.params"
+    assert info.value.key == "pattern.params.sides"
     s = load_scene({"version": 1, "pattern": {"library": "degree4_vertex",
                                               "params": {"radius": 0.1}}})
     assert s.pattern.num_vertices == 5

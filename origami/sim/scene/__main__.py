@@ -1,0 +1,7 @@
+"""``python -m origami.sim.scene [--check]``: regenerate docs/scene.md and the JSON Schema."""
+
+import sys
+
+from origami.sim.scene.docs import main
+
+sys.exit(main())
