@@ -175,10 +175,30 @@ def scene_to_toml(scene: Scene | Mapping) -> str:
     import tomli_w
 
     doc = scene_to_dict(scene) if isinstance(scene, Scene) else _plain(scene)
+    null = _first_null(doc, "")
+    if null is not None:
+        raise SceneError("is null, which TOML cannot write (FOLD allows null entries, e.g. "
+                         "an unknown edges_foldAngle); save the scene as .json", key=null)
     try:
         return tomli_w.dumps(doc)
     except (TypeError, ValueError) as exc:
         raise SceneError(f"cannot be written as TOML: {exc}") from None
+
+
+def _first_null(x: Any, key: str) -> str | None:
+    if x is None:
+        return key
+    if isinstance(x, Mapping):
+        items = ((f"{key}.{k}" if key else str(k), v) for k, v in x.items())
+    elif isinstance(x, list):
+        items = ((f"{key}[{i}]", v) for i, v in enumerate(x))
+    else:
+        return None
+    for k, v in items:
+        found = _first_null(v, k)
+        if found is not None:
+            return found
+    return None
 
 
 def dump_scene(scene: Scene | Mapping, path: str | os.PathLike) -> Path:

@@ -27,7 +27,7 @@ from typing import Any
 
 from origami.errors import SceneError
 
-__all__ = ["KINDS", "Checker", "Meta", "meta_of", "schema_fields", "spec"]
+__all__ = ["KINDS", "Checker", "Meta", "meta_of", "schema_fields", "show", "spec"]
 
 #: Kinds of value a :class:`Meta` can declare.
 KINDS = ("number", "integer", "string", "bool", "choice", "vector", "section", "list", "map",
@@ -173,6 +173,20 @@ def range_text(lo, hi, lo_open=False, hi_open=False) -> str:
     return f"in {'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
 
 
+def show(x: Any, limit: int = 60) -> str:
+    """``repr(x)`` cut to ``limit`` characters, so that a message stays one short line.
+
+    >>> show(10**100), show("x" * 100)[-6:]
+    ('1.000e+100', 'xxx...')
+    """
+    try:
+        r = repr(x) if not isinstance(x, int) or abs(x) < 10**limit else f"{x:.3e}"
+    except (ValueError, OverflowError):  # pragma: no cover - giant ints
+        r = f"<{type(x).__name__}>"
+    r = " ".join(r.split())
+    return r if len(r) <= limit else r[:limit - 3] + "..."
+
+
 def _is_number(x: Any) -> bool:
     return isinstance(x, int | float) and not isinstance(x, bool)
 
@@ -220,18 +234,18 @@ class Checker:
         if alt is not None:
             what += f" or {alt!r}"
         if not _is_number(x):
-            raise self.err(key, f"{what}, got {x!r}")
+            raise self.err(key, f"{what}, got {show(x)}")
         try:
             v = float(x)
         except OverflowError:  # an int beyond float range
-            raise self.err(key, f"{what}, got {x!r}") from None
+            raise self.err(key, f"{what}, got {show(x)}") from None
         bad = not math.isfinite(v)
         if lo is not None:
             bad |= v <= lo if lo_open else v < lo
         if hi is not None:
             bad |= v >= hi if hi_open else v > hi
         if bad:
-            raise self.err(key, f"{what}, got {x!r}")
+            raise self.err(key, f"{what}, got {show(x)}")
         return v
 
     def integer(self, x: Any, key: str, lo: int | None = None, hi: int | None = None, *,
@@ -239,10 +253,10 @@ class Checker:
         what = f"{self._lead(label)}must be an integer {range_text(lo, hi)}".rstrip()
         ok = _is_number(x) and (isinstance(x, int) or (math.isfinite(x) and x == int(x)))
         if not ok:
-            raise self.err(key, f"{what}, got {x!r}")
+            raise self.err(key, f"{what}, got {show(x)}")
         v = int(x)
         if (lo is not None and v < lo) or (hi is not None and v > hi):
-            raise self.err(key, f"{what}, got {x!r}")
+            raise self.err(key, f"{what}, got {show(x)}")
         return v
 
     def choice(self, x: Any, key: str, options: tuple, *, fold_case: bool = False,
@@ -252,7 +266,7 @@ class Checker:
                 if x == o or (fold_case and x.lower() == o.lower()):
                     return o
         raise self.err(key, f"{self._lead(label)}must be one of "
-                       f"{', '.join(map(repr, options))}, got {x!r}")
+                       f"{', '.join(map(repr, options))}, got {show(x)}")
 
     def vector(self, x: Any, key: str, n: int | tuple = 3, *, lo=None, hi=None, lo_open=False,
                hi_open=False, label: str = "") -> tuple:
@@ -260,19 +274,19 @@ class Checker:
         if not isinstance(x, list | tuple) or (0 not in sizes and len(x) not in sizes):
             want = " or ".join(str(s) for s in sizes if s) or "any number of"
             raise self.err(key, f"{self._lead(label)}must be a list of {want} numbers, "
-                           f"got {x!r}")
+                           f"got {show(x)}")
         return tuple(self.number(v, f"{key}[{i}]", lo, hi, lo_open=lo_open, hi_open=hi_open,
                                  label=label) for i, v in enumerate(x))
 
     def boolean(self, x: Any, key: str, *, label: str = "") -> bool:
         if not isinstance(x, bool):
-            raise self.err(key, f"{self._lead(label)}must be true or false, got {x!r}")
+            raise self.err(key, f"{self._lead(label)}must be true or false, got {show(x)}")
         return x
 
     def string(self, x: Any, key: str, *, label: str = "", nonempty: bool = False) -> str:
         if not isinstance(x, str) or (nonempty and not x):
             what = "a non-empty string" if nonempty else "a string"
-            raise self.err(key, f"{self._lead(label)}must be {what}, got {x!r}")
+            raise self.err(key, f"{self._lead(label)}must be {what}, got {show(x)}")
         return x
 
     def index_key(self, k: Any, key: str) -> int:

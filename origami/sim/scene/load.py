@@ -22,7 +22,7 @@ from origami.documents import read_document
 from origami.errors import PatternError, SceneError
 from origami.pattern.model import CreasePattern
 from origami.sim.scene.dump import dump_section
-from origami.sim.scene.fields import Checker, Meta, field_default, schema_fields
+from origami.sim.scene.fields import Checker, Meta, field_default, schema_fields, show
 from origami.sim.scene.schema import (
     MAX_MESH_TRIANGLES,
     MAX_PATTERN_VERTICES,
@@ -180,7 +180,7 @@ def _record(ck: Checker, x: Any, key: str, m: Meta) -> tuple:
 def _version(ck: Checker, x: Any, key: str, m: Meta) -> int:
     if isinstance(x, bool) or x != SCHEMA_VERSION:
         raise ck.err(key, f"must be {SCHEMA_VERSION} (this package reads scene version "
-                     f"{SCHEMA_VERSION}), got {x!r}")
+                     f"{SCHEMA_VERSION}), got {show(x)}")
     return SCHEMA_VERSION
 
 
@@ -190,7 +190,7 @@ def _signal(ck: Checker, s: Any, key: str, m: Meta) -> Signal:
     if callable(s):
         return Signal("callable", {}, s)
     if not isinstance(s, Mapping):
-        raise ck.err(key, f"must be a number, a signal table or a callable, got {s!r}")
+        raise ck.err(key, f"must be a number, a signal table or a callable, got {show(s)}")
     kind = ck.choice(s.get("type"), f"{key}.type", tuple(SIGNAL_PARAMS), label="signal type")
     decl = SIGNAL_PARAMS[kind]
     s = ck.mapping(s, key, ("type", *decl))
@@ -207,7 +207,7 @@ def _signal(ck: Checker, s: Any, key: str, m: Meta) -> Signal:
             p[name] = list(p[name])
     if kind == "ramp" and not p["end"] > p["start"]:
         raise ck.err(f"{key}.end", f"ramp end time must be > start ({p['start']:g}), got "
-                     f"{s['end']!r}")
+                     f"{show(s['end'])}")
     if kind == "piecewise":
         if not p["times"] or len(p["times"]) != len(p["values"]):
             raise ck.err(f"{key}.values", f"must have one value per time ({len(p['times'])}), "
@@ -243,7 +243,7 @@ def _rule_pattern(ck: Checker, doc: dict, values: dict, key: str, index) -> None
         raise ck.err("pattern.params", "only applies to pattern.library")
     for k in ("file", "library"):
         if k in doc and not values[k]:
-            raise ck.err(f"pattern.{k}", f"must be a non-empty string, got {doc[k]!r}")
+            raise ck.err(f"pattern.{k}", f"must be a non-empty string, got {show(doc[k])}")
 
 
 def _rule_fold(ck: Checker, doc: dict, values: dict, key: str, index) -> None:
@@ -279,13 +279,13 @@ def _rule_joint(ck: Checker, j: dict, values: dict, key: str, index) -> None:
             letters = list(a) if isinstance(a, str) else a
             if (not isinstance(letters, list) or not letters
                     or any(x not in _AXES for x in letters) or len(set(letters)) != len(letters)):
-                raise ck.err(f"{key}.axes", f'must be a non-empty subset of "xyz", got {a!r}')
+                raise ck.err(f"{key}.axes", f'must be a non-empty subset of "xyz", got {show(a)}')
             axes = tuple((x, _AXES[x]) for x in "xyz" if x in letters)
         else:
             ax = np.array(ck.vector(j["axis"], f"{key}.axis", label="slide axis"))
             n = float(np.linalg.norm(ax))
             if n < DEGENERACY_RTOL:
-                raise ck.err(f"{key}.axis", f"must be a non-zero vector, got {j['axis']!r}")
+                raise ck.err(f"{key}.axis", f"must be a non-zero vector, got {show(j['axis'])}")
             axes = (("a", tuple((ax / n).tolist())),)
     elif "axes" in j or "axis" in j:
         raise ck.err(f"{key}.{'axes' if 'axes' in j else 'axis'}",
@@ -305,7 +305,7 @@ def _rule_actuator(ck: Checker, a: dict, values: dict, key: str, index) -> None:
         if values["kv"] is None:
             raise ck.err(f"{key}.kv", "is required for a velocity servo (N s/m, > 0)")
         if not values["kv"] > 0:
-            raise ck.err(f"{key}.kv", f"velocity gain must be > 0, got {a['kv']!r}")
+            raise ck.err(f"{key}.kv", f"velocity gain must be > 0, got {show(a['kv'])}")
     for k in ("kp", "kv"):
         if k in a and ((k == "kp" and kind != "position") or (k == "kv" and kind == "motor")):
             raise ck.err(f"{key}.{k}", f"does not apply to a {kind} actuator")
@@ -329,7 +329,7 @@ def _rule_object(ck: Checker, o: dict, values: dict, key: str, index) -> None:
     if not name or reserved:
         raise ck.err(f"{key}.name", "must be a non-empty string other than ground, sheet, "
                      f"world, v<N>, face<N>, fold<N> (names of the sheet's elements), got "
-                     f"{name!r}")
+                     f"{show(name)}")
     shape = values["shape"]
     if shape == "mesh":
         if "mesh" not in o:
@@ -476,7 +476,7 @@ def _library_call(ck: Checker, src: PatternSource) -> CreasePattern:
 
     func = LIBRARY.get(src.library)
     if func is None:
-        raise ck.err("pattern.library", f"unknown pattern {src.library!r}; available: "
+        raise ck.err("pattern.library", f"unknown pattern {show(src.library)}; available: "
                      f"{', '.join(sorted(LIBRARY))}")
     params = inspect.signature(func).parameters
     estimate = 1
@@ -513,7 +513,12 @@ def _check_param(ck: Checker, value: Any, default: Any, key: str) -> int:
     if isinstance(default, str):
         ck.string(value, key)
         return 1
-    # no default, None or a sequence: anything JSON-like, but finite numbers only
+    if isinstance(default, list | tuple) and default:  # a list like its default's items
+        items = ck.list(value, key)
+        for i, x in enumerate(items):
+            _check_param(ck, x, default[0], f"{key}[{i}]")
+        return len(items) + 1
+    # no default or None: anything JSON-like, but finite numbers only
     if isinstance(value, list | tuple):
         for i, x in enumerate(value):
             _check_param(ck, x, None, f"{key}[{i}]")
@@ -523,7 +528,7 @@ def _check_param(ck: Checker, value: Any, default: Any, key: str) -> int:
     if isinstance(value, int | float):
         ck.number(value, key)
         return int(value) + 1 if isinstance(value, int) and value > 0 else 1
-    raise ck.err(key, f"must be a number, a string, true/false or a list, got {value!r}")
+    raise ck.err(key, f"must be a number, a string, true/false or a list, got {show(value)}")
 
 
 def _load_pattern(ck: Checker, src: PatternSource, base_dir: str | None) -> CreasePattern:
@@ -619,14 +624,14 @@ def _cross_check(ck: Checker, scene: Scene) -> None:
             hint = ""
             if a.joint.startswith("v") and "_" in a.joint:
                 hint = " (is the vertex pinned, or the axis not one of its slide joints?)"
-            raise ck.err(f"actuators[{i}].joint", f"no joint named {a.joint!r}{hint}; joints "
+            raise ck.err(f"actuators[{i}].joint", f"no joint named {show(a.joint)}{hint}; joints "
                          "are named v<vertex>_<axis>")
         if a.name in names:
-            raise ck.err(f"actuators[{i}].name", f"duplicate actuator name {a.name!r}")
+            raise ck.err(f"actuators[{i}].name", f"duplicate actuator name {show(a.name)}")
         names.add(a.name)
     onames: set[str] = set()
     for i, o in enumerate(scene.objects):
         if o.name in onames:
-            raise ck.err(f"objects[{i}].name", f"duplicate object name {o.name!r}")
+            raise ck.err(f"objects[{i}].name", f"duplicate object name {show(o.name)}")
         onames.add(o.name)
 
