@@ -319,6 +319,7 @@ def test_replace_validates_section_changes():
     s = load_scene(doc())
     assert s.replace(sim={"duration": 2.0, "timestep": 1e-3}).sim.timestep == 1e-3
     assert s.replace(material={"face_rigidity": 5}).material.face_rigidity == 5.0
+    assert s.replace(shape={"fold_angles": {4: 10}}).shape.fold_angles == {4: 10.0}
     with pytest.raises(SceneError) as info:
         s.replace(sim={"duration": math.inf})
     assert info.value.key == "sim.duration"

@@ -14,7 +14,8 @@ choices, default, meaning, label).  The parser (:mod:`.load`), the writer (:mod:
 the table below, ``docs/scene.md`` and the JSON Schema (:mod:`.docs`) are derived from it.
 
 Modules: ``fields`` (the Meta vocabulary and the checker), ``signals`` (control signals),
-``schema`` (the declaration), ``load`` (parser, pattern loading, limits), ``dump``
+``schema`` (the declaration), ``load`` (parser and cross-checks), ``patterns``
+(building the named pattern, size limits estimated first), ``dump``
 (serialiser, TOML/JSON writing), ``overrides`` (key-path overrides), ``docs`` (table and
 JSON Schema).
 

@@ -214,8 +214,6 @@ class Checker:
         if not isinstance(x, Mapping):
             raise self.err(key, f"must be a table/object, got {type(x).__name__}")
         for k in x:
-            if not isinstance(k, str):
-                raise self.err(key, f"keys must be strings, got {k!r}")
             if allowed is not None and k not in allowed:
                 raise self.err(f"{key}.{k}" if key else str(k),
                                f"unknown key; accepted keys: {', '.join(allowed)}")
