@@ -15,7 +15,17 @@
 
 Times are the best of ``--repeat`` runs in this process.
 
+``--hostile`` instead runs the hostile SVGs of issue 13 item 1 (``tests/fuzz/hostile.py``:
+a ``<use>`` chain doubling to 4096 identical lines, 500 lines through one point, a
+``<use>`` chain 30 deep, and 20000 coincident points given to ``planarize``), each in its
+own subprocess under a memory limit (``--mem-gb``, RLIMIT_AS) and a wall-time limit
+(``--timeout``), and prints per case the outcome (ok / the error's first line / killed),
+CPU seconds and peak RSS of the child.  ``--root`` runs the cases against another checkout
+(e.g. ``--root /work/main`` for the numbers before the fix).  Output:
+``benchmarks/out/bench_io_hostile.json``.
+
     python benchmarks/bench_io.py --quick
+    python benchmarks/bench_io.py --hostile [--root DIR]
 """
 
 from __future__ import annotations
@@ -87,12 +97,95 @@ def grid_svg(k):
     return "\n".join(lines)
 
 
+_HOSTILE_CHILD = r"""
+import resource, sys, time, warnings
+sys.path.insert(0, sys.argv[1])
+import importlib.util
+spec = importlib.util.spec_from_file_location("hostile", sys.argv[2] + "/tests/fuzz/hostile.py")
+hostile = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(hostile)
+resource.setrlimit(resource.RLIMIT_AS, (int(float(sys.argv[4]) * 2**30),) * 2)
+import numpy as np
+from origami.pattern.svg_io import svg_to_pattern
+from origami.pattern.planarize import planarize
+case = sys.argv[3]
+t0 = time.process_time()
+try:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        if case == "coincident_points":
+            n = 20000
+            v = np.zeros((2 * n, 2)); v[1::2] = 1.0
+            v += np.random.default_rng(0).normal(scale=1e-9, size=v.shape)
+            out = planarize(v, np.arange(2 * n).reshape(-1, 2), ["M"] * n, np.zeros(n))
+            res = f"ok: {len(out[0])} vertices, {len(out[1])} edges"
+        else:
+            name, arg = case.split(":")
+            cp = svg_to_pattern(getattr(hostile, name)(int(arg)))
+            res = f"ok: {cp.num_vertices} vertices, {cp.num_edges} edges"
+except MemoryError:
+    res = "MemoryError"
+except Exception as exc:
+    res = f"{type(exc).__name__}: {str(exc).splitlines()[0][:160]}"
+cpu = time.process_time() - t0
+rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+print(repr((res, cpu, rss)))
+"""
+
+HOSTILE_CASES = ["use_doubling:12", "star:500", "use_nested:30", "coincident_points"]
+
+
+def hostile(root: Path, mem_gb: float, timeout: float) -> list:
+    """Run every :data:`HOSTILE_CASES` in a child process; rows of outcome, CPU s, MB."""
+    import ast
+    import subprocess
+
+    rows = []
+    for case in HOSTILE_CASES:
+        t0 = time.perf_counter()
+        try:
+            p = subprocess.run(
+                [sys.executable, "-c", _HOSTILE_CHILD, str(root), str(ROOT), case, str(mem_gb)],
+                capture_output=True, text=True, timeout=timeout, cwd=str(root),
+            )
+            last = p.stdout.strip().splitlines()[-1] if p.stdout.strip() else ""
+            if last.startswith("("):
+                res, cpu, rss = ast.literal_eval(last)
+            else:
+                res, cpu, rss = f"crashed (exit {p.returncode})", math.nan, math.nan
+        except subprocess.TimeoutExpired:
+            res, cpu, rss = f"killed after {timeout:g} s (still running)", math.nan, math.nan
+        rows.append({"case": case, "outcome": res, "cpu_s": cpu, "peak_rss_mb": rss,
+                     "wall_s": time.perf_counter() - t0})
+    return rows
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="smaller sizes, one repeat")
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--json", action="store_true", help="print results as JSON")
+    parser.add_argument("--hostile", action="store_true", help="issue-13 hostile SVG cases")
+    parser.add_argument("--root", type=Path, default=ROOT, help="checkout to run --hostile on")
+    parser.add_argument("--mem-gb", type=float, default=3.0)
+    parser.add_argument("--timeout", type=float, default=120.0)
     args = parser.parse_args(argv)
+    if args.hostile:
+        rows = hostile(args.root.resolve(), args.mem_gb, args.timeout)
+        out = ROOT / "benchmarks" / "out"
+        out.mkdir(exist_ok=True)
+        import os
+
+        doc = {"root": str(args.root), "mem_limit_gb": args.mem_gb, "timeout_s": args.timeout,
+               "load": os.getloadavg(), "rows": rows}
+        same = args.root.resolve() == ROOT
+        name = "bench_io_hostile.json" if same else "bench_io_hostile_root.json"
+        (out / name).write_text(json.dumps(doc, indent=2) + "\n")
+        for r in rows:
+            print(f"{r['case']:<18} {r['cpu_s']:8.2f} s CPU {r['peak_rss_mb']:8.0f} MB  "
+                  f"{r['outcome']}")
+        print(f"load {os.getloadavg()}")
+        return 0
     repeat = 1 if args.quick else args.repeat
     results = {}
 

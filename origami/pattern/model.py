@@ -39,6 +39,11 @@ ASSIGNMENTS = ("B", "M", "V", "F", "U", "C", "J")
 FOLD_ASSIGNMENTS = ("M", "V", "F", "U", "J")
 
 
+#: Largest coordinate magnitude a pattern may have: squared lengths and areas of a pattern
+#: this large stay far below the float maximum (1.8e308).
+MAX_COORDINATE = 1e100
+
+
 def _as_faces(faces: Sequence[Sequence[int]] | None) -> tuple[tuple[int, ...], ...] | None:
     if faces is None:
         return None
@@ -287,6 +292,15 @@ def validate_arrays(
         i = int(np.flatnonzero(~finite)[0])
         raise PatternError(
             f"coordinates must be finite, got {v[i].tolist()}", source=source, element=f"vertex {i}"
+        )
+    huge = (np.abs(v) > MAX_COORDINATE).any(axis=1) if v.size else np.zeros(0, bool)
+    if huge.any():
+        i = int(np.flatnonzero(huge)[0])
+        raise PatternError(
+            f"coordinates must be at most {MAX_COORDINATE:g} in magnitude (MAX_COORDINATE; "
+            f"lengths and areas would overflow), got {v[i].tolist()}",
+            source=source,
+            element=f"vertex {i}",
         )
     if len(e):
         out = (e < 0) | (e >= nv)

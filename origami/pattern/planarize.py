@@ -35,6 +35,7 @@ own (see :mod:`origami.pattern.svg_io`).
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 
@@ -113,15 +114,20 @@ def _as_xy(vertices_coords, name="vertices_coords") -> np.ndarray:
     v = np.asarray(vertices_coords, dtype=float)
     if v.ndim != 2 or v.shape[1] not in (2, 3):
         raise PatternError(f"{name} must have shape (V, 2) or (V, 3), got {v.shape}")
-    if v.shape[1] == 3:
+    if v.shape[1] == 3 and np.isfinite(v).all():
         scale = float(np.linalg.norm(np.ptp(v, axis=0))) if len(v) else 0.0
         if len(v) and np.abs(v[:, 2]).max() > 1e-9 * max(scale, 1e-300):
             raise PatternError("planarize needs a flat pattern (z = 0)")
         v = v[:, :2]
-    if not np.isfinite(v).all():
-        i = int(np.flatnonzero(~np.isfinite(v).all(axis=1))[0])
+    from origami.pattern.model import MAX_COORDINATE
+
+    bad = ~(np.abs(v) <= MAX_COORDINATE).all(axis=1)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
         raise PatternError(
-            f"coordinates must be finite, got {v[i].tolist()}", element=f"vertex {i}"
+            f"coordinates must be finite and at most {MAX_COORDINATE:g} in magnitude "
+            f"(MAX_COORDINATE), got {v[i].tolist()}",
+            element=f"vertex {i}",
         )
     return v.copy()
 
@@ -129,37 +135,142 @@ def _as_xy(vertices_coords, name="vertices_coords") -> np.ndarray:
 def _merge_vertices(v: np.ndarray, tol: float, extra: np.ndarray | None = None) -> np.ndarray:
     """Representative (lowest index of its tolerance cluster) of every vertex.
 
-    ``extra`` are (K, 2) vertex pairs to merge as well.
+    Clusters are the connected components of the graph joining vertices at most ``tol``
+    apart.  ``extra`` are (K, 2) vertex pairs to merge as well.  Near-linear whatever the
+    input (see :func:`_tolerance_components`): thousands of coincident points cost no more
+    than thousands of distinct ones.
     """
     n = len(v)
+    if n == 0:
+        return np.arange(0)
+    # exact duplicates first: any number of coincident points is one point from here on
+    _, inverse = np.unique(v, axis=0, return_inverse=True)
+    inverse = inverse.ravel()
+    u = v[np.unique(inverse, return_index=True)[1]]
+    if len(u) > 1 and tol > 0:
+        labels = _tolerance_components(u, tol)[inverse]
+    else:
+        labels = inverse
     if extra is not None and len(extra):
         from scipy.sparse import coo_matrix
         from scipy.sparse.csgraph import connected_components
 
-        root = _merge_vertices(v, tol)
-        pairs = np.concatenate([np.column_stack([np.arange(n), root]), root[extra]])
-        g = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
-        _, labels = connected_components(g, directed=False)
-        rep = np.full(labels.max() + 1, n, dtype=np.int64)
-        np.minimum.at(rep, labels, np.arange(n))
-        return rep[labels]
-    if n < 2 or tol <= 0:
-        if n >= 2:  # exact duplicates still merge
-            _, first, inverse = np.unique(v, axis=0, return_index=True, return_inverse=True)
-            return first[inverse.ravel()]
-        return np.arange(n)
+        extra = np.asarray(extra, dtype=np.int64)
+        k = int(labels.max()) + 1
+        g = coo_matrix(
+            (np.ones(len(extra)), (labels[extra[:, 0]], labels[extra[:, 1]])), shape=(k, k)
+        )
+        _, lab2 = connected_components(g, directed=False)
+        labels = lab2[labels]
+    rep = np.full(int(labels.max()) + 1, n, dtype=np.int64)
+    np.minimum.at(rep, labels, np.arange(n))
+    return rep[labels]
+
+
+#: Cell pairs with more candidate point pairs than this are tested with a k-d tree query
+#: (O(n log n)) instead of all their point pairs.
+_DENSE_PAIRS = 1024
+#: Point pairs tested at once (bounds the temporary arrays).
+_CHUNK = 1 << 20
+
+# half of the neighbour offsets of a cell of side tol / sqrt(2): cells up to two apart can
+# hold points within tol (the other half is the same pairs seen from the other cell)
+_OFFSETS = [(1, 0), (2, 0)] + [(dx, dy) for dy in (1, 2) for dx in range(-2, 3)]
+
+
+def _close_cell_pairs(u, tol, order, start, count, la, lb) -> np.ndarray:
+    """Indices into ``la``/``lb`` of the cell pairs with a point pair within ``tol``."""
+    na, nb = count[la], count[lb]
+    tot = na * nb
+    pair = np.repeat(np.arange(len(la)), tot)
+    local = np.arange(int(tot.sum())) - np.repeat(np.cumsum(tot) - tot, tot)
+    pa = order[start[la[pair]] + local // nb[pair]]
+    pb = order[start[lb[pair]] + local % nb[pair]]
+    d2 = ((u[pa] - u[pb]) ** 2).sum(axis=1)
+    return np.unique(pair[d2 <= tol * tol])
+
+
+def _tolerance_components(u: np.ndarray, tol: float) -> np.ndarray:
+    """Component label of every point of ``u`` (N, 2) (distinct) in its tolerance graph.
+
+    Points are binned into square cells of side ``tol / sqrt(2)``: all points of a cell are
+    within ``tol`` of each other, so a cell is one component.  Two cells (at most two apart)
+    are joined when some pair of their points is within ``tol``; small cell pairs test all
+    their point pairs, dense ones query a k-d tree of one cell with the other's points, so
+    no input enumerates a quadratic number of pairs.
+    """
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
     from scipy.spatial import cKDTree
 
-    pairs = cKDTree(v).query_pairs(tol, output_type="ndarray")
-    if len(pairs) == 0:
-        return np.arange(n)
-    g = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
-    _, labels = connected_components(g, directed=False)
-    rep = np.full(labels.max() + 1, n, dtype=np.int64)
-    np.minimum.at(rep, labels, np.arange(n))
-    return rep[labels]
+    lo = u.min(axis=0)
+    side = tol / math.sqrt(2.0)
+    cf = np.floor((u - lo) / side)
+    if not np.isfinite(cf).all() or cf.max() > 2.0**52:
+        # tol below the float resolution of the coordinates: distinct points are further
+        # apart than tol except within a few ulps; the tree pairs are then few
+        pairs = cKDTree(u).query_pairs(tol, output_type="ndarray")
+        g = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(u),) * 2)
+        return connected_components(g, directed=False)[1]
+    c = cf.astype(np.int64)
+    # dense ranks of the cell coordinates keep the combined key small (<= N^2)
+    ux, rx = np.unique(c[:, 0], return_inverse=True)
+    uy, ry = np.unique(c[:, 1], return_inverse=True)
+    ny = len(uy)
+    key = rx.ravel() * ny + ry.ravel()
+    cells, cell_of = np.unique(key, return_inverse=True)
+    cell_of = cell_of.ravel()
+    ncell = len(cells)
+    order = np.argsort(cell_of, kind="stable")
+    start = np.searchsorted(cell_of[order], np.arange(ncell + 1))
+    count = np.diff(start)
+    cx, cy = ux[cells // ny], uy[cells % ny]
+    src, dst = [], []
+    trees: dict = {}  # k-d trees of the dense cells, built once
+    for dx, dy in _OFFSETS:
+        # the neighbour cell (cx + dx, cy + dy), if occupied
+        ix = np.searchsorted(ux, cx + dx)
+        iy = np.searchsorted(uy, cy + dy)
+        ok = (ix < len(ux)) & (iy < ny)
+        ok[ok] &= (ux[ix[ok]] == cx[ok] + dx) & (uy[iy[ok]] == cy[ok] + dy)
+        a = np.flatnonzero(ok)
+        if len(a) == 0:
+            continue
+        b = np.searchsorted(cells, ix[a] * ny + iy[a])
+        found = b < ncell
+        found[found] &= cells[b[found]] == ix[a[found]] * ny + iy[a[found]]
+        a, b = a[found], b[found]
+        work = count[a] * count[b]
+        light = work <= _DENSE_PAIRS
+        la, lb = a[light], b[light]
+        # every point pair of the light cell pairs, vectorised in chunks of bounded size
+        csum = np.cumsum(work[light])
+        k0 = 0
+        while k0 < len(la):
+            k1 = int(np.searchsorted(csum, (csum[k0 - 1] if k0 else 0) + _CHUNK, "right"))
+            k1 = max(k1, k0 + 1)
+            hit = _close_cell_pairs(u, tol, order, start, count, la[k0:k1], lb[k0:k1])
+            src.append(la[k0:k1][hit])
+            dst.append(lb[k0:k1][hit])
+            k0 = k1
+        for ca, cb in zip(a[~light].tolist(), b[~light].tolist(), strict=True):
+            if count[ca] < count[cb]:
+                big, small = cb, ca
+            else:
+                big, small = ca, cb
+            if big not in trees:
+                trees[big] = cKDTree(u[order[start[big] : start[big + 1]]])
+            pts = u[order[start[small] : start[small + 1]]]
+            dist, _ = trees[big].query(pts, k=1, distance_upper_bound=tol * (1 + 1e-12))
+            if np.any(dist <= tol):
+                src.append(np.array([ca]))
+                dst.append(np.array([cb]))
+    if src:
+        s, t = np.concatenate(src), np.concatenate(dst)
+    else:
+        s = t = np.zeros(0, dtype=np.int64)
+    g = coo_matrix((np.ones(len(s)), (s, t)), shape=(ncell, ncell))
+    return connected_components(g, directed=False)[1][cell_of]
 
 
 def _candidate_pairs(
@@ -402,6 +513,39 @@ def _near_new_vertices(v, e, new_ids, tol) -> np.ndarray:
     return mask
 
 
+def _drop_duplicates(e, a, f, orig, rep: PlanarizeReport) -> np.ndarray:
+    """Sorted indices of the edges to keep: one per vertex pair, the highest priority
+    (then first drawn); disagreeing duplicates are recorded in ``rep.conflicts``."""
+    key = np.sort(e, axis=1)
+    prio = np.zeros(len(a), dtype=np.int64)
+    for letter, rank in PRIORITY.items():
+        prio[a == letter] = rank
+    order = np.lexsort((orig, -prio, key[:, 1], key[:, 0]))
+    ks = key[order]
+    first = np.ones(len(order), dtype=bool)
+    first[1:] = (ks[1:] != ks[:-1]).any(axis=1)
+    if not first.all():
+        group = np.cumsum(first) - 1
+        kept_of_group = order[first]
+        for pos in np.flatnonzero(~first):
+            k, dropped = kept_of_group[group[pos]], order[pos]
+            fa, fb = f[k], f[dropped]
+            same_angle = (np.isnan(fa) and np.isnan(fb)) or fa == fb
+            if a[k] != a[dropped] or not same_angle:
+                rep.conflicts.append(
+                    (
+                        int(orig[k]),
+                        int(orig[dropped]),
+                        str(a[k]),
+                        str(a[dropped]),
+                        float(fa),
+                        float(fb),
+                    )
+                )
+        rep.duplicates += int((~first).sum())
+    return np.sort(order[first])
+
+
 def _one_pass(v, e, a, f, orig, tol, rep: PlanarizeReport, extra=None, dirty=None):
     """One round; ``dirty`` marks the edges that changed since the last round (None: all).
 
@@ -421,6 +565,13 @@ def _one_pass(v, e, a, f, orig, tol, rep: PlanarizeReport, extra=None, dirty=Non
     e, a, f, orig = e[keep], a[keep], f[keep], orig[keep]
     if dirty is not None:
         dirty = dirty[keep]
+    # identical edges (a drawing repeated many times over) are dropped before the pairwise
+    # tests, which would otherwise grow with the square of the number of copies
+    sel = _drop_duplicates(e, a, f, orig, rep)
+    if len(sel) < len(e):
+        e, a, f, orig = e[sel], a[sel], f[sel], orig[sel]
+        if dirty is not None:
+            dirty = dirty[sel]
     # 3. interactions
     pairs = _candidate_pairs(v, e, tol, dirty)
     if len(pairs):
@@ -474,34 +625,7 @@ def _one_pass(v, e, a, f, orig, tol, rep: PlanarizeReport, extra=None, dirty=Non
         if len(v) > n_v:
             new_dirty |= _near_new_vertices(v, e, np.arange(n_v, len(v)), tol)
     # 5. duplicates
-    key = np.sort(e, axis=1)
-    prio = np.zeros(len(a), dtype=np.int64)
-    for letter, rank in PRIORITY.items():
-        prio[a == letter] = rank
-    order = np.lexsort((orig, -prio, key[:, 1], key[:, 0]))
-    ks = key[order]
-    first = np.ones(len(order), dtype=bool)
-    first[1:] = (ks[1:] != ks[:-1]).any(axis=1)
-    if not first.all():
-        group = np.cumsum(first) - 1
-        kept_of_group = order[first]
-        for pos in np.flatnonzero(~first):
-            k, dropped = kept_of_group[group[pos]], order[pos]
-            fa, fb = f[k], f[dropped]
-            same_angle = (np.isnan(fa) and np.isnan(fb)) or fa == fb
-            if a[k] != a[dropped] or not same_angle:
-                rep.conflicts.append(
-                    (
-                        int(orig[k]),
-                        int(orig[dropped]),
-                        str(a[k]),
-                        str(a[dropped]),
-                        float(fa),
-                        float(fb),
-                    )
-                )
-        rep.duplicates += int((~first).sum())
-    sel = np.sort(order[first])
+    sel = _drop_duplicates(e, a, f, orig, rep)
     e, a, f, orig = e[sel], a[sel], f[sel], orig[sel]
     return v, e, a, f, orig, merge, new_dirty[sel]
 

@@ -94,7 +94,7 @@ from pathlib import Path
 import numpy as np
 
 from origami.errors import PatternError
-from origami.pattern.model import CreasePattern
+from origami.pattern.model import MAX_COORDINATE, CreasePattern
 from origami.pattern.planarize import PatternWarning, planarize
 from origami.pattern.planarize import open_cuts as _open_cuts
 
@@ -248,12 +248,179 @@ def _check_geometry_attrs(attrs: dict, element: str, source: str | None) -> None
         )
 
 
-def _flatten_curve(seg, size: float) -> list:
+#: Limits on what an SVG may expand to (checked on the XML before anything is expanded).
+#: Elements plus path segments after expanding every ``<use>`` (10^5 lines is a huge
+#: crease pattern).
+MAX_SVG_ELEMENTS = 200_000
+#: ``<use>`` copies after expansion (svgelements copies each one, ~1 ms apiece).
+MAX_SVG_USES = 20_000
+#: Depth of nested groups / ``<use>`` references after expansion.
+MAX_SVG_DEPTH = 200
+#: Characters of one ``d`` or ``points`` attribute.
+MAX_PATH_CHARS = 2_000_000
+#: Straight segments read from the whole drawing (curves count their chords).
+MAX_SVG_SEGMENTS = 500_000
+
+_XLINK = "{http://www.w3.org/1999/xlink}href"
+_SHAPE_TAGS = ("path", "line", "rect", "polygon", "polyline", "circle", "ellipse")
+
+
+def _local(tag) -> str:
+    return tag.rsplit("}", 1)[-1] if isinstance(tag, str) else ""
+
+
+def _finite_number(x) -> bool:
+    try:
+        return abs(float(x)) <= MAX_COORDINATE
+    except (TypeError, ValueError):
+        return False
+
+
+def _check_expansion(data: bytes, source: str | None) -> None:
+    """Refuse, before svgelements expands anything, an SVG that would expand past the
+    limits (:data:`MAX_SVG_ELEMENTS`, :data:`MAX_SVG_DEPTH`, :data:`MAX_PATH_CHARS`,
+    :data:`MAX_SVG_SEGMENTS`, :data:`MAX_SVG_USES`), a ``<use>`` cycle, or a non-finite
+    number in the geometry attributes of a group, ``<use>`` or other non-shape element
+    (shapes are checked as they are read).
+
+    The XML is read with the standard library's expat parser (no entity is fetched);
+    malformed XML is left to svgelements, which reports line and column.  Every element's
+    expanded size is ``1 + sum(children)`` with a ``<use>`` counting as its target, computed
+    once per element (memoised, iterative), so a chain of doubling ``<use>`` costs nothing.
+    """
+    import xml.etree.ElementTree as ET
+
+    try:
+        root = ET.fromstring(data)
+    except Exception:  # noqa: BLE001 - malformed XML is reported by svgelements
+        return
+    by_id: dict = {}
+    order = []  # document order
+    for el in root.iter():
+        order.append(el)
+        ident = el.get("id")
+        if ident is not None and ident not in by_id:
+            by_id[ident] = el
+    for k, el in enumerate(order):
+        tag = _local(el.tag)
+        ident = f" id={el.get('id')!r}" if el.get("id") is not None else ""
+        for key in _GEOMETRY_ATTRS:
+            val = el.get(key)
+            if val is None:
+                continue
+            if key in ("d", "points") and len(val) > MAX_PATH_CHARS:
+                raise PatternError(
+                    f"{key} has {len(val)} characters, more than the limit "
+                    f"{MAX_PATH_CHARS} (MAX_PATH_CHARS)",
+                    source=source,
+                    element=f"<{tag}>{ident} (XML element {k})",
+                )
+            if tag not in _SHAPE_TAGS and _BAD_NUMBER.search(val):
+                # (shapes are checked as they are read, named by their drawing order)
+                raise PatternError(
+                    f"{key}={val[:60]!r} is not a finite number",
+                    source=source,
+                    element=f"<{tag}>{ident} (XML element {k})",
+                )
+
+    def target(el):
+        if _local(el.tag) != "use":
+            return None
+        href = el.get(_XLINK, el.get("href"))
+        if not href or not href.startswith("#"):
+            return None
+        return by_id.get(href[1:])
+
+    def weight(el) -> int:
+        n = 1
+        for key in ("d", "points"):
+            val = el.get(key)
+            if val:
+                n += len(val) // 4  # a segment takes at least ~4 characters ("l1,2")
+        return n
+
+    size: dict = {}
+    depth: dict = {}
+    uses: dict = {}
+    on_stack: set = set()
+    stack = [(root, False)]
+    while stack:
+        el, done = stack.pop()
+        key = id(el)
+        if done:
+            on_stack.discard(key)
+            kids = list(el)
+            t = target(el)
+            if t is not None:
+                kids.append(t)
+            size[key] = weight(el) + sum(size[id(c)] for c in kids)
+            depth[key] = 1 + max((depth[id(c)] for c in kids), default=0)
+            uses[key] = (t is not None) + sum(uses[id(c)] for c in kids)
+            if uses[key] > MAX_SVG_USES:
+                raise PatternError(
+                    f"expands to more than {MAX_SVG_USES} <use> copies (MAX_SVG_USES)",
+                    source=source,
+                    element=f"<{_local(el.tag)}> id={el.get('id')!r}",
+                )
+            if size[key] > MAX_SVG_ELEMENTS:
+                raise PatternError(
+                    f"expands (through <use> references) to more than {MAX_SVG_ELEMENTS} "
+                    "elements and segments (MAX_SVG_ELEMENTS)",
+                    source=source,
+                    element=f"<{_local(el.tag)}> id={el.get('id')!r}",
+                )
+            if depth[key] > MAX_SVG_DEPTH:
+                raise PatternError(
+                    f"groups and <use> references nest more than {MAX_SVG_DEPTH} deep "
+                    "(MAX_SVG_DEPTH)",
+                    source=source,
+                    element=f"<{_local(el.tag)}> id={el.get('id')!r}",
+                )
+            continue
+        if key in size:
+            continue
+        if key in on_stack:
+            raise PatternError(
+                "a <use> refers to an element containing itself",
+                source=source,
+                element=f"<{_local(el.tag)}> id={el.get('id')!r}",
+            )
+        on_stack.add(key)
+        stack.append((el, True))
+        t = target(el)
+        for c in ([t] if t is not None else []) + list(el):
+            ck = id(c)
+            if ck in on_stack:
+                raise PatternError(
+                    "a <use> refers to an element containing itself",
+                    source=source,
+                    element=f"<{_local(c.tag)}> id={c.get('id')!r}",
+                )
+            if ck not in size:
+                stack.append((c, False))
+
+
+def _flatten_curve(seg, size: float, element: str, source) -> list:
     """Points along a curved segment (start excluded, end included)."""
+    for name in ("rx", "ry", "radius"):
+        r = getattr(seg, name, None)
+        if r is not None and not _finite_number(r):
+            raise PatternError(
+                f"curve has radius {r}; expected a finite radius of at most "
+                f"{MAX_COORDINATE:g} (MAX_COORDINATE)",
+                source=source,
+                element=element,
+            )
     try:
         length = float(seg.length(error=1e-6))
     except Exception:  # noqa: BLE001 - svgelements may fail on degenerate arcs
         length = float(abs(seg.end - seg.start))
+    if not (math.isfinite(length) and _finite_number(length)):
+        raise PatternError(
+            f"curve of length {length} cannot be flattened; expected a finite curve",
+            source=source,
+            element=element,
+        )
     # chord error ~ L^2 / (8 n^2 R); bound it crudely via n ~ sqrt(L / (8e-3 size)) * ...
     n = int(np.clip(math.ceil(math.sqrt(max(length, 0.0) / max(1e-3 * size, 1e-300))), 2, 64))
     return [seg.point(k / n) for k in range(1, n + 1)]
@@ -306,6 +473,7 @@ def svg_to_pattern(
     import svgelements as se
 
     data, source = _load_text(path_or_text, source)
+    _check_expansion(data, source)
     try:
         doc = se.SVG.parse(io.BytesIO(data), reify=True)
     except RecursionError:
@@ -399,7 +567,13 @@ def svg_to_pattern(
                 pts = [seg.start, seg.end]
             else:
                 curves += 1
-                pts = [seg.start, *_flatten_curve(seg, size_guess)]
+                pts = [seg.start, *_flatten_curve(seg, size_guess, element, source)]
+            if len(segments) + len(pts) > MAX_SVG_SEGMENTS:
+                raise PatternError(
+                    f"the drawing has more than {MAX_SVG_SEGMENTS} segments (MAX_SVG_SEGMENTS)",
+                    source=source,
+                    element=element,
+                )
             for p, q in zip(pts[:-1], pts[1:], strict=True):
                 segments.append((float(p.x), float(p.y), float(q.x), float(q.y)))
                 seg_assign.append(letter)
@@ -448,10 +622,14 @@ def svg_to_pattern(
         y = inv.b * pts[:, 0] + inv.d * pts[:, 1] + inv.f
         seg = np.column_stack([x, y]).reshape(-1, 4)
     seg[:, [1, 3]] = 0.0 - seg[:, [1, 3]]  # (0.0 - y, not -y: no negative zeros)
-    if not np.isfinite(seg).all():
-        k = int(np.flatnonzero(~np.isfinite(seg).all(axis=1))[0])
+    bad = ~(np.abs(seg) <= MAX_COORDINATE).all(axis=1)
+    if bad.any():
+        k = int(np.flatnonzero(bad)[0])
         raise PatternError(
-            f"segment {k} has non-finite coordinates {seg[k].tolist()}", source=source
+            f"segment {k} has coordinates {seg[k].tolist()}; expected finite numbers of "
+            f"magnitude at most {MAX_COORDINATE:g} (MAX_COORDINATE)",
+            source=source,
+            element=f"element {seg_element[k]}",
         )
     verts = seg.reshape(-1, 2)
     edges = np.arange(len(verts)).reshape(-1, 2)

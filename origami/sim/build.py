@@ -115,6 +115,7 @@ from origami.errors import KinematicsError, PatternError, SceneError
 from origami.pattern.geometry import edge_triangle_pairs, fold_angles
 from origami.pattern.mesh import triangulate
 from origami.pattern.model import CreasePattern
+from origami.sim.measure import check_start_shape
 from origami.sim.scene import FoldSpec, Scene
 
 __all__ = [
@@ -756,6 +757,7 @@ def build_spec(scene: Scene, *, layout: str | None = None):
     masses = vertex_masses(mesh, mat.density, mat.thickness)
     opts = derive_options(scene, mesh, masses)
     x0 = _extend_start(scene, mesh, start_positions(scene))
+    check_start_shape(x0, mesh.pattern.edges_vertices, mesh.triangles)  # harden: issue 13.2
     dt = opts["timestep"]
     scale = max(mesh.pattern.scale, 1e-9)
     spec = mujoco.MjSpec()

@@ -21,10 +21,13 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from origami.errors import SceneError
 from origami.pattern.geometry import fold_angles
+from origami.tolerances import GEOMETRY_RTOL, scaled
 
 __all__ = [
     "Unwrapper",
+    "check_start_shape",
     "contact_forces",
     "edge_strain",
     "face_flatness",
@@ -45,6 +48,69 @@ def sheet_fold_angles(positions: np.ndarray, triangles: np.ndarray, edges: np.nd
     array([90.])
     """
     return fold_angles(positions, triangles, edges, pairs)
+
+
+def check_start_shape(positions, edges, triangles, *, rtol: float = GEOMETRY_RTOL) -> None:
+    """Refuse a start shape the simulation cannot measure strain or fold angles on.
+
+    A start shape (after ``shape.fold_angles``, ``shape.vertices`` and the transform) with
+    a non-finite coordinate, an edge shorter than ``rtol`` x the shape's size (zero rest
+    length: strain divides by it) or a triangle whose area is below ``rtol`` x its longest
+    edge squared (no normal: NaN fold angles) raises a one-line
+    :class:`~origami.errors.SceneError` naming the edge or triangle and its vertices.
+
+    Parameters
+    ----------
+    positions : (V, 3) float
+    edges : (E, 2) int
+    triangles : (T, 3) int
+    rtol : float
+        Relative length below which a rest length or triangle height counts as zero.
+
+    Examples
+    --------
+    >>> x = np.array([[0., 0, 0], [1, 0, 0], [0, 1, 0], [1, 0, 0]])
+    >>> check_start_shape(x[:3], np.array([[0, 1], [1, 2], [2, 0]]), np.array([[0, 1, 2]]))
+    >>> check_start_shape(x, np.array([[0, 1], [1, 3]]), np.zeros((0, 3), int))
+    ... # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    origami.errors.SceneError: shape: edge 1 (vertices 1-3) has zero rest length in the ...
+    """
+    x = np.asarray(positions, dtype=float)
+    e = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
+    t = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
+    bad = ~np.isfinite(x).all(axis=1)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise SceneError(f"vertex {i} of the start shape is not finite ({x[i].tolist()})",
+                         key="shape")
+    if len(x) == 0:
+        return
+    size = float(np.linalg.norm(np.ptp(x, axis=0)))
+    length = np.linalg.norm(x[e[:, 1]] - x[e[:, 0]], axis=1)
+    short = np.flatnonzero(~(length > scaled(rtol, size)))
+    if len(short):
+        k = int(short[0])
+        a, b = (int(i) for i in e[k])
+        more = f" ({len(short) - 1} more such edges)" if len(short) > 1 else ""
+        raise SceneError(
+            f"edge {k} (vertices {a}-{b}) has zero rest length in the start shape (vertices "
+            f"{a} and {b} coincide){more}; move them apart (shape.vertices / "
+            "shape.fold_angles)", key="shape")
+    if len(t):
+        p0, p1, p2 = x[t[:, 0]], x[t[:, 1]], x[t[:, 2]]
+        area2 = np.linalg.norm(np.cross(p1 - p0, p2 - p0), axis=1)
+        longest = np.max([np.linalg.norm(p1 - p0, axis=1), np.linalg.norm(p2 - p1, axis=1),
+                          np.linalg.norm(p0 - p2, axis=1)], axis=0)
+        flat = np.flatnonzero(~(area2 > rtol * longest**2))
+        if len(flat):
+            k = int(flat[0])
+            more = f" ({len(flat) - 1} more)" if len(flat) > 1 else ""
+            raise SceneError(
+                f"triangle {k} (vertices {'-'.join(str(int(i)) for i in t[k])}) is collapsed "
+                f"to a line in the start shape{more}; move its vertices apart "
+                "(shape.vertices / shape.fold_angles)", key="shape")
 
 
 def edge_strain(positions: np.ndarray, edges: np.ndarray, rest_lengths: np.ndarray):

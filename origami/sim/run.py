@@ -32,12 +32,30 @@ Batch runs
 Instability is never returned silently: NaN/Inf state, any MuJoCo warning
 (``d.warning``: bad qacc -> MuJoCo would silently reset the state, constraint buffers full,
 ...), edge strain above ``sim.max_strain`` or a vertex faster than ``sim.max_speed`` stop the
-run with a SimulationError naming the step, the time and what to change.
+run with a SimulationError naming the step, the time and what to change.  Every check is
+NaN-safe (a NaN strain or speed fails it) and a NaN in a recorded quantity stops the run too.
+
+How often: ``step(n)`` advances in chunks whose size adapts so that one chunk takes at most
+about :data:`CHECK_WALL_S` of wall time (so a run with a tiny timestep is checked within a
+fraction of a second, however many steps a record interval holds); after every chunk the
+MuJoCo warning counters and the full :meth:`Simulation.check` are evaluated.  A warning
+inside a chunk is located exactly by replaying the chunk one step at a time from a saved
+state, so the error names the step that warned and its time (MuJoCo resets the state after
+a bad acceleration, so the time read afterwards would be wrong).  MuJoCo's own printed
+"WARNING: ..." text is captured (``mujoco.set_mju_user_warning``) and becomes part of the
+one-line error instead of being printed.
+
+Output set: :meth:`SimResult.save` first removes ``manifest.json``, then writes the files,
+then writes ``manifest.json`` (names, sizes and SHA-256 of the set) last; a run killed in
+between leaves no manifest, and :func:`read_results` refuses a folder whose manifest is
+missing or does not match its files.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import hashlib
 import json
 import math
 import os
@@ -50,7 +68,7 @@ import mujoco
 import numpy as np
 
 from origami.atomic import atomic_output
-from origami.errors import SimulationError
+from origami.errors import OrigamiError, SimulationError
 from origami.sim.build import BuiltModel, build_model
 from origami.sim.measure import (
     Unwrapper,
@@ -62,7 +80,33 @@ from origami.sim.measure import (
 )
 from origami.sim.scene import Scene, load_scene
 
-__all__ = ["SimResult", "Simulation", "simulate"]
+__all__ = ["CHECK_WALL_S", "SimResult", "Simulation", "read_results", "simulate"]
+
+#: Longest stretch of wall time (s) stepped between two stability checks.
+CHECK_WALL_S = 0.2
+_MAX_CHUNK = 1 << 20
+_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+_MANIFEST = "manifest.json"
+_MAX_MESSAGE = 300
+
+
+@contextlib.contextmanager
+def _captured_mujoco_warnings(sink: list):
+    """Collect MuJoCo's warning texts in ``sink`` instead of letting MuJoCo print them."""
+    prev = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(sink.append)
+    try:
+        yield
+    finally:
+        mujoco.set_mju_user_warning(prev)
+
+
+def _short(text: str, limit: int = _MAX_MESSAGE) -> str:
+    """``text`` on one line, cut to ``limit`` characters with the count of the rest."""
+    one = " ".join(str(text).split())
+    if len(one) <= limit:
+        return one
+    return f"{one[:limit]}... ({len(one) - limit} more characters)"
 
 _WARNINGS = {
     int(mujoco.mjtWarning.mjWARN_INERTIA): "bad inertia",
@@ -119,6 +163,8 @@ class Simulation:
         self.max_speed = self.scene.sim.max_speed or max(20.0, 5.0 * g * self.scene.sim.duration,
                                                          1000.0 * scale)
         self.max_strain = self.scene.sim.max_strain
+        self._chunk = 1
+        self._state = np.empty(mujoco.mj_stateSize(self.model, _STATE))
         self.reset()
 
     # -- state -------------------------------------------------------------------------
@@ -138,7 +184,8 @@ class Simulation:
         self._apply_ctrl()
         mujoco.mj_forward(self.model, self.data)
         self._unwrap.reset()
-        self._warn0 = np.array([w.number for w in self.data.warning])
+        self._warn0 = self._warning_counts()
+        self._mj_messages: list[str] = []
         self.steps = 0
         self._unwrap(self._raw_fold_angles())
 
@@ -169,8 +216,7 @@ class Simulation:
         for i, s in enumerate(self._signals):
             self.data.ctrl[i] = self._held[i] if i in self._held else s(t)
 
-    def step(self, n: int = 1, *, check: bool = True) -> None:
-        """Advance ``n`` steps (controls are evaluated before every step)."""
+    def _advance(self, n: int) -> None:
         m, d = self.model, self.data
         if not self._signals:
             mujoco.mj_step(m, d, int(n))
@@ -178,9 +224,73 @@ class Simulation:
             for _ in range(int(n)):
                 self._apply_ctrl()
                 mujoco.mj_step(m, d)
-        self.steps += int(n)
-        if check:
-            self.check()
+
+    def _warning_counts(self) -> np.ndarray:
+        return np.array([w.number for w in self.data.warning])
+
+    def step(self, n: int = 1, *, check: bool = True) -> None:
+        """Advance ``n`` steps (controls are evaluated before every step).
+
+        With ``check`` (default) the state is checked after every chunk of at most about
+        :data:`CHECK_WALL_S` wall seconds, and a MuJoCo warning is located to its step.
+        """
+        n = int(n)
+        if not check:
+            with _captured_mujoco_warnings(self._mj_messages):
+                self._advance(n)
+            self.steps += n
+            return
+        m, d = self.model, self.data
+        done = 0
+        with _captured_mujoco_warnings(self._mj_messages):
+            while done < n:
+                k = min(n - done, self._chunk)
+                if k > 1:
+                    mujoco.mj_getState(m, d, self._state, _STATE)
+                t_before = float(d.time)
+                w0 = _time.perf_counter()
+                self._advance(k)
+                elapsed = _time.perf_counter() - w0
+                if (self._warning_counts() > self._warn0).any() or not (
+                        np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+                    self._locate(k, t_before)
+                done += k
+                self.steps += k
+                self.check()
+                if elapsed < 0.25 * CHECK_WALL_S:
+                    self._chunk = min(2 * self._chunk, _MAX_CHUNK)
+                elif elapsed > CHECK_WALL_S:
+                    self._chunk = max(1, self._chunk // 2)
+
+    def _locate(self, k: int, t_before: float) -> None:
+        """A warning or non-finite state appeared within the last ``k`` steps (the state
+        before them saved when ``k > 1``): replay them one at a time and raise naming the
+        first bad step and the time at which it started."""
+        m, d = self.model, self.data
+        if k == 1:
+            self._raise_bad(self.steps + 1, t_before)
+        mujoco.mj_setState(m, d, self._state, _STATE)
+        self._mj_messages.clear()
+        for i in range(k):
+            t = float(d.time)
+            self._advance(1)
+            if (self._warning_counts() > self._warn0).any() or not (
+                    np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+                self._raise_bad(self.steps + i + 1, t)
+        # not reproduced by the replay: fall through to check() at the end of the chunk
+
+    def _raise_bad(self, step: int, t: float) -> None:
+        now = self._warning_counts()
+        new = np.flatnonzero(now > self._warn0)
+        self._warn0 = now
+        self.steps = step
+        where = dict(step=step, time=t)
+        if len(new):
+            names = [_WARNINGS.get(int(j), f"warning {int(j)}") for j in new]
+            said = f" ({_short(self._mj_messages[0], 160)})" if self._mj_messages else ""
+            raise SimulationError(f"MuJoCo warned: {', '.join(names)}{said}; "
+                                  f"{self._remedy()}", **where)
+        raise SimulationError(f"the state became NaN/Inf; {self._remedy()}", **where)
 
     # -- readers -----------------------------------------------------------------------
     def vertex_positions(self) -> np.ndarray:
@@ -242,27 +352,33 @@ class Simulation:
                 "material.young)")
 
     def check(self) -> None:
-        """Raise SimulationError if the state is unstable (see the module docs)."""
+        """Raise SimulationError if the state is unstable (see the module docs).
+
+        NaN-safe: a NaN speed or strain fails (``not value <= limit``).
+        """
         d = self.data
         where = dict(step=self.steps, time=self.time)
         if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
             raise SimulationError(f"the state became NaN/Inf; {self._remedy()}", **where)
-        now = np.array([w.number for w in d.warning])
+        now = self._warning_counts()
         new = np.flatnonzero(now > self._warn0)
         if len(new):
             names = [_WARNINGS.get(int(i), f"warning {int(i)}") for i in new]
             self._warn0 = now
-            raise SimulationError(f"MuJoCo warned: {', '.join(names)}; {self._remedy()}",
+            said = f" ({_short(self._mj_messages[0], 160)})" if self._mj_messages else ""
+            raise SimulationError(f"MuJoCo warned: {', '.join(names)}{said}; {self._remedy()}",
                                   **where)
         if len(self._moving):
             speed = float(np.abs(d.qvel).max(initial=0.0))
-            if speed > self.max_speed:
+            if not speed <= self.max_speed:
                 raise SimulationError(f"a vertex/object moves at {speed:.3g} m/s (limit "
                                       f"{self.max_speed:.3g}, sim.max_speed): runaway energy; "
                                       f"{self._remedy()}", **where)
-        strain = float(np.abs(self.edge_strain()).max(initial=0.0))
-        if strain > self.max_strain:
-            raise SimulationError(f"edge strain {strain:.3g} exceeds sim.max_strain "
+        s = np.abs(self.edge_strain())
+        strain = float(s.max(initial=0.0))
+        if not strain <= self.max_strain:
+            k = int(np.flatnonzero(~(s <= self.max_strain))[0])
+            raise SimulationError(f"edge strain {strain:.3g} (edge {k}) exceeds sim.max_strain "
                                   f"{self.max_strain:.3g}: the sheet is tearing apart; "
                                   f"{self._remedy()}", **where)
 
@@ -287,13 +403,19 @@ class SimResult:
         return self.data[key]
 
     def save(self, directory: str | os.PathLike) -> dict:
-        """Write ``results.npz``, ``summary.json`` and ``fold_angles.csv`` into ``directory``
-        (created if needed; each file written to a temporary file and renamed).
+        """Write ``results.npz``, ``summary.json``, ``fold_angles.csv`` and, last,
+        ``manifest.json`` into ``directory`` (created if needed; each file written to a
+        temporary file and renamed).
+
+        The old ``manifest.json`` is removed first, so a run killed half-way leaves a folder
+        without a manifest (or with files that do not match it): :func:`read_results`
+        refuses both.  Files of an older run that this one does not write are removed.
 
         Returns ``{kind: path}``.
         """
         out = Path(directory)
         out.mkdir(parents=True, exist_ok=True)
+        (out / _MANIFEST).unlink(missing_ok=True)
         paths = {}
 
         def atomic(name, write):
@@ -307,14 +429,88 @@ class SimResult:
 
         atomic("results.npz", write_npz)
         atomic("summary.json", lambda tmp: Path(tmp).write_text(
-            json.dumps(self.summary, indent=2) + "\n", encoding="utf-8"))
+            _json_text(self.summary), encoding="utf-8"))
         if "fold_angles" in self.data:
             src = self.data["fold_source_edges"]
             head = "time," + ",".join(f"edge{int(e)}_deg" for e in src)
             rows = np.column_stack([self.data["time"], np.degrees(self.data["fold_angles"])])
             atomic("fold_angles.csv", lambda tmp: np.savetxt(
                 tmp, rows, delimiter=",", header=head, comments="", fmt="%.9g"))
+        else:
+            (out / "fold_angles.csv").unlink(missing_ok=True)
+        files = {name: {"bytes": Path(p).stat().st_size, "sha256": _sha256(p)}
+                 for name, p in paths.items()}
+        atomic(_MANIFEST, lambda tmp: Path(tmp).write_text(
+            _json_text({"complete": True, "files": files}), encoding="utf-8"))
         return paths
+
+
+def _sha256(path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def _json_safe(x):
+    """``x`` with every non-finite float replaced by None (JSON has no NaN)."""
+    if isinstance(x, dict):
+        return {k: _json_safe(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_json_safe(v) for v in x]
+    if isinstance(x, float | np.floating) and not math.isfinite(float(x)):
+        return None
+    if isinstance(x, np.floating):
+        return float(x)
+    if isinstance(x, np.integer):
+        return int(x)
+    return x
+
+
+def _json_text(doc) -> str:
+    """Strict JSON (never a bare NaN/Infinity), indented, newline-terminated."""
+    return json.dumps(_json_safe(doc), indent=2, allow_nan=False) + "\n"
+
+
+def read_results(directory: str | os.PathLike) -> tuple[dict, dict]:
+    """The ``(data, summary)`` of a folder written by :meth:`SimResult.save`.
+
+    Raises
+    ------
+    OrigamiError
+        No ``manifest.json`` (the run that wrote the folder did not finish), or a file
+        missing or different from what the manifest records (a mixed set of two runs).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from origami.sim.scene import load_scene, _SQUARE_FOLD
+    >>> res = simulate(load_scene({"version": 1, "pattern": {"fold": _SQUARE_FOLD},
+    ...     "joints": [{"vertices": [0, 2], "type": "pinned"}], "sim": {"duration": 0.1}}))
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     _ = res.save(tmp)
+    ...     data, summary = read_results(tmp)
+    >>> summary["steps"], data["positions"].shape[1:]
+    (50, (4, 3))
+    """
+    out = Path(directory)
+    man = out / _MANIFEST
+    if not man.is_file():
+        raise OrigamiError(f"{out}: no {_MANIFEST}: the run that wrote this folder did not "
+                           "finish (or it predates manifests); run it again")
+    from origami.documents import read_document
+
+    files = read_document(man).get("files", {})
+    for name, meta in files.items():
+        p = out / name
+        if not p.is_file() or p.stat().st_size != meta.get("bytes") or (
+                _sha256(p) != meta.get("sha256")):
+            raise OrigamiError(f"{p}: missing or not the file {_MANIFEST} records (a mixed "
+                               "set of outputs from two runs); run it again")
+    with np.load(out / "results.npz") as z:
+        data = {k: z[k] for k in z.files}
+    return data, read_document(out / "summary.json")
 
 
 def _progress(frac: float, t: float, total: float, t0: float) -> None:
@@ -362,6 +558,10 @@ def simulate(scene: Scene | BuiltModel | Mapping | str | os.PathLike, *,
     sim = Simulation(scene, controls=controls)
     sc = sim.scene
     total = sc.sim.duration if duration is None else float(duration)
+    if not (math.isfinite(total) and total > 0):
+        from origami.errors import SceneError
+
+        raise SceneError(f"must be a finite number > 0, got {total}", key="sim.duration")
     dt = sim.timestep
     nsteps = max(1, int(math.ceil(total / dt - 1e-9)))
     every = max(1, int(round(1.0 / (sc.sim.record_rate * dt))))
@@ -372,16 +572,24 @@ def simulate(scene: Scene | BuiltModel | Mapping | str | os.PathLike, *,
         "object_quat", "ctrl", "actuator_force")}
     max_strain = 0.0
 
+    def finite(name, value):
+        v = np.asarray(value, dtype=float)
+        if not np.isfinite(v).all():
+            k = int(np.flatnonzero(~np.isfinite(v.ravel()))[0]) if v.ndim else 0
+            raise SimulationError(f"{name} became NaN/Inf (entry {k}); {sim._remedy()}",
+                                  step=sim.steps, time=sim.time)
+        return value
+
     def record():
         nonlocal max_strain
         series["time"].append(sim.time)
-        x = sim.vertex_positions()
+        x = finite("vertex positions", sim.vertex_positions())
         if "positions" in rec:
             series["positions"].append(x)
-        fa = sim.fold_angles()
+        fa = finite("fold angles", sim.fold_angles())
         if "fold_angles" in rec:
             series["fold_angles"].append(fa)
-        s = sim.edge_strain()
+        s = finite("edge strain", sim.edge_strain())
         max_strain = max(max_strain, float(np.abs(s).max(initial=0.0)))
         if "strain" in rec:
             series["strain"].append(s)
@@ -394,6 +602,8 @@ def simulate(scene: Scene | BuiltModel | Mapping | str | os.PathLike, *,
             series["ncon"].append(ncon)
         if "energy" in rec:
             en = sim.energies()
+            finite("kinetic energy", en["kinetic"])
+            finite("fold energy", en["fold"])
             series["kinetic"].append(en["kinetic"])
             series["potential"].append(en.get("potential", np.nan))
             series["fold_energy"].append(en["fold"])
@@ -409,11 +619,17 @@ def simulate(scene: Scene | BuiltModel | Mapping | str | os.PathLike, *,
     last_bar = t0
     record()
     done = 0
+    since = 0  # steps since the last record
     while done < nsteps:
-        n = min(every, nsteps - done)
+        # pieces of at most a few check chunks, so that the progress bar moves even when a
+        # record interval holds a huge number of steps
+        n = min(every - since, nsteps - done, 4 * sim._chunk)
         sim.step(n)
         done += n
-        record()
+        since += n
+        if since == every or done == nsteps:
+            record()
+            since = 0
         if progress and _time.perf_counter() - last_bar > 0.25:
             last_bar = _time.perf_counter()
             _progress(done / nsteps, sim.time, total, t0)
