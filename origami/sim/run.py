@@ -181,11 +181,12 @@ class Simulation:
     def reset(self) -> None:
         """Back to the start shape at t = 0 (held controls are kept)."""
         mujoco.mj_resetData(self.model, self.data)
-        self._apply_ctrl()
-        mujoco.mj_forward(self.model, self.data)
-        self._unwrap.reset()
-        self._warn0 = self._warning_counts()
         self._mj_messages: list[str] = []
+        with _captured_mujoco_warnings(self._mj_messages):
+            self._apply_ctrl()
+            mujoco.mj_forward(self.model, self.data)
+        self._unwrap.reset()
+        self._clear_warnings()
         self.steps = 0
         self._unwrap(self._raw_fold_angles())
 
@@ -228,6 +229,15 @@ class Simulation:
     def _warning_counts(self) -> np.ndarray:
         return np.array([w.number for w in self.data.warning])
 
+    def _clear_warnings(self) -> None:
+        """Zero MuJoCo's warning counters.  They are the only reliable signal: MuJoCo's own
+        reset after a bad acceleration zeroes them before counting that warning, so a
+        count compared with an older non-zero count can miss it; and MuJoCo only reports
+        the text of a warning whose counter was zero."""
+        for w in self.data.warning:
+            w.number = 0
+        self._warn0 = self._warning_counts()
+
     def step(self, n: int = 1, *, check: bool = True) -> None:
         """Advance ``n`` steps (controls are evaluated before every step).
 
@@ -247,6 +257,7 @@ class Simulation:
                 k = min(n - done, self._chunk)
                 if k > 1:
                     mujoco.mj_getState(m, d, self._state, _STATE)
+                self._clear_warnings()
                 t_before = float(d.time)
                 w0 = _time.perf_counter()
                 self._advance(k)
@@ -271,10 +282,11 @@ class Simulation:
             self._raise_bad(self.steps + 1, t_before)
         mujoco.mj_setState(m, d, self._state, _STATE)
         self._mj_messages.clear()
+        self._clear_warnings()  # (the counters are not part of the saved state)
         for i in range(k):
             t = float(d.time)
             self._advance(1)
-            if (self._warning_counts() > self._warn0).any() or not (
+            if (self._warning_counts() > 0).any() or not (
                     np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
                 self._raise_bad(self.steps + i + 1, t)
         # not reproduced by the replay: fall through to check() at the end of the chunk

@@ -160,3 +160,127 @@ def test_progress_bar_on_stderr(capsys):
     simulate(flap_scene("single", sim={"duration": 0.05}), progress=True)
     err = capsys.readouterr().err
     assert "100.0%" in err and err.endswith("\n")
+
+
+# ----------------------------------------------------------------- issue 13: hardening
+def test_start_shape_with_coincident_vertices_is_refused():
+    """Vertex 1 moved onto vertex 0: edge 0 has zero rest length.  Before, the run went on
+    and returned NaN fold angles / strain with exit 0."""
+    from origami.errors import SceneError
+
+    with pytest.raises(SceneError, match=r"edge 0 \(vertices 0-1\) has zero rest length"):
+        simulate(flap_scene("single", shape={"vertices": {"1": [0, 0, 0]}},
+                            sim={"duration": 0.01}))
+
+
+def test_start_shape_collapsed_triangle_is_refused():
+    """Vertex 1 put on the diagonal 0-2 (all edges non-zero): triangle (0, 1, 2) has no
+    normal, so its fold angle would be NaN."""
+    from origami.errors import SceneError
+
+    with pytest.raises(SceneError, match="collapsed to a line"):
+        simulate(flap_scene("single", shape={"vertices": {"1": [0.5, 0.5, 0]}},
+                            sim={"duration": 0.01}))
+
+
+def test_check_is_nan_safe(monkeypatch):
+    """A NaN strain must fail the strain check (``NaN > max_strain`` is False)."""
+    sim = Simulation(flap_scene("single"))
+    sim.step(2)
+    monkeypatch.setattr(sim, "edge_strain", lambda: np.array([0.0, np.nan, 0.0]))
+    with pytest.raises(SimulationError, match=r"edge strain nan \(edge 1\)"):
+        sim.check()
+
+
+def test_nan_in_a_recorded_quantity_stops_the_run(monkeypatch):
+    monkeypatch.setattr(Simulation, "fold_angles", lambda self: np.array([np.nan]))
+    with pytest.raises(SimulationError, match="fold angles became NaN"):
+        simulate(flap_scene("single", sim={"duration": 0.01}))
+
+
+def test_summary_json_is_strict_json(tmp_path):
+    """No bare NaN/Infinity in summary.json: non-finite numbers are written as null."""
+    from origami.sim.run import SimResult
+
+    res = SimResult(data={"time": np.zeros(2)}, summary={"a": float("nan"), "b": [1.0, np.inf],
+                                                         "c": np.float64(2.5)})
+    res.save(tmp_path)
+
+    def refuse(name):
+        raise AssertionError(f"bare {name} in summary.json")
+
+    doc = json.loads((tmp_path / "summary.json").read_text(), parse_constant=refuse)
+    assert doc == {"a": None, "b": [1.0, None], "c": 2.5}
+
+
+def test_warning_at_the_first_step_is_reported_at_once(capfd):
+    """A NaN control warns at t = 0.  The record interval here is 10^6 steps; before, the
+    check came only after it (seconds of stepping) and named step 1000000.  Now the first
+    chunk is one step, the error names step 1 at t = 0, in one line, and MuJoCo's own
+    "WARNING: ..." is not printed."""
+    sc = flap_scene("single", gravity=[0, 0, 0],
+                    actuators=[{"name": "up", "joint": "v1_z", "kp": 20}],
+                    sim={"timestep": 1e-6, "record_rate": 1, "duration": 1.0})
+    with pytest.raises(SimulationError) as info:
+        simulate(sc, controls={"up": lambda t: float("nan")})
+    assert info.value.step == 1 and info.value.time == 0.0
+    msg = str(info.value)
+    assert "bad ctrl" in msg and "\n" not in msg
+    out, err = capfd.readouterr()
+    assert "WARNING" not in out + err
+
+
+def test_warning_after_many_steps_names_the_step_that_warned():
+    """A control that turns huge at t = 0.0105 s gives MuJoCo's bad-acceleration reset (the
+    state, time included, is reset): the error must name the step that warned and its
+    time, not the time read after the reset (issue 13 item 9)."""
+    dt = 1e-4
+    sc = flap_scene("single", gravity=[0, 0, 0],
+                    actuators=[{"name": "up", "joint": "v1_z", "kp": 20}],
+                    sim={"timestep": dt, "record_rate": 1, "duration": 1.0})
+    t_bad = 0.0105
+    with pytest.raises(SimulationError) as info:
+        simulate(sc, controls={"up": lambda t: 0.0 if t < t_bad else 1e9})
+    step = info.value.step
+    # the control is evaluated before each step at the time the step starts
+    assert info.value.time == pytest.approx(t_bad, abs=1.5 * dt)
+    assert step == pytest.approx(t_bad / dt + 1, abs=1.5)
+
+
+def test_killed_rerun_is_detectable(tmp_path, monkeypatch):
+    """Kill a second save right after the new results.npz lands: the folder then holds the
+    new results.npz beside the old summary.json; read_results must refuse it."""
+    import origami.sim.run as run
+    from origami.errors import OrigamiError
+    from origami.sim.run import read_results
+
+    sc = flap_scene("single", sim={"duration": 0.02})
+    first = simulate(sc)
+    first.save(tmp_path)
+    data, summary = read_results(tmp_path)
+    assert summary["steps"] == first.summary["steps"]
+    np.testing.assert_array_equal(data["time"], first["time"])
+    second = simulate(sc.replace(sim={"duration": 0.04}))
+    real = run.atomic_output
+    written = []
+
+    def killing(path, *a, **k):
+        if written:  # results.npz is done: the process dies before summary.json
+            raise KeyboardInterrupt
+        written.append(path)
+        return real(path, *a, **k)
+
+    monkeypatch.setattr(run, "atomic_output", killing)
+    with pytest.raises(KeyboardInterrupt):
+        second.save(tmp_path)
+    monkeypatch.setattr(run, "atomic_output", real)
+    assert (tmp_path / "results.npz").is_file() and (tmp_path / "summary.json").is_file()
+    with pytest.raises(OrigamiError, match="did not finish"):
+        read_results(tmp_path)
+    second.save(tmp_path)
+    assert read_results(tmp_path)[1]["steps"] == second.summary["steps"]
+    # a file swapped from another run is caught by the manifest's checksums
+    first.save(tmp_path / "other")
+    (tmp_path / "other" / "summary.json").replace(tmp_path / "summary.json")
+    with pytest.raises(OrigamiError, match="mixed set"):
+        read_results(tmp_path)
