@@ -739,6 +739,10 @@ def _fold_to_pattern(d, *, source, frame, planarize) -> CreasePattern:
 
     v2, _axis = _flatten(v)
     flat = v2.shape[1] == 2
+    if faces is not None:
+        from origami.pattern.topology import check_faces_match_edges
+
+        check_faces_match_edges(v, e, faces, source=src)
     if folded_class and (not flat or _has_coincident(v2) or _crosses(v2, e)):
         # a folded state: keep the coordinates as written
         cp = CreasePattern(v, e, a, f, faces, metadata=meta, source=source, validate=False)

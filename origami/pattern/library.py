@@ -44,17 +44,39 @@ __all__ = [
 
 
 # -- helpers ---------------------------------------------------------------------------
+#: Largest pattern a library function builds (estimated before allocating anything).
+MAX_LIBRARY_VERTICES = 1_000_000
+
+
+def _number(name: str, value) -> float:
+    """``value`` as a float, or a one-line PatternError (strings, lists, None...)."""
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise PatternError(f"{name} must be a number, got {value!r}")
+    return float(value)
+
+
 def _positive(name: str, value: float) -> float:
-    v = float(value)
+    v = _number(name, value)
     if not math.isfinite(v) or v <= 0:
         raise PatternError(f"{name} must be a positive finite number, got {value!r}")
     return v
 
 
 def _count(name: str, value: int, minimum: int = 1) -> int:
-    if isinstance(value, bool) or int(value) != value or int(value) < minimum:
+    ok = not isinstance(value, bool) and isinstance(value, int | float | np.integer | np.floating)
+    if ok:
+        v = float(value)
+        ok = math.isfinite(v) and v == int(v) and v >= minimum
+    if not ok:
         raise PatternError(f"{name} must be an integer >= {minimum}, got {value!r}")
     return int(value)
+
+
+def _budget(vertices: float, what: str) -> None:
+    """Refuse a pattern estimated at more than :data:`MAX_LIBRARY_VERTICES` vertices."""
+    if vertices > MAX_LIBRARY_VERTICES:
+        raise PatternError(f"{what} would have about {vertices:.3g} vertices, more than the "
+                           f"limit {MAX_LIBRARY_VERTICES} (MAX_LIBRARY_VERTICES)")
 
 
 def _letter(name: str, value: str, allowed: Sequence[str] = ASSIGNMENTS) -> str:
@@ -360,7 +382,8 @@ def miura_ori(
     from origami.pattern.geometry import fold_angles
 
     m, n = _count("m", m), _count("n", n)
-    theta = float(fold_angle)
+    _budget((m + 1.0) * (n + 1.0), f"miura_ori(m={m}, n={n})")
+    theta = _number("fold_angle", fold_angle)
     flat = _miura_coords(m, n, 0.0, sector_angle, a, b)
     ref = _miura_coords(m, n, theta if theta > 0 else 45.0, sector_angle, a, b)
     state = _miura_coords(m, n, theta, sector_angle, a, b)
@@ -416,8 +439,9 @@ def yoshimura(m: int = 4, n: int = 2, width: float = 1.0, angle: float = 30.0) -
     (10, 10)
     """
     m, n = _count("m", m), _count("n", n)
+    _budget((2.0 * m + 1.0) * (n + 1.0), f"yoshimura(m={m}, n={n})")
     w = _positive("width", width)
-    ang = float(angle)
+    ang = _number("angle", angle)
     if not 0.0 < ang < 90.0:
         raise PatternError(f"angle must be in (0, 90) degrees, got {angle!r}")
     h = w / 2 * math.tan(math.radians(ang))
@@ -489,8 +513,9 @@ def kresling(
     (21, 24, 12)
     """
     ns, nt = _count("n_sides", n_sides, 3), _count("n_storeys", n_storeys)
+    _budget((ns + 1.0) * (nt + 1.0), f"kresling(n_sides={ns}, n_storeys={nt})")
     s, h = _positive("side", side), _positive("height", height)
-    sh = float(shift)
+    sh = _number("shift", shift)
     if not math.isfinite(sh):
         raise PatternError(f"shift must be finite, got {shift!r}")
     w = ns + 1
@@ -637,6 +662,7 @@ def triangulated_grid(
     """
     n = _count("n", n)
     m = n if m is None else _count("m", m)
+    _budget((m + 1.0) * (n + 1.0), f"triangulated_grid(n={n}, m={m})")
     h = _positive("size", size)
     letter = _letter("assignment", assignment, ("M", "V", "F", "U", "J"))
     if diagonal not in ("alternate", "right", "left"):
@@ -697,6 +723,7 @@ def random_triangulated_disk(
     from scipy.spatial import Delaunay
 
     npt = _count("n_points", n_points, 3)
+    _budget(float(npt), f"random_triangulated_disk(n_points={npt})")
     r = _positive("radius", radius)
     letter = _letter("assignment", assignment, ("M", "V", "F", "U", "J"))
     rng = np.random.default_rng(seed)
@@ -756,5 +783,7 @@ triangulated_grid, waterbomb_vertex, yoshimura
                            f"{', '.join(sorted(LIBRARY))}") from None
     try:
         return fn(**params)
-    except TypeError as exc:
+    except PatternError as exc:
         raise PatternError(f"library pattern {name!r}: {exc}") from None
+    except (TypeError, ValueError, OverflowError) as exc:  # a parameter of a wrong type
+        raise PatternError(f"library pattern {name!r}: bad parameter: {exc}") from None

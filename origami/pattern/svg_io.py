@@ -262,6 +262,7 @@ MAX_PATH_CHARS = 2_000_000
 MAX_SVG_SEGMENTS = 500_000
 
 _XLINK = "{http://www.w3.org/1999/xlink}href"
+_NOT_DRAWN = ("defs", "symbol", "clipPath", "mask", "pattern", "marker")
 _SHAPE_TAGS = ("path", "line", "rect", "polygon", "polyline", "circle", "ellipse")
 
 
@@ -349,7 +350,9 @@ def _check_expansion(data: bytes, source: str | None) -> None:
         key = id(el)
         if done:
             on_stack.discard(key)
-            kids = list(el)
+            # children that are not drawn (a <defs> block...) add nothing where they are;
+            # they count where a <use> draws them
+            kids = [c for c in el if _local(c.tag) not in _NOT_DRAWN]
             t = target(el)
             if t is not None:
                 kids.append(t)

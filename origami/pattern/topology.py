@@ -34,6 +34,7 @@ from origami.pattern.model import ASSIGNMENTS, CreasePattern
 __all__ = [
     "boundary_vertex_mask",
     "check_euler",
+    "check_faces_match_edges",
     "component_labels",
     "count_holes",
     "euler_characteristic",
@@ -228,3 +229,112 @@ def topology_summary(cp: CreasePattern) -> dict:
         "holes": int(holes),
         "edges_by_assignment": counts,
     }
+
+
+def _point_in_polygon(p: np.ndarray, poly: np.ndarray) -> bool:
+    """Even-odd test of the 2D point ``p`` against the polygon ``poly`` (n, 2)."""
+    x, y = p
+    a, b = poly, np.roll(poly, -1, axis=0)
+    up = (a[:, 1] > y) != (b[:, 1] > y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xc = a[:, 0] + (y - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
+    return bool(np.count_nonzero(up & (x < xc)) % 2)
+
+
+def check_faces_match_edges(vertices_coords, edges_vertices, faces_vertices, *,
+                            source: str | None = None) -> None:
+    """Refuse faces that disagree with the edges.
+
+    Every side of every face must be an edge, and every edge must be a side of one face
+    (a boundary or cut edge) or two faces (a crease), with at most one face on each side
+    (each directed side used once).  An edge on no face is located: for a flat pattern the
+    face whose interior holds its midpoint is named ("runs through the interior of face
+    k").
+
+    Parameters
+    ----------
+    vertices_coords : (V, 2) or (V, 3) float
+    edges_vertices : (E, 2) int
+    faces_vertices : sequence of sequences of int
+    source : str, optional
+        File name for the message.
+
+    Raises
+    ------
+    PatternError
+        Naming the face and the edge (or vertex pair).
+
+    Examples
+    --------
+    The issue-13 case: a valley edge 0-2 drawn through two faces split along 1-3.
+
+    >>> v = [[0, 0], [1, 0], [1, 1], [0, 1]]
+    >>> e = [[0, 1], [1, 2], [2, 3], [3, 0], [0, 2]]
+    >>> check_faces_match_edges(v, e, [[0, 1, 2], [0, 2, 3]])
+    >>> check_faces_match_edges(v, e, [[0, 1, 3], [1, 2, 3]])  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    origami.errors.PatternError: face 0: its side 1-3 is not an edge ...
+    """
+    v = np.asarray(vertices_coords, dtype=float)
+    e = np.asarray(edges_vertices, dtype=np.int64).reshape(-1, 2)
+    faces = [list(f) for f in faces_vertices]
+    if not faces:
+        return
+    nv = max(len(v), 1)
+    sizes = np.array([len(f) for f in faces])
+    flat = np.concatenate([np.asarray(f, dtype=np.int64) for f in faces])
+    face_of = np.repeat(np.arange(len(faces)), sizes)
+    starts = np.cumsum(sizes) - sizes
+    nxt = np.arange(len(flat)) + 1
+    nxt[starts + sizes - 1] = starts  # wrap around each face
+    a, b = flat, flat[nxt]
+    key_side = np.minimum(a, b) * nv + np.maximum(a, b)
+    key_edge = np.minimum(e[:, 0], e[:, 1]) * nv + np.maximum(e[:, 0], e[:, 1])
+    order = np.argsort(key_edge, kind="stable")
+    sorted_keys = key_edge[order]
+    pos = np.searchsorted(sorted_keys, key_side)
+    found = pos < len(sorted_keys)
+    found[found] = sorted_keys[pos[found]] == key_side[found]
+    if not found.all():
+        k = int(np.flatnonzero(~found)[0])
+        raise PatternError(
+            f"its side {int(a[k])}-{int(b[k])} is not an edge (faces must be bounded by edges)",
+            source=source, element=f"face {int(face_of[k])}",
+        )
+    edge_of_side = order[pos]
+    # each directed side at most once (two faces on the same side overlap)
+    directed = a * nv + b
+    uniq, first, counts = np.unique(directed, return_index=True, return_counts=True)
+    if (counts > 1).any():
+        d = uniq[counts > 1][0]
+        fs = np.unique(face_of[directed == d])
+        raise PatternError(
+            f"faces {', '.join(map(str, fs.tolist()))} all lie on the same side of edge "
+            f"{int(edge_of_side[first[counts > 1][0]])} ({int(d // nv)}-{int(d % nv)}): "
+            "faces overlap", source=source, element=f"face {int(fs[0])}",
+        )
+    use = np.bincount(edge_of_side, minlength=len(e))
+    if (use > 2).any():
+        j = int(np.flatnonzero(use > 2)[0])
+        fs = np.unique(face_of[edge_of_side == j]).tolist()
+        raise PatternError(
+            f"is a side of {int(use[j])} faces ({fs}); an edge bounds at most two faces",
+            source=source, element=f"edge {j}",
+        )
+    unused = np.flatnonzero(use == 0)
+    if len(unused):
+        j = int(unused[0])
+        p, q = int(e[j, 0]), int(e[j, 1])
+        where = "is a side of no face"
+        if v.ndim == 2 and v.shape[1] >= 2 and (v.shape[1] == 2 or np.ptp(v[:, 2]) == 0):
+            mid = 0.5 * (v[p, :2] + v[q, :2])
+            for k, f in enumerate(faces):
+                if _point_in_polygon(mid, v[f, :2]):
+                    where = f"runs through the interior of face {k}"
+                    break
+        more = f" ({len(unused) - 1} more such edges)" if len(unused) > 1 else ""
+        raise PatternError(
+            f"(vertices {p}-{q}) {where}{more}; faces_vertices must be the faces the edges "
+            "cut the sheet into", source=source, element=f"edge {j}",
+        )
