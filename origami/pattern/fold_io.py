@@ -76,6 +76,7 @@ import itertools
 import json
 import math
 import os
+import reprlib
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -204,6 +205,16 @@ _ANGLE_TYPES = frozenset((int, float, type(None)))
 _LETTERS = frozenset(ASSIGNMENTS) | frozenset(x.lower() for x in ASSIGNMENTS)
 
 
+_REPR = reprlib.Repr()
+_REPR.maxlevel, _REPR.maxlist, _REPR.maxdict, _REPR.maxstring, _REPR.maxother = 3, 6, 4, 30, 30
+
+
+def _brief(x: Any, limit: int) -> str:
+    """A short repr of a value from a file (depth- and length-limited: a value nested
+    thousands deep must not raise RecursionError while being described)."""
+    return _REPR.repr(x)[:limit]
+
+
 def _fast_array(raw: list, dtype, types: frozenset) -> np.ndarray | None:
     """``raw`` (a list of equal-length lists) as an array when every entry has one of
     ``types`` (checked in C, so ``True`` or ``"1"`` never pass); else None (the caller's
@@ -216,6 +227,9 @@ def _fast_array(raw: list, dtype, types: frozenset) -> np.ndarray | None:
         return np.array(raw, dtype=dtype)
     except (ValueError, OverflowError):
         return None
+
+
+_MAX_FLOAT_INT = 2**1023  # integers beyond this overflow float conversion
 
 
 def _is_number(x: Any) -> bool:
@@ -235,7 +249,7 @@ def _all_indices(row: list) -> bool:
     if types == {int}:
         return not row or (-_MAX_INDEX < min(row) and max(row) < _MAX_INDEX)
     return all(
-        _is_number(x) and math.isfinite(x) and float(x).is_integer() and abs(x) < _MAX_INDEX
+        _is_number(x) and abs(x) < _MAX_INDEX and math.isfinite(x) and float(x).is_integer()
         for x in row
     )
 
@@ -256,16 +270,23 @@ def _parse_coords(raw: Any, source: str | None) -> np.ndarray:
     for i, row in enumerate(raw):
         if not isinstance(row, list) or not 2 <= len(row) <= 3:
             raise PatternError(
-                f"coordinates must be an array of 2 or 3 numbers, got {row!r:.80}",
+                f"coordinates must be an array of 2 or 3 numbers, got {_brief(row, 80)}",
                 source=source,
                 element=f"vertex {i}",
             )
         if not _all_numbers(row):
             raise PatternError(
-                f"coordinates must be numbers, got {row!r:.80}",
+                f"coordinates must be numbers, got {_brief(row, 80)}",
                 source=source,
                 element=f"vertex {i}",
             )
+        for x in row:
+            if isinstance(x, int) and not -_MAX_FLOAT_INT < x < _MAX_FLOAT_INT:
+                raise PatternError(
+                    f"coordinate {_brief(x, 40)} is too large for a floating-point number",
+                    source=source,
+                    element=f"vertex {i}",
+                )
         dims.add(len(row))
     if not raw:
         return np.zeros((0, 2))
@@ -300,7 +321,7 @@ def _parse_edges(raw: Any, source: str | None) -> np.ndarray:
         ok = isinstance(row, list) and len(row) == 2 and _all_indices(row)
         if not ok:
             raise PatternError(
-                f"expected a pair [u, v] of vertex indices, got {row!r:.80}",
+                f"expected a pair [u, v] of vertex indices, got {_brief(row, 80)}",
                 source=source,
                 element=f"edge {i}",
             )
@@ -325,7 +346,7 @@ def _parse_assignment(raw: Any, n_edges: int, source: str | None) -> list[str]:
         letter = a.upper() if isinstance(a, str) else None
         if letter not in ASSIGNMENTS:
             raise PatternError(
-                f"unknown assignment {a!r:.40}, expected one of {' '.join(ASSIGNMENTS)}",
+                f"unknown assignment {_brief(a, 40)}, expected one of {' '.join(ASSIGNMENTS)}",
                 source=source,
                 element=f"edge {i}",
             )
@@ -342,7 +363,8 @@ def _parse_angles(raw: Any, n_edges: int, key: str, source: str | None) -> np.nd
         raise PatternError(
             f"{key} has {len(raw)} entries but there are {n_edges} edges", source=source
         )
-    if set(map(type, raw)) <= _ANGLE_TYPES:
+    if set(map(type, raw)) <= _ANGLE_TYPES and not any(
+            type(x) is int and abs(x) > 1000 for x in raw):
         out = np.array(raw, dtype=float)  # None -> NaN
         ok = np.isnan(out) | ((out >= -180.0 - 1e-9) & (out <= 180.0 + 1e-9))
         finite_or_none = np.isfinite(out) | np.array([x is None for x in raw], dtype=bool)
@@ -352,11 +374,12 @@ def _parse_angles(raw: Any, n_edges: int, key: str, source: str | None) -> np.nd
     for i, x in enumerate(raw):
         if x is None:
             out[i] = np.nan
-        elif _is_number(x) and math.isfinite(x) and -180.0 - 1e-9 <= x <= 180.0 + 1e-9:
+        elif _is_number(x) and -180.0 - 1e-9 <= x <= 180.0 + 1e-9:
             out[i] = min(max(float(x), -180.0), 180.0)
         else:
             raise PatternError(
-                f"fold angle must be a number of degrees in [-180, 180] or null, got {x!r:.40}",
+                "fold angle must be a number of degrees in [-180, 180] or null, got "
+                f"{_brief(x, 40)}",
                 source=source,
                 element=f"edge {i}",
             )
@@ -383,7 +406,7 @@ def _parse_faces(raw: Any, n_vertices: int, source: str | None) -> list[list[int
         ok = isinstance(face, list) and _all_indices(face)
         if not ok:
             raise PatternError(
-                f"expected an array of vertex indices, got {face!r:.80}",
+                f"expected an array of vertex indices, got {_brief(face, 80)}",
                 source=source,
                 element=f"face {k}",
             )

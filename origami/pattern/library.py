@@ -19,6 +19,7 @@ name.
 from __future__ import annotations
 
 import math
+import reprlib
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -51,14 +52,28 @@ MAX_LIBRARY_VERTICES = 1_000_000
 def _number(name: str, value) -> float:
     """``value`` as a float, or a one-line PatternError (strings, lists, None...)."""
     if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
-        raise PatternError(f"{name} must be a number, got {value!r}")
+        raise PatternError(f"{name} must be a number, got {reprlib.repr(value)}")
     return float(value)
+
+
+def _number_array(name: str, values) -> np.ndarray:
+    """``values`` as a float array, or a one-line PatternError (ragged, strings...)."""
+    if isinstance(values, str | bytes | dict):
+        raise PatternError(f"{name} must be a list of numbers, got {reprlib.repr(values)}")
+    try:
+        out = np.asarray(values, dtype=float)
+    except (TypeError, ValueError, OverflowError, RecursionError):
+        raise PatternError(f"{name} must be a list of numbers, got "
+                           f"{reprlib.repr(values)}") from None
+    if out.size > MAX_LIBRARY_VERTICES:
+        raise PatternError(f"{name} has {out.size} entries, more than {MAX_LIBRARY_VERTICES}")
+    return out
 
 
 def _positive(name: str, value: float) -> float:
     v = _number(name, value)
     if not math.isfinite(v) or v <= 0:
-        raise PatternError(f"{name} must be a positive finite number, got {value!r}")
+        raise PatternError(f"{name} must be a positive finite number, got {reprlib.repr(value)}")
     return v
 
 
@@ -68,7 +83,7 @@ def _count(name: str, value: int, minimum: int = 1) -> int:
         v = float(value)
         ok = math.isfinite(v) and v == int(v) and v >= minimum
     if not ok:
-        raise PatternError(f"{name} must be an integer >= {minimum}, got {value!r}")
+        raise PatternError(f"{name} must be an integer >= {minimum}, got {reprlib.repr(value)}")
     return int(value)
 
 
@@ -82,7 +97,7 @@ def _budget(vertices: float, what: str) -> None:
 def _letter(name: str, value: str, allowed: Sequence[str] = ASSIGNMENTS) -> str:
     v = str(value).upper()
     if v not in allowed:
-        raise PatternError(f"{name} must be one of {' '.join(allowed)}, got {value!r}")
+        raise PatternError(f"{name} must be one of {' '.join(allowed)}, got {reprlib.repr(value)}")
     return v
 
 
@@ -176,7 +191,7 @@ def _single_vertex(sectors_deg: Sequence[float], letters: Sequence[str], radius:
     and ``k + 1``) is the triangle ``0, k, k+1`` when it is below 180 degrees, else the
     polygon through an extra boundary vertex on the bisector.
     """
-    s = np.asarray(sectors_deg, dtype=float)
+    s = _number_array("sector angles", sectors_deg).reshape(-1)
     n = len(s)
     if not np.isfinite(s).all() or (s <= 0).any():
         raise PatternError(f"sector angles must be positive and finite, got {s.tolist()}")
@@ -239,7 +254,7 @@ def degree4_vertex(
     >>> degree4_vertex((100, 80, 80, 100)).edges_assignment[:4].tolist()
     ['M', 'M', 'V', 'M']
     """
-    s = np.asarray(sector_angles, dtype=float).reshape(-1)
+    s = _number_array("sector_angles", sector_angles).reshape(-1)
     if s.shape != (4,):
         raise PatternError(f"a degree-4 vertex needs 4 sector angles, got {s.tolist()}")
     if assignments is None:
