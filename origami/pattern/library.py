@@ -19,6 +19,7 @@ name.
 from __future__ import annotations
 
 import math
+import reprlib
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -44,23 +45,59 @@ __all__ = [
 
 
 # -- helpers ---------------------------------------------------------------------------
+#: Largest pattern a library function builds (estimated before allocating anything).
+MAX_LIBRARY_VERTICES = 1_000_000
+
+
+def _number(name: str, value) -> float:
+    """``value`` as a float, or a one-line PatternError (strings, lists, None...)."""
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise PatternError(f"{name} must be a number, got {reprlib.repr(value)}")
+    return float(value)
+
+
+def _number_array(name: str, values) -> np.ndarray:
+    """``values`` as a float array, or a one-line PatternError (ragged, strings...)."""
+    if isinstance(values, str | bytes | dict):
+        raise PatternError(f"{name} must be a list of numbers, got {reprlib.repr(values)}")
+    try:
+        out = np.asarray(values, dtype=float)
+    except (TypeError, ValueError, OverflowError, RecursionError):
+        raise PatternError(f"{name} must be a list of numbers, got "
+                           f"{reprlib.repr(values)}") from None
+    if out.size > MAX_LIBRARY_VERTICES:
+        raise PatternError(f"{name} has {out.size} entries, more than {MAX_LIBRARY_VERTICES}")
+    return out
+
+
 def _positive(name: str, value: float) -> float:
-    v = float(value)
+    v = _number(name, value)
     if not math.isfinite(v) or v <= 0:
-        raise PatternError(f"{name} must be a positive finite number, got {value!r}")
+        raise PatternError(f"{name} must be a positive finite number, got {reprlib.repr(value)}")
     return v
 
 
 def _count(name: str, value: int, minimum: int = 1) -> int:
-    if isinstance(value, bool) or int(value) != value or int(value) < minimum:
-        raise PatternError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    ok = not isinstance(value, bool) and isinstance(value, int | float | np.integer | np.floating)
+    if ok:
+        v = float(value)
+        ok = math.isfinite(v) and v == int(v) and v >= minimum
+    if not ok:
+        raise PatternError(f"{name} must be an integer >= {minimum}, got {reprlib.repr(value)}")
     return int(value)
+
+
+def _budget(vertices: float, what: str) -> None:
+    """Refuse a pattern estimated at more than :data:`MAX_LIBRARY_VERTICES` vertices."""
+    if vertices > MAX_LIBRARY_VERTICES:
+        raise PatternError(f"{what} would have about {vertices:.3g} vertices, more than the "
+                           f"limit {MAX_LIBRARY_VERTICES} (MAX_LIBRARY_VERTICES)")
 
 
 def _letter(name: str, value: str, allowed: Sequence[str] = ASSIGNMENTS) -> str:
     v = str(value).upper()
     if v not in allowed:
-        raise PatternError(f"{name} must be one of {' '.join(allowed)}, got {value!r}")
+        raise PatternError(f"{name} must be one of {' '.join(allowed)}, got {reprlib.repr(value)}")
     return v
 
 
@@ -154,7 +191,7 @@ def _single_vertex(sectors_deg: Sequence[float], letters: Sequence[str], radius:
     and ``k + 1``) is the triangle ``0, k, k+1`` when it is below 180 degrees, else the
     polygon through an extra boundary vertex on the bisector.
     """
-    s = np.asarray(sectors_deg, dtype=float)
+    s = _number_array("sector angles", sectors_deg).reshape(-1)
     n = len(s)
     if not np.isfinite(s).all() or (s <= 0).any():
         raise PatternError(f"sector angles must be positive and finite, got {s.tolist()}")
@@ -217,7 +254,7 @@ def degree4_vertex(
     >>> degree4_vertex((100, 80, 80, 100)).edges_assignment[:4].tolist()
     ['M', 'M', 'V', 'M']
     """
-    s = np.asarray(sector_angles, dtype=float).reshape(-1)
+    s = _number_array("sector_angles", sector_angles).reshape(-1)
     if s.shape != (4,):
         raise PatternError(f"a degree-4 vertex needs 4 sector angles, got {s.tolist()}")
     if assignments is None:
@@ -360,7 +397,8 @@ def miura_ori(
     from origami.pattern.geometry import fold_angles
 
     m, n = _count("m", m), _count("n", n)
-    theta = float(fold_angle)
+    _budget((m + 1.0) * (n + 1.0), f"miura_ori(m={m}, n={n})")
+    theta = _number("fold_angle", fold_angle)
     flat = _miura_coords(m, n, 0.0, sector_angle, a, b)
     ref = _miura_coords(m, n, theta if theta > 0 else 45.0, sector_angle, a, b)
     state = _miura_coords(m, n, theta, sector_angle, a, b)
@@ -416,8 +454,9 @@ def yoshimura(m: int = 4, n: int = 2, width: float = 1.0, angle: float = 30.0) -
     (10, 10)
     """
     m, n = _count("m", m), _count("n", n)
+    _budget((2.0 * m + 1.0) * (n + 1.0), f"yoshimura(m={m}, n={n})")
     w = _positive("width", width)
-    ang = float(angle)
+    ang = _number("angle", angle)
     if not 0.0 < ang < 90.0:
         raise PatternError(f"angle must be in (0, 90) degrees, got {angle!r}")
     h = w / 2 * math.tan(math.radians(ang))
@@ -489,8 +528,9 @@ def kresling(
     (21, 24, 12)
     """
     ns, nt = _count("n_sides", n_sides, 3), _count("n_storeys", n_storeys)
+    _budget((ns + 1.0) * (nt + 1.0), f"kresling(n_sides={ns}, n_storeys={nt})")
     s, h = _positive("side", side), _positive("height", height)
-    sh = float(shift)
+    sh = _number("shift", shift)
     if not math.isfinite(sh):
         raise PatternError(f"shift must be finite, got {shift!r}")
     w = ns + 1
@@ -637,6 +677,7 @@ def triangulated_grid(
     """
     n = _count("n", n)
     m = n if m is None else _count("m", m)
+    _budget((m + 1.0) * (n + 1.0), f"triangulated_grid(n={n}, m={m})")
     h = _positive("size", size)
     letter = _letter("assignment", assignment, ("M", "V", "F", "U", "J"))
     if diagonal not in ("alternate", "right", "left"):
@@ -697,6 +738,7 @@ def random_triangulated_disk(
     from scipy.spatial import Delaunay
 
     npt = _count("n_points", n_points, 3)
+    _budget(float(npt), f"random_triangulated_disk(n_points={npt})")
     r = _positive("radius", radius)
     letter = _letter("assignment", assignment, ("M", "V", "F", "U", "J"))
     rng = np.random.default_rng(seed)
@@ -756,5 +798,7 @@ triangulated_grid, waterbomb_vertex, yoshimura
                            f"{', '.join(sorted(LIBRARY))}") from None
     try:
         return fn(**params)
-    except TypeError as exc:
+    except PatternError as exc:
         raise PatternError(f"library pattern {name!r}: {exc}") from None
+    except (TypeError, ValueError, OverflowError) as exc:  # a parameter of a wrong type
+        raise PatternError(f"library pattern {name!r}: bad parameter: {exc}") from None
