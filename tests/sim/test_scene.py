@@ -456,3 +456,52 @@ def test_simulate_duration_inf_exit_2(tmp_path, capsys):
                           str(tmp_path / "out"), "--no-render"], capsys)
         assert code == 2 and "duration" in err and "\n" not in err, (bad, err)
     assert not (tmp_path / "out").exists()
+
+
+# ----------------------------------------------------------------------------- one declaration
+def test_a_new_section_needs_only_its_declaration():
+    """A section declared with ``spec`` fields is read, refused, written, documented and
+    exposed as JSON Schema by the generic machinery, with no other code."""
+    import dataclasses
+
+    from origami.sim.scene import spec
+    from origami.sim.scene.docs import _json_section, _rows
+    from origami.sim.scene.dump import dump_section
+    from origami.sim.scene.fields import Checker
+    from origami.sim.scene.load import parse_section
+
+    @dataclasses.dataclass(frozen=True)
+    class LoadingSpec:
+        force: float = spec(1.0, kind="number", lo=0.0, hi=10.0, unit="N",
+                            label="applied force", doc="force on the tip")
+        mode: str = spec("push", kind="choice", choices=("push", "pull"), label="mode",
+                         doc="direction")
+        cycles: int = spec(1, kind="integer", lo=1, hi=100, label="cycles", doc="cycles")
+        point: tuple = spec((0.0, 0.0, 0.0), kind="vector", lo=-1.0, hi=1.0, unit="m",
+                            label="load point", doc="where")
+
+    ck = Checker(None)
+    assert LoadingSpec(**parse_section(ck, LoadingSpec, {}, "loading")) == LoadingSpec()
+    got = LoadingSpec(**parse_section(ck, LoadingSpec, {"force": 2, "cycles": 3.0},
+                                      "loading"))
+    assert (got.force, got.cycles, got.mode) == (2.0, 3, "push")
+    for bad, key, phrase in (({"force": 11}, "loading.force", "applied force must be"),
+                             ({"cycles": math.nan}, "loading.cycles", "integer"),
+                             ({"mode": "twist"}, "loading.mode", "'pull'"),
+                             ({"point": [0, 0, 2]}, "loading.point[2]", "load point"),
+                             ({"forse": 1}, "loading.forse", "accepted keys: force")):
+        with pytest.raises(SceneError) as info:
+            parse_section(ck, LoadingSpec, bad, "loading")
+        assert info.value.key == key and phrase in str(info.value), str(info.value)
+    d = dump_section(got, LoadingSpec)
+    assert d == {"force": 2.0, "mode": "push", "cycles": 3, "point": [0.0, 0.0, 0.0]}
+    assert LoadingSpec(**parse_section(ck, LoadingSpec, d, "loading")) == got
+    rows = []
+    _rows(LoadingSpec, "loading.", rows)
+    assert [r.key for r in rows] == ["loading.force", "loading.mode", "loading.cycles",
+                                     "loading.point"]
+    assert rows[0].unit == "N" and rows[0].accepted == "in [0, 10]"
+    js = _json_section(LoadingSpec)
+    assert js["properties"]["force"]["maximum"] == 10.0
+    assert js["properties"]["mode"]["enum"] == ["push", "pull"]
+    assert js["additionalProperties"] is False

@@ -22,7 +22,7 @@ from typing import Any
 
 from origami.atomic import atomic_write_text
 from origami.sim.scene.fields import Meta, field_default, has_default, schema_fields
-from origami.sim.scene.schema import SCHEMA_VERSION, Scene
+from origami.sim.scene.schema import SCHEMA_VERSION, STRING_SHORTHANDS, Scene
 from origami.sim.scene.signals import SIGNAL_PARAMS
 
 __all__ = ["SchemaRow", "scene_json_schema", "scene_markdown", "schema_rows", "schema_table",
@@ -195,10 +195,13 @@ def _json_value(m: Meta) -> dict:
             out["minItems"], out["maxItems"] = min(sizes), max(sizes)
     elif m.kind == "section":
         out = _json_section(m.cls)
+        if m.cls in STRING_SHORTHANDS:
+            out = {"anyOf": [{"type": "string"}, out]}
     elif m.kind == "list":
         out = {"type": "array", "items": _json_section(m.cls)}
     else:  # map
-        item = _json_section(m.cls) if m.cls is not None else _json_value(m.item)
+        item = (_json_value(Meta(kind="section", cls=m.cls)) if m.cls is not None
+                else _json_value(m.item))
         out = {"type": "object", "additionalProperties": item,
                "propertyNames": {"pattern": "^([0-9]+|all)$" if m.all_key else "^[0-9]+$"}}
     if m.auto:
@@ -206,12 +209,19 @@ def _json_value(m: Meta) -> dict:
     return out
 
 
+def _optional_section(f, m: Meta, s: dict) -> dict:
+    """An optional section (default None, e.g. ground) also takes true / false."""
+    if m.kind == "section" and has_default(f, m) and field_default(f, m) is None:
+        return {"anyOf": [{"type": "boolean"}, s]}
+    return s
+
+
 def _json_section(cls: type) -> dict:
     props: dict[str, Any] = {}
     required = []
     for f, m, dk in schema_fields(cls):
         head, _, rest = dk.partition(".")
-        s = _json_value(m)
+        s = _optional_section(f, m, _json_value(m))
         if m.label:
             s["title"] = m.label
         if m.doc:
@@ -250,8 +260,6 @@ def scene_json_schema() -> dict:
     out = {"$schema": "https://json-schema.org/draft/2020-12/schema",
            "$id": f"https://origami.invalid/scene-v{SCHEMA_VERSION}.schema.json",
            "title": "origami scene", **_json_section(Scene)}
-    out["properties"]["pattern"] = {"anyOf": [{"type": "string"}, out["properties"]["pattern"]]}
-    out["properties"]["ground"] = {"anyOf": [{"type": "boolean"}, out["properties"]["ground"]]}
     return out
 
 

@@ -25,9 +25,9 @@ from origami.sim.scene.patterns import load_pattern
 from origami.sim.scene.schema import (
     RECORDABLE,
     SCHEMA_VERSION,
+    STRING_SHORTHANDS,
     ActuatorSpec,
     FoldSpec,
-    GroundSpec,
     JointSpec,
     ObjectSpec,
     PatternSource,
@@ -77,8 +77,7 @@ def parse_section(ck: Checker, cls: type, x: Any, key: str, *,
     dict
         ``{attribute: value}`` for every schema field; pass to ``cls(**values)``.
     """
-    if cls in SHORTHANDS:
-        x = SHORTHANDS[cls](x)
+    x = _expand(cls, x)
     fields = schema_fields(cls)
     heads: dict[str, list[str]] = {}
     for _, m, dk in fields:
@@ -116,11 +115,13 @@ def _read(ck: Checker, f: dataclasses.Field, m: Meta, raw: Any, k: str, doc: dic
     if m.kind == "custom":
         return CUSTOM[m.parse](ck, raw, k, m)
     if m.kind == "section":
-        if raw is False and field_default(f, m) is None:
-            return None
+        if isinstance(raw, bool) and field_default(f, m) is None:  # ground = true/false
+            if not raw:
+                return None
+            raw = {}
         vals = parse_section(ck, m.cls, raw, k)
         if isinstance(field_default(f, m), dict):  # stored as the dict of the keys given
-            given = SHORTHANDS.get(m.cls, lambda y: y)(raw)
+            given = _expand(m.cls, raw)
             return {n: v for n, v in vals.items() if n in given}
         return m.cls(**vals)
     if m.kind == "list":
@@ -221,13 +222,10 @@ CUSTOM: dict[str, Callable[[Checker, Any, str, Meta], Any]] = {
     "joint_axes": _identity, "object_size": _identity, "object_mesh": _identity,
 }
 
-#: Shorthand documents: a pattern given as a path string, a fold model as its name,
-#: ``ground = true``.
-SHORTHANDS: dict[type, Callable[[Any], Any]] = {
-    PatternSource: lambda p: {"file": p} if isinstance(p, str) else p,
-    FoldSpec: lambda f: {"model": f} if isinstance(f, str) else f,
-    GroundSpec: lambda g: {} if g is True else g,
-}
+def _expand(cls: type, x: Any) -> Any:
+    """A bare string given for a section in :data:`STRING_SHORTHANDS` as its table."""
+    key = STRING_SHORTHANDS.get(cls)
+    return {key: x} if key is not None and isinstance(x, str) else x
 
 
 # ----------------------------------------------------------------------------- section rules

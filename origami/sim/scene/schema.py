@@ -22,7 +22,7 @@ __all__ = [
     "ActuatorSpec", "ContactSpec", "DEFAULT_FACE_RIGIDITY", "FoldSpec", "GroundSpec",
     "JointSpec", "MAX_GRAVITY", "MAX_LENGTH", "MAX_MESH_TRIANGLES", "MAX_PATTERN_VERTICES",
     "MaterialSpec", "MeshOptions", "ObjectSpec", "PatternSource", "RECORDABLE",
-    "SCHEMA_VERSION", "Scene", "ShapeSpec", "SimOptions",
+    "SCHEMA_VERSION", "STRING_SHORTHANDS", "Scene", "ShapeSpec", "SimOptions",
 ]
 
 SCHEMA_VERSION = 1
@@ -363,6 +363,12 @@ class SimOptions:
                                    unit="m/s", label="instability speed",
                                    doc="vertex speed that counts as instability (auto)")
 
+
+#: Sections that may be given as a bare string: the value of this key (``pattern =
+#: "sheet.fold"`` is ``pattern.file``; ``folds.default = "free"`` is its ``model``).  An
+#: optional section (default None, such as ``ground``) also takes ``true`` (defaults) and
+#: ``false`` (none).
+STRING_SHORTHANDS: dict[type, str] = {PatternSource: "file", FoldSpec: "model"}
 
 # ----------------------------------------------------------------------------- scene
 _SECTIONS_BY_DICT = ("sim", "material", "contact", "shape")
