@@ -12,8 +12,8 @@ class                      raised for                                          w
 :class:`OrigamiError`      base; ``key`` = document key path, ``element`` =    all
                            pattern element (``"edge 12"``), ``source`` = file
 :class:`PatternError`      malformed crease pattern file or arrays             ``element``
-:class:`SceneError`        a wrong value in a scene document                   ``key``
-:class:`DocumentError`     a JSON/TOML document that cannot be read at all     ``source``
+:class:`SceneError`        a wrong value in a scene document, or a scene file  ``key``
+                           that cannot be read (``source``)
 :class:`KinematicsError`   a kinematic computation without a trustworthy       --
                            answer
 :class:`SimulationError`   an unstable or failed run                           ``step``
@@ -35,7 +35,7 @@ Examples
 
 from __future__ import annotations
 
-__all__ = ["DocumentError", "KinematicsError", "OrigamiError", "PatternError", "SceneError",
+__all__ = ["KinematicsError", "OrigamiError", "PatternError", "SceneError",
            "SimulationError"]
 
 
@@ -98,14 +98,6 @@ class SceneError(OrigamiError, ValueError):
     def __init__(self, message: str, *, key: str | None = None, source: str | None = None,
                  element: str | None = None):
         super().__init__(message, key=key, source=source, element=element)
-
-
-class DocumentError(SceneError):
-    """A JSON/TOML document cannot be read (not UTF-8, invalid, too deep, not a table).
-
-    A :class:`SceneError` so that callers catching scene errors also catch unreadable scene
-    files; :func:`origami.documents.read_document` raises the class its caller chooses.
-    """
 
 
 class KinematicsError(OrigamiError, ValueError):
