@@ -505,3 +505,20 @@ def test_a_new_section_needs_only_its_declaration():
     assert js["properties"]["force"]["maximum"] == 10.0
     assert js["properties"]["mode"]["enum"] == ["push", "pull"]
     assert js["additionalProperties"] is False
+
+
+def test_vertex_estimate_bounds_every_library_pattern():
+    """The size estimate that guards pattern.params is checked against the patterns built."""
+    import inspect
+
+    from origami.pattern.library import LIBRARY
+    from origami.sim.scene.patterns import estimate_vertices
+
+    for name, func in LIBRARY.items():
+        counts = [n for n, p in inspect.signature(func).parameters.items()
+                  if type(p.default) is int and n != "seed"]
+        for k in (5, 12):
+            kw = {n: k for n in counts}
+            cp = func(**kw)
+            est = estimate_vertices(func, kw)
+            assert cp.num_vertices <= 1.25 * est + 20, (name, kw, cp.num_vertices, est)

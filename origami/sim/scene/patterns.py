@@ -11,6 +11,7 @@ and a remedy, before anything large is allocated.
 from __future__ import annotations
 
 import inspect
+import math
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -22,7 +23,7 @@ from origami.pattern.model import CreasePattern
 from origami.sim.scene.fields import Checker, show
 from origami.sim.scene.schema import MAX_MESH_TRIANGLES, MAX_PATTERN_VERTICES, PatternSource
 
-__all__ = ["load_pattern"]
+__all__ = ["estimate_vertices", "load_pattern"]
 
 
 def _library_call(ck: Checker, src: PatternSource) -> CreasePattern:
@@ -33,13 +34,11 @@ def _library_call(ck: Checker, src: PatternSource) -> CreasePattern:
         raise ck.err("pattern.library", f"unknown pattern {show(src.library)}; available: "
                      f"{', '.join(sorted(LIBRARY))}")
     params = inspect.signature(func).parameters
-    estimate = 1
-    for name, value in src.params.items():
-        key = f"pattern.params.{name}"
+    for name in src.params:
         if name not in params:
-            raise ck.err(key, f"unknown parameter of {src.library}; accepted: "
-                         f"{', '.join(params)}")
-        estimate *= _check_param(ck, value, params[name].default, key)
+            raise ck.err(f"pattern.params.{name}", f"unknown parameter of {src.library}; "
+                         f"accepted: {', '.join(params)}")
+    estimate = estimate_vertices(func, src.params, ck)
     if estimate > MAX_PATTERN_VERTICES:
         raise ck.err("pattern.params", f"{src.library} with these parameters would have about "
                      f"{estimate:.3g} vertices, more than the {MAX_PATTERN_VERTICES} accepted "
@@ -48,6 +47,42 @@ def _library_call(ck: Checker, src: PatternSource) -> CreasePattern:
         return func(**src.params)
     except TypeError as exc:
         raise ck.err("pattern.params", f"wrong parameters for {src.library}: {exc}") from None
+
+
+def estimate_vertices(func, params: Mapping, ck: Checker | None = None) -> int:
+    """Vertex count of ``func(**params)`` estimated from its parameters, checking each
+    against the type of its default (a :class:`Checker` reports wrong ones).
+
+    The product, over the parameters given or defaulted, of ``count + 1`` for integers
+    and ``len + 1`` for lists; a count left to None (``triangulated_grid``'s ``m``, which
+    then equals ``n``) gets the largest factor.  For every library pattern the true count
+    is within 1.25 x the estimate plus a constant (tests/sim/test_scene.py).
+
+    >>> from origami.pattern.library import miura_ori
+    >>> estimate_vertices(miura_ori, {"m": 20, "n": 20}), miura_ori(m=20, n=20).num_vertices
+    (441, 441)
+    """
+    ck = ck or Checker(None)
+    factors, unknown = [], 0
+    for name, p in inspect.signature(func).parameters.items():
+        default = None if p.default is inspect.Parameter.empty else p.default
+        if name in params:
+            factors.append(_check_param(ck, params[name], default, f"pattern.params.{name}"))
+        elif default is None:
+            unknown += 1
+        else:
+            factors.append(_default_factor(name, default))
+    return math.prod(factors) * max(factors, default=1) ** unknown
+
+
+def _default_factor(name: str, default: Any) -> int:
+    if isinstance(default, bool) or name == "seed":
+        return 1
+    if isinstance(default, int):
+        return default + 1
+    if isinstance(default, list | tuple):
+        return len(default) + 1
+    return 1
 
 
 def _check_param(ck: Checker, value: Any, default: Any, key: str) -> int:

@@ -30,7 +30,8 @@ SCHEMA_VERSION = 1
 RECORDABLE = ("positions", "fold_angles", "strain", "flatness", "contacts", "energy", "objects",
               "ctrl")
 #: Largest number of pattern vertices a ``pattern.library`` call may build, estimated from
-#: its parameters before it runs (the product of ``count + 1`` over its integer parameters,
+#: its parameters before it runs (:func:`~origami.sim.scene.patterns.estimate_vertices`:
+#: the product of ``count + 1`` over its integer parameters,
 #: ``len + 1`` over its lists): far above what a simulation can run, far below an
 #: allocation that exhausts memory.
 MAX_PATTERN_VERTICES = 200_000
