@@ -55,8 +55,8 @@ def _default_text(f, m: Meta) -> str:
     if not has_default(f, m):
         return ""
     d = field_default(f, m)
-    if d is None:
-        return m.auto or "none"
+    if d is None:  # "none", or filled in by a rule (actuator names act<i>)
+        return m.auto or ("" if f.default is dataclasses.MISSING else "none")
     if dataclasses.is_dataclass(d) or (isinstance(d, dict) and not d) or d == ():
         return ""
     if isinstance(d, tuple):
@@ -82,6 +82,8 @@ def _accepted(m: Meta) -> str:
         if m.auto:
             rng = f"{rng} or {m.auto!r}" if rng else repr(m.auto)
         return rng
+    if m.kind == "custom" and (m.lo is not None or m.hi is not None):
+        return f"each {m.range_text()}"
     return ""
 
 
