@@ -101,7 +101,7 @@ def parse_section(ck: Checker, cls: type, x: Any, key: str, *,
         if not present:
             if m.required:
                 hint = f": {m.required}" if isinstance(m.required, str) else ""
-                raise ck.err(k, f"is required{hint}")
+                raise ck.err(k, f"{m.label + ' ' if m.label else ''}is required{hint}")
             values[f.name] = None if default is _NOTHING else default
             continue
         values[f.name] = _read(ck, f, m, raw, k, doc)
@@ -197,7 +197,7 @@ def _signal(ck: Checker, s: Any, key: str, m: Meta) -> Signal:
         k = f"{key}.{name}"
         if name not in s:
             if pm.required:
-                raise ck.err(k, f"is required for a {kind} signal")
+                raise ck.err(k, f"{pm.label} is required for a {kind} signal")
             p[name] = pm.missing
             continue
         p[name] = ck.value(pm, s[name], k)
@@ -249,7 +249,8 @@ def _rule_fold(ck: Checker, doc: dict, values: dict, key: str, index) -> None:
     if model == "free" and extra:
         raise ck.err(f"{key}.{extra[0]}", 'does not apply to model "free"')
     if model == "spring" and "stiffness" not in doc:
-        raise ck.err(f"{key}.stiffness", 'is required for model "spring" (N m/rad, >= 0)')
+        raise ck.err(f"{key}.stiffness", 'fold stiffness is required for model "spring" '
+                     '(N m/rad, >= 0)')
 
 
 def _rule_joint(ck: Checker, j: dict, values: dict, key: str, index) -> None:
@@ -295,10 +296,10 @@ def _rule_actuator(ck: Checker, a: dict, values: dict, key: str, index) -> None:
         raise ck.err(f"{key}.name", "actuator name must be a non-empty string, got ''")
     kind = values["kind"]
     if kind == "position" and values["kp"] is None:
-        raise ck.err(f"{key}.kp", "is required for a position servo (N/m, > 0)")
+        raise ck.err(f"{key}.kp", "position gain is required for a position servo (N/m, > 0)")
     if kind == "velocity":
         if values["kv"] is None:
-            raise ck.err(f"{key}.kv", "is required for a velocity servo (N s/m, > 0)")
+            raise ck.err(f"{key}.kv", "velocity gain is required for a velocity servo (N s/m, > 0)")
         if not values["kv"] > 0:
             raise ck.err(f"{key}.kv", f"velocity gain must be > 0, got {show(a['kv'])}")
     for k in ("kp", "kv"):
