@@ -158,7 +158,8 @@ def scene_markdown() -> str:
         "",
         "A scene is a JSON or TOML document read by `origami.sim.scene.load_scene`. Lengths "
         "are in metres, masses in kg, angles in degrees, times in seconds. Only `version` and "
-        "`pattern` are required; a JSON `null` is the same as leaving an optional key out. A wrong value is refused with one line naming its key path "
+        "`pattern` are required; a JSON `null` is the same as leaving an optional key out. "
+        "A wrong value is refused with one line naming its key path "
         "(`joints[2].axis: ...`). The same declaration gives the JSON Schema "
         "(`origami.sim.scene.scene_json_schema()`, file "
         "`origami/data/schema/scene.schema.json`).",
