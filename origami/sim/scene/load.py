@@ -25,9 +25,9 @@ from origami.sim.scene.patterns import load_pattern
 from origami.sim.scene.schema import (
     RECORDABLE,
     SCHEMA_VERSION,
+    STRING_SHORTHANDS,
     ActuatorSpec,
     FoldSpec,
-    GroundSpec,
     JointSpec,
     ObjectSpec,
     PatternSource,
@@ -77,8 +77,7 @@ def parse_section(ck: Checker, cls: type, x: Any, key: str, *,
     dict
         ``{attribute: value}`` for every schema field; pass to ``cls(**values)``.
     """
-    if cls in SHORTHANDS:
-        x = SHORTHANDS[cls](x)
+    x = _expand(cls, x)
     fields = schema_fields(cls)
     heads: dict[str, list[str]] = {}
     for _, m, dk in fields:
@@ -102,7 +101,7 @@ def parse_section(ck: Checker, cls: type, x: Any, key: str, *,
         if not present:
             if m.required:
                 hint = f": {m.required}" if isinstance(m.required, str) else ""
-                raise ck.err(k, f"is required{hint}")
+                raise ck.err(k, f"{m.label + ' ' if m.label else ''}is required{hint}")
             values[f.name] = None if default is _NOTHING else default
             continue
         values[f.name] = _read(ck, f, m, raw, k, doc)
@@ -116,11 +115,13 @@ def _read(ck: Checker, f: dataclasses.Field, m: Meta, raw: Any, k: str, doc: dic
     if m.kind == "custom":
         return CUSTOM[m.parse](ck, raw, k, m)
     if m.kind == "section":
-        if raw is False and field_default(f, m) is None:
-            return None
+        if isinstance(raw, bool) and field_default(f, m) is None:  # ground = true/false
+            if not raw:
+                return None
+            raw = {}
         vals = parse_section(ck, m.cls, raw, k)
         if isinstance(field_default(f, m), dict):  # stored as the dict of the keys given
-            given = SHORTHANDS.get(m.cls, lambda y: y)(raw)
+            given = _expand(m.cls, raw)
             return {n: v for n, v in vals.items() if n in given}
         return m.cls(**vals)
     if m.kind == "list":
@@ -196,7 +197,7 @@ def _signal(ck: Checker, s: Any, key: str, m: Meta) -> Signal:
         k = f"{key}.{name}"
         if name not in s:
             if pm.required:
-                raise ck.err(k, f"is required for a {kind} signal")
+                raise ck.err(k, f"{pm.label} is required for a {kind} signal")
             p[name] = pm.missing
             continue
         p[name] = ck.value(pm, s[name], k)
@@ -221,13 +222,10 @@ CUSTOM: dict[str, Callable[[Checker, Any, str, Meta], Any]] = {
     "joint_axes": _identity, "object_size": _identity, "object_mesh": _identity,
 }
 
-#: Shorthand documents: a pattern given as a path string, a fold model as its name,
-#: ``ground = true``.
-SHORTHANDS: dict[type, Callable[[Any], Any]] = {
-    PatternSource: lambda p: {"file": p} if isinstance(p, str) else p,
-    FoldSpec: lambda f: {"model": f} if isinstance(f, str) else f,
-    GroundSpec: lambda g: {} if g is True else g,
-}
+def _expand(cls: type, x: Any) -> Any:
+    """A bare string given for a section in :data:`STRING_SHORTHANDS` as its table."""
+    key = STRING_SHORTHANDS.get(cls)
+    return {key: x} if key is not None and isinstance(x, str) else x
 
 
 # ----------------------------------------------------------------------------- section rules
@@ -251,7 +249,8 @@ def _rule_fold(ck: Checker, doc: dict, values: dict, key: str, index) -> None:
     if model == "free" and extra:
         raise ck.err(f"{key}.{extra[0]}", 'does not apply to model "free"')
     if model == "spring" and "stiffness" not in doc:
-        raise ck.err(f"{key}.stiffness", 'is required for model "spring" (N m/rad, >= 0)')
+        raise ck.err(f"{key}.stiffness", 'fold stiffness is required for model "spring" '
+                     '(N m/rad, >= 0)')
 
 
 def _rule_joint(ck: Checker, j: dict, values: dict, key: str, index) -> None:
@@ -297,10 +296,10 @@ def _rule_actuator(ck: Checker, a: dict, values: dict, key: str, index) -> None:
         raise ck.err(f"{key}.name", "actuator name must be a non-empty string, got ''")
     kind = values["kind"]
     if kind == "position" and values["kp"] is None:
-        raise ck.err(f"{key}.kp", "is required for a position servo (N/m, > 0)")
+        raise ck.err(f"{key}.kp", "position gain is required for a position servo (N/m, > 0)")
     if kind == "velocity":
         if values["kv"] is None:
-            raise ck.err(f"{key}.kv", "is required for a velocity servo (N s/m, > 0)")
+            raise ck.err(f"{key}.kv", "velocity gain is required for a velocity servo (N s/m, > 0)")
         if not values["kv"] > 0:
             raise ck.err(f"{key}.kv", f"velocity gain must be > 0, got {show(a['kv'])}")
     for k in ("kp", "kv"):

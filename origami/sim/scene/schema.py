@@ -22,7 +22,7 @@ __all__ = [
     "ActuatorSpec", "ContactSpec", "DEFAULT_FACE_RIGIDITY", "FoldSpec", "GroundSpec",
     "JointSpec", "MAX_GRAVITY", "MAX_LENGTH", "MAX_MESH_TRIANGLES", "MAX_PATTERN_VERTICES",
     "MaterialSpec", "MeshOptions", "ObjectSpec", "PatternSource", "RECORDABLE",
-    "SCHEMA_VERSION", "Scene", "ShapeSpec", "SimOptions",
+    "SCHEMA_VERSION", "STRING_SHORTHANDS", "Scene", "ShapeSpec", "SimOptions",
 ]
 
 SCHEMA_VERSION = 1
@@ -30,7 +30,8 @@ SCHEMA_VERSION = 1
 RECORDABLE = ("positions", "fold_angles", "strain", "flatness", "contacts", "energy", "objects",
               "ctrl")
 #: Largest number of pattern vertices a ``pattern.library`` call may build, estimated from
-#: its parameters before it runs (the product of ``count + 1`` over its integer parameters,
+#: its parameters before it runs (:func:`~origami.sim.scene.patterns.estimate_vertices`:
+#: the product of ``count + 1`` over its integer parameters,
 #: ``len + 1`` over its lists): far above what a simulation can run, far below an
 #: allocation that exhausts memory.
 MAX_PATTERN_VERTICES = 200_000
@@ -363,6 +364,12 @@ class SimOptions:
                                    unit="m/s", label="instability speed",
                                    doc="vertex speed that counts as instability (auto)")
 
+
+#: Sections that may be given as a bare string: the value of this key (``pattern =
+#: "sheet.fold"`` is ``pattern.file``; ``folds.default = "free"`` is its ``model``).  An
+#: optional section (default None, such as ``ground``) also takes ``true`` (defaults) and
+#: ``false`` (none).
+STRING_SHORTHANDS: dict[type, str] = {PatternSource: "file", FoldSpec: "model"}
 
 # ----------------------------------------------------------------------------- scene
 _SECTIONS_BY_DICT = ("sim", "material", "contact", "shape")
