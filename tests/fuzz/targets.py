@@ -33,10 +33,11 @@ def decode(x):
 
 
 def encode(x):
+    """Raw bytes (an input, or one request of a GUI input list) as ``{"__bytes__": b64}``."""
     if isinstance(x, bytes | bytearray):
         return {"__bytes__": base64.b64encode(bytes(x)).decode()}
-    if isinstance(x, list):
-        return [encode(v) for v in x]
+    if isinstance(x, list) and any(isinstance(v, bytes | bytearray) for v in x):
+        return [encode(v) if isinstance(v, bytes | bytearray) else v for v in x]
     return x
 
 
@@ -194,7 +195,7 @@ def run_gui(requests) -> None:
         req = decode(req)
         try:
             body = req if isinstance(req, bytes) else json.dumps(req).encode()
-        except (ValueError, RecursionError):
+        except (ValueError, TypeError, RecursionError):
             continue  # (not expressible as JSON text by this client)
         r = client.post("/api/edit", content=body, headers={"content-type": "application/json"})
         if r.status_code >= 500:
