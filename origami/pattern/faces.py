@@ -47,7 +47,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from origami.errors import PatternError
-from origami.pattern.model import CreasePattern
+from origami.pattern.model import CreasePattern, short_list
 
 __all__ = [
     "FACE_FOLD_ASSIGNMENTS",
@@ -751,7 +751,8 @@ def face_at_point(cp: CreasePattern, point, *, atol: float | None = None) -> lis
     f0 = int(min(hits, key=lambda w: pf.walk_area[w]))  # innermost
     if pf.is_hole[f0]:
         raise PatternError(f"{label} is outside the sheet (in a hole bounded by edges "
-                           f"{sorted(set(pf.walk_edges(f0).tolist()))})", source=cp.source)
+                           f"{short_list(sorted(set(pf.walk_edges(f0).tolist())))})",
+                           source=cp.source)
     return _smallest_fold_cycle(cp, pf, f0, label)
 
 

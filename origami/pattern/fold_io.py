@@ -85,7 +85,7 @@ import numpy as np
 
 from origami.atomic import atomic_write_text
 from origami.errors import PatternError
-from origami.pattern.model import ASSIGNMENTS, CreasePattern, validate_arrays
+from origami.pattern.model import ASSIGNMENTS, CreasePattern, short_list, validate_arrays
 
 __all__ = [
     "DIGEST_KEY",
@@ -417,7 +417,7 @@ def _parse_faces(raw: Any, n_vertices: int, source: str | None) -> list[list[int
             )
         if min(f) < 0 or max(f) >= n_vertices:
             raise PatternError(
-                f"refers to a vertex outside 0..{n_vertices - 1}: {f}",
+                f"refers to a vertex outside 0..{n_vertices - 1}: {short_list(f)}",
                 source=source,
                 element=f"face {k}",
             )

@@ -26,7 +26,7 @@ import numpy as np
 
 from origami.errors import PatternError
 from origami.pattern.faces import _unique
-from origami.pattern.model import ASSIGNMENTS, CreasePattern
+from origami.pattern.model import ASSIGNMENTS, CreasePattern, short_list
 
 __all__ = [
     "LIBRARY",
@@ -194,7 +194,8 @@ def _single_vertex(sectors_deg: Sequence[float], letters: Sequence[str], radius:
     s = _number_array("sector angles", sectors_deg).reshape(-1)
     n = len(s)
     if not np.isfinite(s).all() or (s <= 0).any():
-        raise PatternError(f"sector angles must be positive and finite, got {s.tolist()}")
+        raise PatternError("sector angles must be positive and finite, got "
+                           f"{short_list(s.tolist())}")
     if abs(s.sum() - 360.0) > 1e-9 * 360:
         raise PatternError(f"sector angles must sum to 360 degrees, got {s.sum():.12g}")
     r = _positive("radius", radius)
@@ -256,7 +257,8 @@ def degree4_vertex(
     """
     s = _number_array("sector_angles", sector_angles).reshape(-1)
     if s.shape != (4,):
-        raise PatternError(f"a degree-4 vertex needs 4 sector angles, got {s.tolist()}")
+        raise PatternError("a degree-4 vertex needs 4 sector angles, got "
+                           f"{short_list(s.tolist())}")
     if assignments is None:
         k = int(np.argmin(s))
         letters = ["M"] * 4

@@ -39,6 +39,21 @@ ASSIGNMENTS = ("B", "M", "V", "F", "U", "C", "J")
 FOLD_ASSIGNMENTS = ("M", "V", "F", "U", "J")
 
 
+def short_list(seq, limit: int = 12) -> str:
+    """``seq`` as a list for a message, cut after ``limit`` entries with the count of the
+    rest (a face of 10^5 vertices must not make a 900 KB message).
+
+    Examples
+    --------
+    >>> short_list(range(3)), short_list(range(20), 4)
+    ('[0, 1, 2]', '[0, 1, 2, 3, ... (16 more)]')
+    """
+    items = [int(x) if isinstance(x, int | np.integer) else x for x in list(seq)]
+    if len(items) <= limit:
+        return str(items)
+    return str(items[:limit])[:-1] + f", ... ({len(items) - limit} more)]"
+
+
 #: Largest coordinate magnitude a pattern may have: squared lengths and areas of a pattern
 #: this large stay far below the float maximum (1.8e308).
 MAX_COORDINATE = 1e100
@@ -374,11 +389,11 @@ def validate_arrays(
                 )
             if any(x < 0 or x >= nv for x in face):
                 raise PatternError(
-                    f"refers to a vertex outside 0..{nv - 1}: {list(face)}",
+                    f"refers to a vertex outside 0..{nv - 1}: {short_list(face)}",
                     source=source,
                     element=f"face {k}",
                 )
             if len(set(face)) != len(face):
                 raise PatternError(
-                    f"repeats a vertex: {list(face)}", source=source, element=f"face {k}"
+                    f"repeats a vertex: {short_list(face)}", source=source, element=f"face {k}"
                 )

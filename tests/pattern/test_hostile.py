@@ -249,3 +249,16 @@ def test_pattern_cli_bad_parameter_is_one_line_exit_2(value):
 def test_summary_of_refusal_is_json_safe():
     """An error message is plain text: nothing here writes NaN into JSON."""
     json.dumps({"ok": True}, allow_nan=False)
+
+
+def test_huge_face_gives_a_short_message():
+    """A face of 10^5 vertices with a bad index: before, the message listed the whole face
+    (900 KB); now the list is cut with the count of the rest."""
+    n = 100_000
+    a = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    doc = {"vertices_coords": np.column_stack([np.cos(a), np.sin(a)]).tolist(),
+           "edges_vertices": [[i, (i + 1) % n] for i in range(n)],
+           "edges_assignment": ["B"] * n, "faces_vertices": [[*range(n), n + 5]]}
+    with pytest.raises(PatternError, match=r"\.\.\. \(99989 more\)\]$") as info:
+        fold_to_pattern(doc)
+    assert len(str(info.value)) < 300
