@@ -6,8 +6,13 @@ miss each other's endpoints by a rounding error.  :func:`planarize` turns it int
 planar straight-line graph:
 
 1. vertices closer than ``tol`` are merged (clusters of the tolerance graph, represented by
-   their lowest-index vertex, so exactly drawn corners stay exact);
-2. zero-length edges are dropped;
+   their lowest-index vertex, so exactly drawn corners stay exact).  Near-linear whatever
+   the input: exact duplicates are collapsed first, the rest binned into cells of side
+   ``tol / sqrt(2)`` (one cell is one cluster) and only neighbouring cells are compared,
+   densely filled pairs through a k-d tree query; thousands of coincident points cost no
+   more than thousands of distinct ones (``cKDTree.query_pairs`` listed every pair);
+2. zero-length edges are dropped, and so are identical edges (a drawing repeated many
+   times over), before the pairwise tests of step 3;
 3. every pair of segments within ``tol`` of each other (found with a shapely ``STRtree``
    query, so thousands of segments take milliseconds) is tested in one vectorised pass:
    an endpoint within ``tol`` of another segment's interior splits that segment there

@@ -43,6 +43,14 @@ follows.
   ``style`` are inherited where the referenced element does not set them (SVG's rules).
   The number expanded is ``metadata["origami:svg"]["uses_expanded"]``; a ``<use>`` whose
   reference does not exist is reported in the warning and ignored.
+* **Limits** (checked on the XML before svgelements expands anything, so a 2 KB file
+  cannot expand to 2^30 lines): at most :data:`MAX_SVG_USES` ``<use>`` copies and
+  :data:`MAX_SVG_ELEMENTS` elements plus path segments after expansion, nesting at most
+  :data:`MAX_SVG_DEPTH` deep, :data:`MAX_PATH_CHARS` characters per ``d``/``points``,
+  :data:`MAX_SVG_SEGMENTS` segments read, coordinates and curve radii at most
+  :data:`~origami.pattern.model.MAX_COORDINATE` in magnitude; a ``<use>`` cycle and a
+  non-finite number in a group's or ``<use>``'s ``transform``/``x``/``y`` are refused
+  like one on a shape.  Each refusal is one line naming the element and the limit.
 * **Curves.**  None of the shared patterns has curves.  Should a path contain Bezier or
   arc segments they are flattened into straight chords (enough that the chord deviates
   from the curve by at most ``1e-3`` of the drawing size, at most 64 per curve) and a
