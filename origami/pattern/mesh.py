@@ -309,6 +309,14 @@ def _mesh_face(p2: np.ndarray, h: float, max_area, min_angle, max_points: int, c
     ring = shapely.LinearRing(p2)
     interior = np.zeros((0, 2))
     if math.isfinite(h) and h > 0:
+        x0, y0, x1, y1 = poly.bounds
+        # size of the lattice estimated before allocating it (max_area 1e-12 on a metre-size
+        # sheet would otherwise ask for tens of GB)
+        est = ((x1 - x0) / h + 2.0) * ((y1 - y0) / (h * math.sqrt(3) / 2) + 2.0)
+        if not est <= 4 * max_points:
+            raise PatternError(f"refinement would add about {est:.3g} points (max_points="
+                               f"{max_points}); raise max_area or max_points",
+                               source=cp.source, element=f"face {k}")
         pts = _lattice(poly.bounds, h)
         if len(pts) > 4 * max_points:
             raise PatternError(f"refinement would add about {len(pts)} points (max_points="
@@ -597,8 +605,14 @@ def _triangulate_refined(cp, normals, max_area, min_angle, split_edges, tol, max
                 if idx is not None:
                     h_edge[idx] = min(h_edge[idx], _SPLIT * h_face[k])
         length = np.linalg.norm(x[e[:, 1]] - x[e[:, 0]], axis=1)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            nseg = np.where(np.isfinite(h_edge), np.ceil(length / h_edge - 1e-9), 1).astype(int)
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            nsegf = np.where(np.isfinite(h_edge), np.ceil(length / h_edge - 1e-9), 1.0)
+        total = float(np.sum(nsegf - 1.0))
+        if not total <= max_points:
+            raise PatternError(f"splitting the edges would add about {total:.3g} points "
+                               f"(max_points={max_points}); raise max_area or max_points",
+                               source=cp.source)
+        nseg = nsegf.astype(int)
         for idx in np.flatnonzero(nseg > 1):
             a, b = (int(q) for q in e[idx])
             m = int(nseg[idx])

@@ -262,3 +262,19 @@ def test_huge_face_gives_a_short_message():
     with pytest.raises(PatternError, match=r"\.\.\. \(99989 more\)\]$") as info:
         fold_to_pattern(doc)
     assert len(str(info.value)) < 300
+
+
+@pytest.mark.parametrize("split", [False, True])
+def test_tiny_max_area_is_refused_before_allocating(split):
+    """max_area 1e-12 on a Miura-ori: before, the lattice (41 GiB) was allocated and only
+    then compared with max_points; now the size is estimated first."""
+    out = run_limited(f"""
+        from origami.pattern.library import miura_ori
+        from origami.pattern.mesh import triangulate
+        from origami.errors import PatternError
+        try:
+            triangulate(miura_ori(2, 2), max_area=1e-12, split_edges={split})
+        except PatternError as exc:
+            print(exc)
+    """, mem_mb=1024, timeout=60)
+    assert "raise max_area or max_points" in out
