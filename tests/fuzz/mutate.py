@@ -15,7 +15,7 @@ import copy
 import random
 import re
 
-VARIANTS = 19
+VARIANTS = 49
 
 EXTREME = [0, 1, -1, 0.5, -0.0, 1e-308, 5e-324, 1e9, 1e100, 1e300, 1e308, -1e308, 2**63,
            10**400, float("nan"), float("inf"), float("-inf"), "1", "x", "NaN", None, True,
