@@ -29,7 +29,9 @@ from origami.errors import PatternError
 __all__ = [
     "ASSIGNMENTS",
     "FOLD_ASSIGNMENTS",
+    "MAX_COORDINATE",
     "CreasePattern",
+    "short_list",
     "validate_arrays",
 ]
 

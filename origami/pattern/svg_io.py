@@ -109,6 +109,11 @@ from origami.pattern.planarize import open_cuts as _open_cuts
 __all__ = [
     "COLORS",
     "EXPORT_COLORS",
+    "MAX_PATH_CHARS",
+    "MAX_SVG_DEPTH",
+    "MAX_SVG_ELEMENTS",
+    "MAX_SVG_SEGMENTS",
+    "MAX_SVG_USES",
     "parse_color",
     "pattern_to_svg",
     "read_svg",
