@@ -42,7 +42,7 @@ __all__ = ["COLUMNS", "LIBRARY_CASES", "SIM_SIZE", "dof_row", "library_patterns"
 #: Columns of the table.
 COLUMNS = ("source", "pattern", "V", "E", "F", "V_b", "V_i", "holes", "components", "flat",
            "isometries", "predicted", "match", "planar_faces_isometries",
-           "planar_faces_predicted", "sim_bar_modes", "sim_soft_modes", "sim_gap",
+           "sim_bar_modes", "sim_soft_modes", "sim_gap",
            "time_s", "notes")
 
 #: ``(label, library name, params)`` of the library rows: every generator with defaults,
@@ -147,7 +147,6 @@ def dof_row(source: str, label: str, cp, scene_source: dict | None, *, sim: bool
         "flat": r["flat"], "isometries": r["isometries"], "predicted": r["predicted"],
         "match": r["isometries"] == r["predicted"],
         "planar_faces_isometries": r["planar_faces_isometries"],
-        "planar_faces_predicted": r["planar_faces_predicted"],
     })
     if sim and scene_source is not None:
         if r["vertices"] <= max_sim_vertices:

@@ -504,8 +504,9 @@ def second_order_branches(
     if method not in ("homotopy", "newton"):
         raise KinematicsError(f"method must be 'homotopy' or 'newton', got {method!r}")
     system = second_order_system(vertices, edges)
-    qs = system.reduced
-    k, n = qs.shape[0], system.basis.shape[1]
+    n = system.basis.shape[1]
+    qs = np.asarray(system.reduced, dtype=float).reshape(-1, n, n)
+    k = qs.shape[0]
     if n != k + 1:
         raise KinematicsError(
             f"{k} quadratic constraints on {n} nontrivial vertical modes: finitely many "
@@ -516,6 +517,18 @@ def second_order_branches(
     if k > max_interior:
         raise KinematicsError(
             f"{k} quadrics need 2^{k} homotopy paths (max_interior={max_interior})")
+    if k == 0:
+        # no interior vertex: no second-order constraint, the one vertical mode is the
+        # whole answer (a single line {+h, -h}, e.g. the fold about a hinge)
+        y = _canonical_sign(np.ones(1))
+        heights = y[None, :] @ system.basis.T
+        return BranchResult(
+            lines=1, rays=2, complex_solutions=1 if method == "homotopy" else None,
+            bezout=1, published=1, method=method, heights=heights, reduced=y[None, :],
+            residuals=np.zeros(1), conditions=np.ones(1), interior_vertices=0,
+            paths_failed=0, newton_lines=1, complete=True,
+            pop_patterns=_pop_patterns(vertices, edges, heights),
+        )
     # scale the quadrics (the solution set does not change)
     qs = np.array([q / (np.linalg.norm(q) or 1.0) for q in qs])
     rng = np.random.default_rng(seed)
@@ -594,7 +607,11 @@ def second_order_branches(
         interior_vertices=k,
         paths_failed=failed,
         newton_lines=len(newton),
-        complete=bool(method == "homotopy" and failed == 0 and complex_count == 2**k),
+        # complete when homotopy tracked every path to 2^k distinct solutions, or when 2^k
+        # distinct nonsingular real lines are verified: by Bezout's theorem k quadrics in
+        # P^k have at most 2^k isolated solutions, so none can be missing
+        complete=bool((method == "homotopy" and failed == 0 and complex_count == 2**k)
+                      or (len(uniq) == 2**k and all(c < 1e8 for _, c in info))),
         pop_patterns=pops,
     )
 

@@ -165,8 +165,9 @@ def mesh_topology(num_vertices: int, triangles, bars=None) -> MeshTopology:
     MeshTopology
         ``vertices, edges, triangles, boundary_edges, interior_edges, free_edges,
         nonmanifold_edges, boundary_vertices, interior_vertices, isolated_vertices,
-        components, euler_characteristic, boundary_cycles, holes, closed_components,
-        manifold_boundary``.
+        components, euler_characteristic, boundary_cycles, holes, closed_components
+        (components with triangles and no boundary edge), bar_components (components
+        with bars but no triangle), manifold_boundary``.
 
     Examples
     --------
@@ -210,6 +211,11 @@ def mesh_topology(num_vertices: int, triangles, bars=None) -> MeshTopology:
         cycles = 0
     tri_comp = int(ncomp - np.sum(~used))
     with_boundary = int(len(np.unique(comp[vb_mask]))) if eb else 0
+    # components holding triangles, and those of them without a boundary edge (closed
+    # surfaces); components made of bars only are neither
+    tri_comps = np.unique(comp[t.ravel()]) if len(t) else np.zeros(0, dtype=comp.dtype)
+    closed = int(len(np.setdiff1d(tri_comps, comp[vb_mask]))) if len(t) else 0
+    bar_only = int(tri_comp - len(tri_comps))
     if free or nonman:
         holes = None
     elif manifold_boundary:
@@ -232,7 +238,8 @@ def mesh_topology(num_vertices: int, triangles, bars=None) -> MeshTopology:
         euler_characteristic=int(chi),
         boundary_cycles=cycles,
         holes=holes,
-        closed_components=int(tri_comp - with_boundary),
+        closed_components=closed,
+        bar_components=bar_only,
         manifold_boundary=manifold_boundary,
     )
 
@@ -326,14 +333,21 @@ def sheet_bars(cp) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[list[int]]]
     except PatternError as exc:
         raise KinematicsError(f"cannot find the faces of the pattern: {exc}") from None
     x = np.array(cp.vertices_coords, dtype=float)
-    tris, _parent, polygons = triangulate_faces(x, [list(f) for f in cp.faces_vertices])
-    ev = np.asarray(cp.edges_vertices).tolist()
-    edge_set = {tuple(sorted(map(int, e))) for e in ev}
-    cuts = {tuple(sorted(map(int, e)))
-            for e, a in zip(ev, cp.edges_assignment, strict=True) if a == "C"}
-    tri_edges = {tuple(sorted((int(a), int(b))))
-                 for t in tris.tolist() for a, b in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0]))}
-    bars = np.array(sorted((edge_set - cuts) | tri_edges), dtype=np.int64).reshape(-1, 2)
+    faces = cp.faces_vertices
+    if all(len(f) == 3 for f in faces):  # already triangulated: nothing to clip
+        tris = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+        polygons: list[list[int]] = []
+    else:
+        tris, _parent, polygons = triangulate_faces(x, [list(f) for f in faces])
+    nv = max(len(x), 1)
+    ev = np.sort(np.asarray(cp.edges_vertices, dtype=np.int64).reshape(-1, 2), axis=1)
+    cut = np.asarray(cp.edges_assignment) == "C"
+    te = np.sort(np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]]), axis=1)
+    keys_edges = ev[:, 0] * nv + ev[:, 1]
+    keys_tri = te[:, 0] * nv + te[:, 1]
+    # (edges - cuts) | triangle sides: a cut edge that is also a triangle side stays a bar
+    keep = np.union1d(keys_edges[~cut], keys_tri)
+    bars = np.column_stack([keep // nv, keep % nv]).astype(np.int64).reshape(-1, 2)
     return x, tris, bars, polygons
 
 
@@ -390,9 +404,7 @@ def dof_report(cp, *, bars=None, rtol: float | None = None, method: str = "auto"
         ``vertices, edges, faces, triangles, boundary_vertices, interior_vertices, flat,
         isometries, rigid, nontrivial, predicted, predicted_generic, predicted_flat,
         planar_faces_isometries, planar_faces_nontrivial, planar_constraints,
-        planar_faces_predicted (naive lower bound: ``predicted`` minus one per planarity
-        constraint, at least the rigid motions), tolerance, margin, ambiguous, method,
-        components, holes,
+        tolerance, margin, ambiguous, method, components, holes,
         euler_characteristic, boundary_edges, interior_edges, added_diagonals,
         locally_flat_interior_vertices, theory_applies, notes``.
 
@@ -411,12 +423,16 @@ def dof_report(cp, *, bars=None, rtol: float | None = None, method: str = "auto"
     >>> r["flat"], r["isometries"], r["planar_faces_isometries"], r["planar_faces_nontrivial"]
     (False, 11, 7, 1)
     """
+    try:
+        cp = _with_faces(cp)
+    except PatternError as exc:
+        raise KinematicsError(f"cannot find the faces of the pattern: {exc}") from None
     x, tris, default_bars, polygons = sheet_bars(cp)
-    cp = _with_faces(cp)
     nv = len(x)
     faces = cp.faces_vertices
-    edge_set = {tuple(sorted(map(int, e))) for e in np.asarray(cp.edges_vertices).tolist()}
-    added = {tuple(p) for p in default_bars.tolist()} - edge_set
+    ev = np.sort(np.asarray(cp.edges_vertices, dtype=np.int64).reshape(-1, 2), axis=1)
+    added = np.setdiff1d(default_bars[:, 0] * max(nv, 1) + default_bars[:, 1],
+                         ev[:, 0] * max(nv, 1) + ev[:, 1])
     bars_arr = default_bars if bars is None else np.asarray(bars, dtype=np.int64).reshape(-1, 2)
     topo = mesh_topology(nv, tris, bars_arr)
     notes: list[str] = []
@@ -443,7 +459,10 @@ def dof_report(cp, *, bars=None, rtol: float | None = None, method: str = "auto"
     iso = topo["isolated_vertices"]
     flat_pred = predicted_flat(nv - iso, topo["components"] - iso) + 3 * iso
     if topo["closed_components"]:
-        notes.append(f"{topo['closed_components']} closed components (chi = 2 each, rigid)")
+        notes.append(f"{topo['closed_components']} closed triangulated components (chi = 2 "
+                     "each, rigid when generic)")
+    if topo["bar_components"]:
+        notes.append(f"{topo['bar_components']} components made of bars only (on no face)")
     if theory:
         predicted = flat_pred if res.flat else gen
     else:
@@ -489,10 +508,6 @@ def dof_report(cp, *, bars=None, rtol: float | None = None, method: str = "auto"
         "planar_faces_isometries": int(planar_iso),
         "planar_faces_nontrivial": int(planar_nontriv),
         "planar_constraints": planar_constraints,
-        # naive count, one isometry less per planarity constraint: only a lower bound, since
-        # the constraints are dependent on many patterns (folded Miura n x n: 7 at every n);
-        # never below the rigid motions, which no constraint removes
-        "planar_faces_predicted": int(max(predicted - planar_constraints, res.rigid)),
         "added_diagonals": len(added),
         "locally_flat_interior_vertices": int(local_flat),
         "tolerance": float(res.tolerance),

@@ -20,6 +20,18 @@ that is right.  This module decides ranks three ways:
     singular ``R R^T`` (the trap reported in the notes: an unshifted factorisation can
     succeed on a singular matrix).  A failed factorisation proves nothing and the caller
     falls back to another method.
+``kernel search`` (any state: self-stresses and flexes together)
+    :func:`certified_nullity` finds an approximate kernel ``T`` (k orthonormal rows) by
+    block inverse iteration with the Cholesky factor of ``R^T R + c^2 I``
+    (``c = shift * sigma_max``) and Rayleigh-Ritz on ``R`` itself, then certifies both
+    sides of the gap: ``sigma_{n-k+1}(R) <= delta = ||R T^T||_2`` (min-max, ``T``
+    orthonormal) and ``sigma_{n-k}(R) >= c`` by the shifted Cholesky certificate of ``R``
+    with ``k`` columns deleted where ``T`` is best conditioned (deleting columns can only
+    lower singular values: ``R^T R`` restricted to the kept columns is a principal
+    submatrix, Cauchy interlacing).  The count is certified when
+    ``delta < tol < c``; neither side needs the kernel to be exact, so states with
+    self-stresses (folded quad meshes with planar faces, folded mazes) are counted on the
+    sparse path.
 ``cholesky`` (full column rank modulo a known kernel)
     When a basis ``T`` of part of the kernel is known (rigid motions), ``len(T)`` columns
     are deleted where ``T`` is best conditioned (pivoted QR on ``T``).  If the remaining
@@ -45,7 +57,9 @@ never counted wrongly.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import functools
 import importlib.util
 from typing import Any
 
@@ -62,11 +76,42 @@ __all__ = [
     "cholesky_backend",
     "certified_full_column_rank",
     "certified_full_row_rank",
+    "certified_nullity",
     "dense_rank",
     "normalize_rows",
     "rank_tolerance",
     "sigma_max_estimate",
+    "single_blas_thread",
 ]
+
+try:  # optional: BLAS threads only slow down the small dense problems of this package
+    from threadpoolctl import threadpool_limits as _threadpool_limits
+except ImportError:  # pragma: no cover - depends on the environment
+    _threadpool_limits = None
+
+
+def single_blas_thread(func):
+    """Run ``func`` with one BLAS thread when threadpoolctl is available.
+
+    The dense parts here are small or tall-and-skinny (a few hundred columns at most); on
+    a loaded 2-core machine a multithreaded SVD of a 147 x 112 matrix took 60 times longer
+    than a single-threaded one, and QR of a 30000 x 16 block 0.6 s instead of 0.01 s.
+
+    Examples
+    --------
+    >>> single_blas_thread(lambda: 1 + 1)()
+    2
+    """
+
+    @functools.wraps(func)
+    def wrapper(*args, **kwargs):
+        ctx = (_threadpool_limits(limits=1, user_api="blas") if _threadpool_limits
+               else contextlib.nullcontext())
+        with ctx:
+            return func(*args, **kwargs)
+
+    return wrapper
+
 
 #: Results whose margin ``sigma_r / tol`` is below this are flagged ambiguous.
 DEFAULT_AMBIGUOUS_MARGIN = 100.0
@@ -371,6 +416,155 @@ def certified_full_row_rank(
     return RankResult(
         m, n - m, tol, smax, lower, None, margin, 0.0, bool(margin < ambiguous_margin),
         "cholesky-rows", info,
+    )
+
+
+def _gram_factor(a: sp.spmatrix, sigma: float, backend: str):
+    """A solver for ``(A^T A + sigma I) x = b`` (``a`` is (m, n); sigma > 0)."""
+    n = a.shape[1]
+    if backend == "cholmod":
+        from sksparse.cholmod import cholesky_AAt
+
+        factor = cholesky_AAt(sp.csc_matrix(a.T), beta=sigma)
+        return factor
+    gram = sp.csc_matrix(a.T @ a) + sigma * sp.identity(n, format="csc")
+    lu = spla.splu(gram, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                   options={"SymmetricMode": True})
+    return lu.solve
+
+
+@single_blas_thread
+def certified_nullity(
+    matrix: sp.spmatrix,
+    *,
+    known: np.ndarray | None = None,
+    sigma_max: float | None = None,
+    rtol: float | None = None,
+    shift: float = DEFAULT_CHOLESKY_SHIFT,
+    ambiguous_margin: float = DEFAULT_AMBIGUOUS_MARGIN,
+    backend: str | None = None,
+    max_kernel: int = 4096,
+    max_block_entries: float = 6e7,
+    iterations: int = 6,
+    seed: int = 0,
+) -> RankResult | None:
+    """Certified nullity of a row-normalised sparse matrix of any rank (kernel search).
+
+    Parameters
+    ----------
+    matrix : (m, n) sparse, rows normalised
+    known : (k0, n) float, optional
+        Vectors known to lie near the kernel (e.g. rigid motions); they seed the search.
+    sigma_max, rtol, shift, ambiguous_margin, backend
+        As in :func:`certified_full_row_rank`; ``shift * sigma_max`` is the certified
+        lower bound on the smallest nonzero singular value.
+    max_kernel : int
+        Give up (return None) when the kernel seems larger than this.
+    max_block_entries : float
+        Give up when the search block (n x block) would exceed this many entries.
+    iterations : int
+        Inverse-iteration sweeps per block size.
+    seed : int
+        Seed of the random start block.
+
+    Returns
+    -------
+    RankResult or None
+        ``method="kernel-search"``; ``sigma_below`` is ``delta`` (upper bound on the
+        values counted as zero), ``sigma_above`` the lower bound ``c`` on the others.
+        None when no certificate was obtained (a gap below the squared-system resolution,
+        or sizes beyond the limits): the caller falls back or refuses.
+
+    Examples
+    --------
+    Two equal rows: rank 1 of 2 columns plus a self-stress.
+
+    >>> r = certified_nullity(sp.csr_matrix([[0.6, 0.8], [0.6, 0.8]]))
+    >>> r.rank, r.nullity, r.method
+    (1, 1, 'kernel-search')
+    """
+    a = sp.csr_matrix(matrix, dtype=float)
+    m, n = a.shape
+    smax = sigma_max_estimate(a) if sigma_max is None else float(sigma_max)
+    if smax == 0.0 or n == 0:
+        return None
+    backend = backend or cholesky_backend()
+    c = shift * smax
+    tol = rank_tolerance((m, n), smax, rtol)
+    try:
+        solve = _gram_factor(a, c * c, backend)
+    except Exception:  # noqa: BLE001 - a failed factorisation proves nothing
+        return None
+    rng = np.random.default_rng(seed)
+    k0 = 0 if known is None else int(np.atleast_2d(known).shape[0])
+    block = max(2 * k0, k0 + 8, 8)
+    at = sp.csr_matrix(a)
+    while True:
+        if block * n > max_block_entries or block > min(n, max_kernel + 8):
+            return None
+        q = rng.standard_normal((n, block))
+        if k0:
+            q[:, :k0] = np.atleast_2d(known).T
+        q, _ = np.linalg.qr(q)
+        theta = None
+        for _ in range(iterations):
+            y = solve(q)
+            q, _ = np.linalg.qr(np.asarray(y))
+            # Rayleigh-Ritz on A itself (not on the squared system)
+            w = np.asarray(at @ q)
+            _, sv, vt = np.linalg.svd(w, full_matrices=False)
+            q = q @ vt.T[:, ::-1]
+            sv = sv[::-1]
+            small = sv < c
+            new = sv[small]
+            if theta is not None and len(new) == len(theta) and (
+                    not len(new) or new.max() <= 0.1 * tol or np.allclose(new, theta,
+                                                                           rtol=1e-2)):
+                theta = new
+                break
+            theta = new
+        k = int(np.count_nonzero(sv < c))
+        if k < block:
+            break
+        block *= 2
+    t = q[:, :k].T  # (k, n) orthonormal, ascending residuals
+    # ||R T^T||_2 <= ||R T^T||_F: a rigorous upper bound on the k smallest singular values
+    delta = float(np.linalg.norm(np.asarray(at @ t.T))) if k else 0.0
+    if delta > tol:
+        # singular values between tol and c: the count at the rank threshold is not
+        # decided by this certificate (near-flat states); the caller falls back or refuses
+        return None
+    if k:
+        pinned = _pinned_columns(t)
+        cond = float(np.linalg.cond(t[:, pinned]))
+        if not np.isfinite(cond) or cond > 1e8:
+            return None
+    else:
+        pinned = np.array([], dtype=np.int64)
+        cond = 1.0
+    if n - k > m:
+        return None
+    keep = np.setdiff1d(np.arange(n), pinned)
+    ok, info = _positive_definite_gram(sp.csr_matrix(sp.csc_matrix(a)[:, keep].T), c * c,
+                                       backend)
+    if not ok:
+        return None
+    margin = c / tol
+    noise = delta / tol
+    info.update({
+        "kind": "kernel search: inverse iteration on R^T R + c^2 I, shifted Cholesky of R_S^T "
+                "R_S (k columns pinned)",
+        "shift": shift,
+        "sigma_min_lower": c,
+        "kernel_residual": delta,
+        "block": int(block),
+        "pinned_columns": pinned.tolist() if len(pinned) <= 64 else len(pinned),
+        "pinned_condition": cond,
+    })
+    return RankResult(
+        n - k, k, tol, smax, c, delta, margin, noise,
+        bool(margin < ambiguous_margin or noise > 10.0 / ambiguous_margin),
+        "kernel-search", info,
     )
 
 

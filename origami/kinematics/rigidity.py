@@ -33,6 +33,7 @@ from scipy.sparse.csgraph import connected_components
 
 from origami.errors import KinematicsError
 from origami.kinematics import rank as _rank
+from origami.tolerances import DEGENERACY_RTOL
 
 __all__ = [
     "IsometryCount",
@@ -372,44 +373,73 @@ def planarity_matrix(vertices, groups) -> sp.csr_matrix:
     """
     x, _ = _check_arrays(vertices, np.zeros((0, 2), dtype=np.int64))
     nv = len(x)
-    rows, cols, vals = [], [], []
-    r = 0
-    for gi, group in enumerate(groups):
-        g = [int(v) for v in group]
-        if len(g) < 4:
-            continue
-        if min(g) < 0 or max(g) >= nv:
+    groups = [np.asarray(g, dtype=np.int64).reshape(-1) for g in groups]
+    sizes = np.array([len(g) for g in groups], dtype=np.int64)
+    row_blocks, col_blocks, val_blocks, order_blocks = [], [], [], []
+    # vectorised over all groups of one size (a Miura-ori is one batch of quads)
+    for k in np.unique(sizes[sizes >= 4]):
+        ids = np.flatnonzero(sizes == k)
+        g = np.stack([groups[i] for i in ids])  # (G, k)
+        bad = (g < 0) | (g >= nv)
+        if bad.any():
+            gi = int(ids[np.flatnonzero(bad.any(axis=1))[0]])
             raise KinematicsError(f"planar group {gi}: vertex index outside 0..{nv - 1}")
-        p = x[g]
-        a = 0
-        b = int(np.argmax(np.linalg.norm(p - p[a], axis=1)))
-        area = np.linalg.norm(np.cross(p[b] - p[a], p - p[a]), axis=1)
-        c = int(np.argmax(area))
-        size = float(np.linalg.norm(p[b] - p[a]))
-        if size == 0.0 or area[c] <= 1e-12 * size**2:
-            raise KinematicsError(f"planar group {gi}: vertices {g} are collinear")
-        xa, xb, xc = p[a], p[b], p[c]
-        for k in range(len(g)):
-            if k in (a, b, c):
-                continue
-            xp = p[k]
-            gb = np.cross(xc - xa, xp - xa)
-            gc = np.cross(xp - xa, xb - xa)
-            gp = np.cross(xb - xa, xc - xa)
-            ga = -(gb + gc + gp)
-            block = np.stack([ga, gb, gc, gp])
-            block = block / np.linalg.norm(block)
-            for vtx, grad in zip((g[a], g[b], g[c], g[k]), block, strict=True):
-                rows.extend([r] * 3)
-                cols.extend(3 * vtx + np.arange(3))
-                vals.extend(grad)
-            r += 1
-    return sp.csr_matrix((vals, (rows, cols)), shape=(r, 3 * nv))
+        p = x[g]  # (G, k, 3)
+        rel = p - p[:, :1]
+        b = np.argmax(np.linalg.norm(rel, axis=2), axis=1)
+        ar = np.arange(len(g))
+        xb = rel[ar, b]
+        area = np.linalg.norm(np.cross(xb[:, None, :], rel), axis=2)
+        c = np.argmax(area, axis=1)
+        size = np.linalg.norm(xb, axis=1)
+        degenerate = (size == 0.0) | (area[ar, c] <= DEGENERACY_RTOL * size**2)
+        if degenerate.any():
+            j = int(np.flatnonzero(degenerate)[0])
+            raise KinematicsError(f"planar group {int(ids[j])}: vertices {g[j].tolist()} are "
+                                  "collinear")
+        xc = rel[ar, c]
+        # every vertex other than the references a = 0, b, c gives one row
+        mask = np.ones((len(g), k), dtype=bool)
+        mask[:, 0] = False
+        mask[ar, b] = False
+        mask[ar, c] = False
+        gr, kk = np.nonzero(mask)  # (R,), (R,)
+        xp = rel[gr, kk]
+        xbr, xcr = xb[gr], xc[gr]
+        gb = np.cross(xcr, xp)
+        gc = np.cross(xp, xbr)
+        gp = np.cross(xbr, xcr)
+        ga = -(gb + gc + gp)
+        block = np.stack([ga, gb, gc, gp], axis=1)  # (R, 4, 3)
+        block /= np.linalg.norm(block.reshape(len(block), -1), axis=1)[:, None, None]
+        verts = np.stack([g[gr, 0], g[gr, b[gr]], g[gr, c[gr]], g[gr, kk]], axis=1)  # (R, 4)
+        cols = 3 * verts[:, :, None] + np.arange(3)
+        row_blocks.append(np.repeat(np.arange(len(gr)), 12))
+        col_blocks.append(cols.reshape(-1))
+        val_blocks.append(block.reshape(-1))
+        order_blocks.append(ids[gr] * (int(sizes.max()) + 1) + kk)
+    if not row_blocks:
+        return sp.csr_matrix((0, 3 * nv))
+    # rows in group order, then vertex order inside a group (as a loop over groups would)
+    key = np.concatenate(order_blocks)
+    offsets = np.cumsum([0] + [len(o) for o in order_blocks[:-1]])
+    rows_local = np.concatenate([rb + off for rb, off in zip(row_blocks, offsets, strict=True)])
+    rank_of = np.empty(len(key), dtype=np.int64)
+    rank_of[np.argsort(key, kind="stable")] = np.arange(len(key))
+    rows = rank_of[rows_local]
+    return sp.csr_matrix((np.concatenate(val_blocks), (rows, np.concatenate(col_blocks))),
+                         shape=(len(key), 3 * nv))
 
 
 def _count_with_kernel(m, smax, rtol, amb, backend, method, kernel=None, candidates=None,
-                       shape=None):
-    """Nullity of ``m``: certified sparse paths, then dense when allowed; or None."""
+                       shape=None, pin_known=True):
+    """Nullity of ``m``: certified sparse paths, then dense when allowed; or None.
+
+    Order: full row rank (one factorisation); the known kernel pinned (one factorisation,
+    when ``pin_known``); the kernel search of :func:`~origami.kinematics.rank.certified_nullity`
+    seeded with the known kernel (two factorisations, any state); the dense SVD only for
+    small matrices whose gap is below the squared-system resolution.
+    """
     shape = m.shape if shape is None else shape
     if m.shape[0] == 0:
         tol = _rank.rank_tolerance(shape, smax, rtol) if smax else 0.0
@@ -419,9 +449,13 @@ def _count_with_kernel(m, smax, rtol, amb, backend, method, kernel=None, candida
                                         backend=backend)
     if res is None and callable(kernel):
         kernel, candidates = kernel()
-    if res is None and kernel is not None and m.shape[1] * len(kernel) <= 4e7:
+    if (res is None and pin_known and kernel is not None
+            and m.shape[1] * len(kernel) <= 4e7):
         res = _rank.certified_full_column_rank(m, kernel, candidates=candidates, sigma_max=smax,
                                                rtol=rtol, ambiguous_margin=amb, backend=backend)
+    if res is None:
+        res = _rank.certified_nullity(m, known=kernel, sigma_max=smax, rtol=rtol,
+                                      ambiguous_margin=amb, backend=backend)
     if res is None and method == "auto" and min(m.shape) <= DENSE_FALLBACK_SIZE:
         sv = np.linalg.svd(m.toarray(), compute_uv=False)
         res = _rank._rank_from_singular_values(sv, shape, rtol, amb, "dense")
@@ -435,6 +469,7 @@ def _count_with_kernel(m, smax, rtol, amb, backend, method, kernel=None, candida
     return res
 
 
+@_rank.single_blas_thread
 def isometry_count(
     vertices,
     edges,
@@ -510,7 +545,15 @@ def isometry_count(
     blocks3, rigid, _ = _component_motions(x, labels, ncomp, 3)
     o, basis, normal = plane_frame(x)
     slope = _out_of_plane_slope(x, e, normal)
-    flat = bool(nv <= 3 or slope <= 1e-2 * max(nrows, 3 * nv) * float(np.finfo(float).eps))
+    rel_tol = max(nrows, 3 * nv) * float(np.finfo(float).eps)
+    flat = bool(nv <= 3 or slope <= 1e-2 * rel_tol)
+    # exactly flat: all coordinates equal along the normal's axis (no rounding to doubt)
+    axis = int(np.argmax(np.abs(normal)))
+    exact_plane = bool(nv <= 3 or (abs(normal[axis]) == 1.0 and np.all(x[:, axis] == x[0, axis])))
+    # out-of-plane geometry within 1000 tolerances of the plane: its singular values are
+    # at the rank threshold, so "flat" (or not) is a tolerance decision -- say so
+    nearly_flat = bool(not exact_plane and slope <= 1e3 * rel_tol
+                       and (slope > 64 * float(np.finfo(float).eps) or abs(normal[axis]) == 1.0))
     small = 3 * nv <= DENSE_AUTO_COLUMNS
     result: _rank.RankResult | None = None
     if method == "dense" or (method == "auto" and small):
@@ -566,7 +609,7 @@ def isometry_count(
                     _candidate_columns(x, labels, ncomp, 3))
 
         result = _count_with_kernel(full, smax, rtol, ambiguous_margin, backend, method, kernel3,
-                                    None, shape)
+                                    None, shape, pin_known=False)
         used = result.method if result is not None else None
     if result is None:
         raise KinematicsError(
@@ -576,6 +619,8 @@ def isometry_count(
             f"to min(rows, 3V) <= {DENSE_FALLBACK_SIZE}"
         )
     count = int(result.nullity)
+    if nearly_flat and not result.ambiguous:
+        result = dataclasses.replace(result, ambiguous=True)
     out = IsometryCount(
         count=count,
         rank=int(3 * nv - count),
@@ -591,7 +636,16 @@ def isometry_count(
         sigma_max=float(result.sigma_max),
         noise_ratio=float(result.noise_ratio),
     )
-    if out.ambiguous and warn:
+    if nearly_flat and warn:
+        warnings.warn(
+            f"nearly flat state: out-of-plane slope {slope:.3g} is within 1000 rank "
+            f"tolerances ({rel_tol:.3g}) of the plane, so the count {out.count} is that of "
+            "the flat state; the exact coordinates may have fewer isometries (round them to "
+            "the plane, or fold them further)",
+            RankWarning,
+            stacklevel=2,
+        )
+    elif out.ambiguous and warn:
         warnings.warn(
             f"rank decision is ambiguous: margin sigma_r/tol = {out.margin:.3g}, noise "
             f"sigma_(r+1)/tol = {out.noise_ratio:.3g} (method {out.method}); the count "

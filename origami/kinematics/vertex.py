@@ -48,14 +48,13 @@ angles with :mod:`origami.pattern.geometry` and find closure residuals below ``1
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
-import functools
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
 from origami.errors import KinematicsError
+from origami.kinematics.rank import single_blas_thread as _single_blas_thread
 from origami.pattern.model import CreasePattern
 
 __all__ = [
@@ -77,27 +76,6 @@ __all__ = [
 
 TWO_PI = 2.0 * np.pi
 
-try:  # optional: BLAS threads only slow down the small dense problems of this package
-    from threadpoolctl import threadpool_limits as _threadpool_limits
-except ImportError:  # pragma: no cover - depends on the environment
-    _threadpool_limits = None
-
-
-def _single_blas_thread(func):
-    """Run ``func`` with one BLAS thread when threadpoolctl is available.
-
-    The systems here are small (up to a few hundred rows); on a loaded 2-core machine a
-    multithreaded SVD of a 147 x 112 matrix took 60 times longer than a single-threaded one.
-    """
-
-    @functools.wraps(func)
-    def wrapper(*args, **kwargs):
-        ctx = (_threadpool_limits(limits=1, user_api="blas") if _threadpool_limits
-               else contextlib.nullcontext())
-        with ctx:
-            return func(*args, **kwargs)
-
-    return wrapper
 
 
 # -- basic rotations -------------------------------------------------------------------------
@@ -666,6 +644,67 @@ def _track_fourbar(s, tangent, targets, h):
     return res
 
 
+#: Below this driving angle (radians) the four-bar is solved by the near-flat formula.
+NEAR_FLAT_ANGLE = 0.05
+
+
+def _near_flat_fourbar(s, tangent, t):
+    """Fold angles near the flat state without cancellation (crease 0 driven by ``t``).
+
+    With crease ``c_1`` on the x axis, ``c_2`` at angle ``s_0`` in the fixed face and
+    ``c_4 = (cos s_3, -sin s_3 cos t, sin s_3 sin t)``, write the unknown crease as
+    ``c_3 = cos s_1 c_2 + sin s_1 (cos psi e_1 + sin psi e_2)`` (``e_1`` the in-plane normal
+    of ``c_2``, ``e_2 = z``; ``psi`` is the fold angle at ``c_2``).  ``c_3 . c_4 = cos s_2``
+    reads ``A cos psi + B sin psi = C`` and, with ``u = tan(psi / 2)`` and
+    ``tau = 1 - cos t = 2 sin^2(t/2)``, ``(A + C) u^2 - 2 B u + (C - A) = 0`` where, using
+    ``s_0 + s_1 + s_2 + s_3 = 2 pi`` exactly,
+
+        B = sin s_1 sin s_3 sin t,   C - A = -tau sin s_3 sin(s_0 + s_1),
+        A + C = cos s_2 - cos(s_0 + s_3 - s_1) + tau sin s_3 sin(s_1 - s_0).
+
+    Every coefficient is computed to full relative accuracy (the closed form of
+    :func:`_fourbar_candidates` subtracts O(1) numbers to get O(t^2) ones, which is
+    where it lost the root at ``t ~ 1e-8``).  The roots are taken in the stable form
+    ``u_1 = q / (A + C)``, ``u_2 = (C - A) / q``, ``q = B + sign(B) sqrt(B^2 - (A + C)(C - A))``;
+    the root whose ratio ``psi / t`` is nearest the branch tangent is the branch.  The
+    opposite creases then follow from the exact invariants of a degree-4 vertex (spherical
+    law of cosines in the triangles cut by a diagonal):
+    ``sin^2(theta_0/2) sin s_3 sin s_0 = sin^2(theta_2/2) sin s_1 sin s_2`` and
+    ``sin^2(theta_1/2) sin s_0 sin s_1 = sin^2(theta_3/2) sin s_2 sin s_3``, with the signs
+    of the branch tangent (no fold angle but the driving one's changes sign on a half
+    branch).  Returns (K, 4), NaN where the formula does not apply (``c_2``, ``c_4``
+    nearly collinear or no real root).
+    """
+    s0, s1, s2, s3 = (float(v) for v in s)
+    t = np.asarray(t, dtype=float)
+    out = np.full((len(t), 4), np.nan)
+    tau = 2.0 * np.sin(0.5 * t) ** 2
+    b = np.sin(s1) * np.sin(s3) * np.sin(t)
+    cma = -tau * np.sin(s3) * np.sin(s0 + s1)
+    apc = np.cos(s2) - np.cos(s0 + s3 - s1) + tau * np.sin(s3) * np.sin(s1 - s0)
+    disc = b * b - apc * cma
+    ok = (np.abs(apc) > 1e-6) & (disc >= 0) & (t != 0)
+    q = b + np.copysign(np.sqrt(np.clip(disc, 0.0, None)), b)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        psi = 2.0 * np.arctan(np.stack([q / apc, cma / q], axis=1))
+        ratio = psi / t[:, None]
+    slope = tangent / tangent[0]
+    pick = np.argmin(np.abs(ratio - slope[1]), axis=1)
+    th1 = psi[np.arange(len(t)), pick]
+    k02 = np.sqrt(np.sin(s3) * np.sin(s0) / (np.sin(s1) * np.sin(s2)))
+    k13 = np.sqrt(np.sin(s0) * np.sin(s1) / (np.sin(s2) * np.sin(s3)))
+    a2 = k02 * np.abs(np.sin(0.5 * t))
+    a3 = k13 * np.abs(np.sin(0.5 * th1))
+    ok &= np.isfinite(th1) & (a2 <= 1.0) & (a3 <= 1.0)
+    sg = np.sign(t)
+    out[:, 0] = t
+    out[:, 1] = th1
+    out[:, 2] = np.sign(slope[2]) * sg * 2.0 * np.arcsin(np.clip(a2, 0.0, 1.0))
+    out[:, 3] = np.sign(slope[3]) * sg * 2.0 * np.arcsin(np.clip(a3, 0.0, 1.0))
+    out[~ok] = np.nan
+    return out
+
+
 def _wrap_range(v):
     """Map angles to (-2 pi, 2 pi]."""
     return np.where(v <= -TWO_PI, v + 2 * TWO_PI, np.where(v > TWO_PI, v - 2 * TWO_PI, v))
@@ -707,7 +746,9 @@ def degree4_fold_angles(sector_angles, driving_angle, driving_fold: int = 0, bra
     step : float, optional
         Continuation step (radians of the driving angle) of ``"fourbar"`` (default
         ``pi / 720``) and ``"newton"`` (default ``pi / 90``); it only decides which root is
-        followed, the values are exact.
+        followed.  Below ``NEAR_FLAT_ANGLE`` (0.05 rad) of driving angle both methods use a
+        cancellation-free form of the four-bar equation (relative accuracy ~1e-15 down to
+        1e-12 rad and below, where the closure residual no longer sees the solution).
 
     Returns
     -------
@@ -779,6 +820,15 @@ def degree4_fold_angles(sector_angles, driving_angle, driving_fold: int = 0, bra
         pos, neg = t >= 0, t < 0
         out[pos] = track(t[pos])
         out[neg] = track(t[neg])
+        # near the flat state both closed-form roots and the closure residual lose their
+        # relative accuracy (O(t^2) quantities from O(1) ones): use the cancellation-free
+        # formula there, on both methods' results
+        near = (np.abs(t) <= NEAR_FLAT_ANGLE) & (t != 0)
+        if near.any() and np.all(np.abs(tan) > 1e-12):
+            nf = _near_flat_fourbar(sr, tan, t[near])
+            good = np.isfinite(nf).all(axis=1)
+            idx = np.flatnonzero(near)[good]
+            out[idx] = nf[good]
     else:
         raise KinematicsError(f"method {method!r} is not one of auto, tan, fourbar, newton")
     out = _wrap_range(np.roll(out, d, axis=1))

@@ -60,3 +60,22 @@ def square_disk(n_interior: int, seed: int = 0, *, z: float = 0.0):
     tri[area < 0] = tri[area < 0][:, [0, 2, 1]]
     x = np.column_stack([xy, z * rng.uniform(-1, 1, len(xy))])
     return x, edges_of(tri), tri
+
+
+def folded_grid(n: int, angle: float, *, jitter: float = 0.1, seed: int = 0):
+    """A jittered triangulated grid folded rigidly along the line x = (n - 1) / 2.
+
+    Both halves stay flat, so every interior vertex off the fold line has a flat star: a
+    state with self-stresses (each flat half) and many flexes (its vertical motions), the
+    case the certified row/column factorisations alone cannot count.  The fold line is a
+    grid column (vertices on it are not jittered in x).
+    """
+    x, e, tris = grid_sheet(n, z=0.0, jitter=jitter, seed=seed)
+    i = np.repeat(np.arange(n), n)
+    mid = (n - 1) // 2
+    x[i == mid, 0] = mid
+    right = i > mid
+    d = x[right, 0] - mid
+    x[right, 0] = mid + d * np.cos(angle)
+    x[right, 2] = d * np.sin(angle)
+    return x, e, tris

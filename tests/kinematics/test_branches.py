@@ -153,3 +153,36 @@ def test_refusals():
         second_order_constraints(library.miura_ori(m=2, n=2))
     with pytest.raises(KinematicsError, match="method must be"):
         second_order_branches(*square_disk(1)[:2], method="guess")
+
+
+def test_no_interior_vertex_gives_the_one_line():
+    """V_i = 0, V_b = 4 (a square with one diagonal): no quadric, one line {+h, -h}.
+
+    Hand derivation: the heights orthogonal to the affine functions on the corners of a
+    unit square are the multiples of the bilinear pattern (1, -1, -1, 1) / 2 (corners
+    (0,0), (1,0), (0,1), (1,1)); it is the fold about the diagonal.
+    """
+    cp = library.triangulated_grid(1)
+    r = pattern_second_order_branches(cp)
+    assert (r.lines, r.rays, r.interior_vertices, r.bezout) == (1, 2, 0, 1)
+    assert r.complete
+    x = np.asarray(cp.vertices_coords)
+    bil = (x[:, 0] - 0.5) * (x[:, 1] - 0.5)
+    bil /= np.linalg.norm(bil)
+    assert abs(abs(float(r.heights[0] @ bil)) - 1.0) < 1e-12
+    from origami.kinematics.cli import branches_report
+
+    rep = branches_report(cp)
+    assert rep["lines"] == 1 and len(rep["branches"]) == 1
+
+
+def test_complete_when_all_bezout_lines_are_real():
+    """2^k distinct nonsingular real lines is complete (Bezout), whatever homotopy reported.
+
+    Random-start Newton alone never proves completeness, except in this case: k quadrics in
+    P^k have at most 2^k isolated solutions, and a degree-4 vertex has its 2 real lines.
+    """
+    cp = library.degree4_vertex([80, 100, 95, 85])
+    res = pattern_second_order_branches(cp, method="newton")
+    assert res.complex_solutions is None and res.interior_vertices == 1
+    assert res.lines == 2 and res.complete

@@ -16,10 +16,11 @@ from origami.kinematics.counting import (
     mesh_topology,
     predicted_flat,
     predicted_generic,
+    sheet_bars,
     triangulate_faces,
 )
 from origami.kinematics.exact import exact_isometry_count, exact_rank
-from origami.kinematics.rigidity import isometry_count
+from origami.kinematics.rigidity import RankWarning, isometry_count, rigidity_matrix
 from origami.pattern import library
 from origami.pattern.model import CreasePattern
 
@@ -133,9 +134,18 @@ def test_library_patterns_match_theory(name, params):
     r = dof_report(cp)
     assert r["theory_applies"]
     assert r["isometries"] == r["predicted"], r["notes"]
+    # independent references: components from networkx, nullity of the raw rigidity matrix
+    # of the triangulated sheet from LAPACK (numpy's matrix_rank rule)
+    import networkx as nx
+
+    x, _t, bars, _p = sheet_bars(cp)
+    g = nx.Graph()
+    g.add_nodes_from(range(len(x)))
+    g.add_edges_from(map(tuple, bars.tolist()))
     if r["flat"]:
-        assert r["predicted"] == r["boundary_vertices"] + r["interior_vertices"] + 3 * (
-            r["components"]) + 3 * (r["holes"] or 0) - 3 * (r["holes"] or 0)
+        assert r["predicted"] == len(x) + 3 * nx.number_connected_components(g)
+    raw = rigidity_matrix(x, bars).toarray()
+    assert r["isometries"] == 3 * len(x) - np.linalg.matrix_rank(raw)
     assert r["planar_faces_isometries"] <= r["isometries"]
     assert r["nontrivial"] == r["isometries"] - r["rigid"]
 
@@ -145,16 +155,18 @@ def test_library_patterns_match_theory(name, params):
 def test_folded_miura_is_one_dof_with_planar_faces(m, n, angle):
     """Quads kept planar: the folded Miura-ori has exactly one nontrivial flex.
 
-    The naive count (isometries minus one per rigidified diagonal) is far lower: the
-    planarity constraints of a Miura-ori are redundant (its rigid foldability).
+    The naive count (isometries minus one per rigidified diagonal) would be lower: the
+    planarity constraints of a Miura-ori are redundant (its rigid foldability), which is
+    why the report carries no naive planar-faces prediction.
     """
     r = dof_report(library.miura_ori(m=m, n=n, fold_angle=angle))
     assert not r["flat"]
     assert r["planar_faces_nontrivial"] == 1
     assert r["planar_constraints"] == m * n
     assert r["isometries"] == r["predicted"]
+    assert "planar_faces_predicted" not in r
     if m * n > 4:
-        assert r["planar_faces_predicted"] < r["planar_faces_isometries"]
+        assert r["isometries"] - r["planar_constraints"] < r["planar_faces_isometries"]
 
 
 def _exact_planarity_rows(x, quads):
@@ -301,3 +313,36 @@ def test_closed_octahedron_is_rigid_and_predicted():
     r = dof_report(cp)
     assert (r["euler_characteristic"], r["holes"], r["boundary_vertices"]) == (2, 0, 0)
     assert r["isometries"] == r["predicted"] == 6
+
+
+def test_floating_bar_inside_a_face_is_not_called_a_closed_component():
+    """A bar on no face, not touching the sheet: a bar-only component, not a closed one."""
+    x = [[0, 0, 0], [3, 0, 0], [3, 3, 0], [0, 3, 0], [1, 1, 0], [2, 2, 0]]
+    tris = [[0, 1, 2], [0, 2, 3]]
+    e = np.concatenate([edges_of(tris), [[4, 5]]])
+    topo = mesh_topology(6, tris, e)
+    assert topo["closed_components"] == 0 and topo["bar_components"] == 1
+    cp = CreasePattern(np.array(x, float), e, ["B"] * 4 + ["U"] + ["U"], faces_vertices=tris,
+                       validate=False)
+    notes = " | ".join(dof_report(cp)["notes"])
+    assert "closed" not in notes and "1 components made of bars only" in notes
+
+
+def test_closed_octahedron_note_counts_one_closed_component():
+    tris = [[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4], [2, 0, 5], [1, 2, 5], [3, 1, 5],
+            [0, 3, 5]]
+    topo = mesh_topology(6, tris)
+    assert topo["closed_components"] == 1 and topo["bar_components"] == 0
+
+
+def test_nearly_flat_grid_warns_and_is_flagged_ambiguous():
+    """Amplitude 1e-15: the flat count (52) is a tolerance decision; the exact rank differs."""
+    x, e, _ = grid_sheet(7, z=1e-15, seed=0)
+    with pytest.warns(RankWarning, match="nearly flat"):
+        r = isometry_count(x, e)
+    assert r.ambiguous and r.count == 7 * 7 + 3
+    assert exact_isometry_count(x, e) < r.count  # the exact coordinates are not flat
+    x0, e0, _ = grid_sheet(7, z=0.0, seed=0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert not isometry_count(x0, e0).ambiguous

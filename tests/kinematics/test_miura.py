@@ -41,10 +41,36 @@ def test_positions_are_an_isometry_with_planar_faces(a, b, alpha, theta):
         assert min(ang, np.pi - ang) == pytest.approx(al, abs=1e-12)
 
 
+def _cell_dimensions_by_newton(a, b, al, th, steps=20):
+    """Independent reference: solve the cell's defining constraints by Newton continuation.
+
+    Face sides ``u = (S, V, 0)`` (length b) and ``w = (0, L, H)`` (length a) at the sector
+    angle ``alpha`` (``u . w = a b cos(alpha)``), face inclination ``theta``
+    (``cos(theta) = n_z / |n|``, ``n = u x w``); continued from the flat cell.
+    """
+    from scipy.optimize import fsolve
+
+    def eqs(p, t):
+        s_, v_, l_, h_ = p
+        n = np.cross([s_, v_, 0.0], [0.0, l_, h_])
+        return [s_**2 + v_**2 - b**2, l_**2 + h_**2 - a**2, v_ * l_ - a * b * np.cos(al),
+                n[2] / np.linalg.norm(n) - np.cos(t)]
+
+    p = np.array([b * np.sin(al), b * np.cos(al), a, 0.0])
+    for t in np.linspace(0.0, th, steps + 1)[1:]:
+        p = fsolve(eqs, p + [0, 0, 0, 1e-3], args=(t,), xtol=1e-14)
+    assert np.max(np.abs(eqs(p, th))) < 1e-12
+    p[3] = abs(p[3])  # the mirror image (H < 0) solves the same equations: H up by convention
+    return dict(zip("SVLH", p, strict=True))
+
+
 @pytest.mark.parametrize("a,b,alpha,theta", PARAMS)
 def test_cell_dimensions_measured(a, b, alpha, theta):
     al, th = np.radians(alpha), np.radians(theta)
     d = miura_cell_dimensions(a, b, al, th)
+    ref = _cell_dimensions_by_newton(a, b, al, th)
+    for key in ("H", "S", "L", "V"):
+        assert d[key] == pytest.approx(ref[key], abs=1e-10), key
     x = miura_positions(1, 1, a, b, al, th).reshape(3, 3, 3)  # [j, i]
     assert np.ptp(x[..., 2]) == pytest.approx(d["H"], abs=1e-12)
     assert x[0, 1, 0] - x[0, 0, 0] == pytest.approx(d["S"], abs=1e-12)

@@ -105,3 +105,51 @@ def test_unshifted_factorisation_trap_is_avoided():
     a = sp.csr_matrix(np.vstack([b, b[0] + b[1]]))
     assert rank.certified_full_row_rank(rank.normalize_rows(a)) is None
     assert rank.certified_full_row_rank(rank.normalize_rows(sp.csr_matrix(b))) is not None
+
+
+def _svd_nullity(a):
+    """Independent reference: nullity from LAPACK singular values with NumPy's rule."""
+    s = np.linalg.svd(a.toarray(), compute_uv=False)
+    tol = max(a.shape) * np.finfo(float).eps * s[0]
+    gap_lo = s[s > tol].min()
+    gap_hi = s[s <= tol].max() if np.any(s <= tol) else 0.0
+    return a.shape[1] - int(np.count_nonzero(s > tol)), gap_lo, gap_hi
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_kernel_search_counts_self_stressed_folded_sheet(backend):
+    """Self-stresses and flexes together (a folded grid, flat halves): equals dense SVD."""
+    from kin_fixtures import folded_grid
+
+    x, e, _ = folded_grid(9, 1.0, seed=2)
+    a = rigidity_matrix(x, e, normalize=True)
+    assert rank.certified_full_row_rank(a, backend=backend) is None  # self-stresses
+    ref, lo, hi = _svd_nullity(a)
+    assert lo > 1e6 * hi  # a clear gap, so the reference itself is unambiguous
+    res = rank.certified_nullity(a, known=rigid_motions(x), backend=backend)
+    assert res is not None and res.method == "kernel-search"
+    assert res.nullity == ref and res.rank == a.shape[1] - ref
+    assert res.sigma_below <= res.tolerance < res.sigma_above <= lo
+    assert not res.ambiguous
+
+
+def test_kernel_search_matches_exact_rank_on_small_self_stressed_matrix():
+    """Exact rational rank (sympy) as the reference, on a folded 4 x 4 grid."""
+    import sympy
+    from kin_fixtures import folded_grid
+
+    x, e, _ = folded_grid(4, np.pi / 2, jitter=0.0)
+    x = np.round(x, 12)  # cos(pi/2) ~ 6e-17: make the halves exactly perpendicular
+    a = rigidity_matrix(x, e, normalize=False)
+    exact = a.shape[1] - sympy.Matrix(
+        [[sympy.Rational(v).limit_denominator(10**6) for v in row] for row in a.toarray()]
+    ).rank()
+    res = rank.certified_nullity(rank.normalize_rows(a))
+    assert res is not None and res.nullity == exact
+
+
+def test_kernel_search_refuses_gap_below_resolution():
+    """Near-flat: singular values between tol and the shift, no certificate (None)."""
+    x, e, _ = grid_sheet(9, z=1e-9, seed=0)
+    a = rigidity_matrix(x, e, normalize=True)
+    assert rank.certified_nullity(a) is None

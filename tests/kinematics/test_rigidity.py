@@ -22,10 +22,13 @@ from origami.kinematics.rigidity import (
 )
 
 
-def _dense_reference(x, e):
-    """Independent reference: rank of the raw (unnormalised) matrix with numpy."""
-    r = rigidity_matrix(x, e).toarray()
-    return 3 * len(x) - np.linalg.matrix_rank(r)
+def _exact_reference(x, e):
+    """Independent reference: exact rational rank of the very coordinates (sympy).
+
+    (It used to be numpy's ``matrix_rank``, whose rule ``max(m, n) eps sigma_max`` is the
+    package's own rule: no check at all of the tolerance.)
+    """
+    return exact_isometry_count(x, e)
 
 
 def test_rigidity_matrix_entries_match_definition():
@@ -99,7 +102,7 @@ def test_generic_disk_has_full_row_rank():
 def test_methods_agree_with_reference(method, z):
     x, e, _ = grid_sheet(9, z=z, seed=4)
     res = isometry_count(x, e, method=method)
-    assert res.count == _dense_reference(x, e)
+    assert res.count == _exact_reference(x, e)
     assert not res.ambiguous and res.margin > 100
 
 
@@ -247,3 +250,52 @@ def test_near_flat_states_fall_back_to_a_rank_revealing_method(z, method, monkey
     assert res.count == 4 * 11 + 3
     assert res.method == method
     assert not res.ambiguous
+
+
+def _signed_volume_gradients(x, group, h=1e-6):
+    """All 4-point signed-volume gradients of a group by central differences (reference)."""
+    import itertools
+
+    nv = len(x)
+    rows = []
+    for quad in itertools.combinations(group, 4):
+        row = np.zeros(3 * nv)
+        for v in quad:
+            for k in range(3):
+                xp, xm = x.copy(), x.copy()
+                xp[v, k] += h
+                xm[v, k] -= h
+                vol = [np.linalg.det(np.stack([y[quad[1]] - y[quad[0]], y[quad[2]] - y[quad[0]],
+                                               y[quad[3]] - y[quad[0]]])) for y in (xp, xm)]
+                row[3 * v + k] = (vol[0] - vol[1]) / (2 * h)
+        rows.append(row)
+    return np.array(rows)
+
+
+def test_vectorised_planarity_rows_span_the_signed_volume_gradients():
+    """Rows of each group span exactly the gradients of all its 4-point signed volumes."""
+    rng = np.random.default_rng(8)
+    groups = [[0, 1, 2, 3], [2, 3, 4, 5, 6], [6, 7, 8, 9, 10, 11], [1, 4, 7, 10]]
+    # planar groups: every group on its own random plane
+    x = rng.standard_normal((12, 3))
+    for g in groups[:3]:
+        nrm = rng.standard_normal(3)
+        nrm /= np.linalg.norm(nrm)
+        for v in g:
+            x[v] -= (x[v] - x[g[0]]) @ nrm * nrm
+    pm = planarity_matrix(x, groups[:3]).toarray()
+    assert pm.shape == (1 + 2 + 3, 36)
+    np.testing.assert_allclose(np.linalg.norm(pm, axis=1), 1.0, rtol=1e-12)
+    start = 0
+    for g in groups[:3]:
+        rows = pm[start:start + len(g) - 3]
+        start += len(g) - 3
+        ref = _signed_volume_gradients(x, g)
+        u, s, _ = np.linalg.svd(ref.T, full_matrices=False)
+        basis = u[:, s > 1e-6 * s[0]]
+        assert basis.shape[1] == len(g) - 3
+        # same span: projecting the rows onto the reference span changes nothing
+        np.testing.assert_allclose(rows @ basis @ basis.T, rows, atol=1e-8)
+        assert np.linalg.matrix_rank(rows, tol=1e-8) == len(g) - 3
+    with pytest.raises(KinematicsError, match="planar group 1: vertex index"):
+        planarity_matrix(x, [[0, 1, 2, 3], [0, 1, 2, 99]])

@@ -120,8 +120,8 @@ def test_review_eq9_interior_edges_is_off_by_three():
         vb = len({v for e in bnd for v in e})
         assert vb == 4 and len(pts) - vb == vi
         e_i = len(edges) - len(bnd)
+        # the published Eq. 9 (E_i = V_b + 3 V_i) is off by three: 3 fewer interior edges
         assert e_i == vb + 3 * vi - 3
-        assert e_i != vb + 3 * vi  # the published Eq. 9
 
 
 # ---------------------------------------------------------------------------------------
@@ -297,8 +297,7 @@ def test_all_bezout_solutions_real_exact_and_package_agrees(vi, seed):
     pts, edges = _square_disk(vi, 10 * vi + seed)
     nstress, sols, deg = _exact_real_lines(pts, edges)
     assert nstress == vi and deg == 2 ** vi
-    assert len(sols) == 2 ** vi  # every complex solution is real
-    assert len(sols) != 2 ** (vi - 1)  # the published count
+    assert len(sols) == 2 ** vi  # every complex solution is real (published: 2^{V_i - 1})
     x = np.column_stack([pts, np.zeros(len(pts))]).astype(float)
     res = second_order_branches(x, np.array(edges), seed=seed)
     assert res.lines == len(sols) and res.rays == 2 * len(sols) and res.complete

@@ -272,3 +272,67 @@ def test_minority_creases_bound_the_sector_smallest_against_its_opposite():
         assert {b.minority for b in degree4_branches(s)} == {k, (k + 1) % 4}
         if i % 2:
             assert k == int(np.argmin(s))
+
+
+def _mp_closure_newton(sectors_deg, t, guess, digits=45):
+    """Independent reference: Newton on the closure product in 45-digit arithmetic.
+
+    The product R(t0,x) R(s3,z) R(t3,x) R(s2,z) R(t2,x) R(s1,z) R(t1,x) R(s0,z) (the
+    review's closure) must be the identity; its antisymmetric part gives three equations in
+    the three fold angles other than the driving one.  High precision resolves the O(t^2)
+    out-of-plane part that double precision cannot see at t = 1e-12.
+    """
+    import mpmath as mp
+
+    mp.mp.dps = digits
+    s = [mp.radians(mp.mpf(a)) for a in sectors_deg]
+
+    def rx(a):
+        c, sn = mp.cos(a), mp.sin(a)
+        return mp.matrix([[1, 0, 0], [0, c, -sn], [0, sn, c]])
+
+    def rz(a):
+        c, sn = mp.cos(a), mp.sin(a)
+        return mp.matrix([[c, -sn, 0], [sn, c, 0], [0, 0, 1]])
+
+    def resid(th):
+        p = rx(th[0]) * rz(s[3]) * rx(th[3]) * rz(s[2]) * rx(th[2]) * rz(s[1]) * rx(th[1]) \
+            * rz(s[0])
+        return mp.matrix([p[2, 1] - p[1, 2], p[0, 2] - p[2, 0], p[1, 0] - p[0, 1]])
+
+    th = [mp.mpf(t)] + [mp.mpf(float(g)) for g in guess[1:]]
+    h = mp.mpf(10) ** (-digits // 2)
+    for _ in range(40):
+        r = resid(th)
+        jac = mp.matrix(3, 3)
+        for k in range(3):
+            tp = list(th)
+            tp[k + 1] += h
+            col = (resid(tp) - r) / h
+            for i in range(3):
+                jac[i, k] = col[i]
+        step = mp.lu_solve(jac, -r)
+        for k in range(3):
+            th[k + 1] += step[k]
+        if mp.norm(step) < mp.mpf(10) ** (-digits + 15) * abs(th[0]):
+            break
+    return np.array([float(v) for v in th])
+
+
+@pytest.mark.parametrize("sectors", [[75, 95, 110, 80], [60, 100, 130, 70], [70, 100, 115, 75]])
+def test_degree4_fold_angles_accurate_near_flat(sectors):
+    """Non-flat-foldable vertices: relative accuracy 1e-9 from 1e-2 down to 1e-12 rad.
+
+    Reference: Newton in 45-digit arithmetic started from the first-order tangent (issue 12:
+    the closed form had lost the branch at 1e-8, ratios [1, 1.90, 1.90, 2.20] instead of
+    [1, -0.0888, 1.0081, 0.0906] for the first vertex).
+    """
+    s = np.radians(sectors)
+    assert not is_flat_foldable(s)
+    for br in degree4_branches(s):
+        for t in (1e-2, 1e-5, 1e-8, 1e-10, 1e-12, -1e-7):
+            got = degree4_fold_angles(s, t, branch=br.label)
+            ref = _mp_closure_newton(sectors, t, t * br.tangent / br.tangent[0])
+            np.testing.assert_allclose(got, ref, rtol=1e-9, atol=0)
+    got = degree4_fold_angles(np.radians([75, 95, 110, 80]), 1e-8, branch=1) / 1e-8
+    np.testing.assert_allclose(got, [1, -0.0888496, 1.0080512, 0.0906006], atol=1e-6)
