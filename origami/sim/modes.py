@@ -22,8 +22,12 @@ The soft modes are the near-zero eigenvalues of the mass-normalised stiffness
 ``M^{-1/2} K M^{-1/2}`` (squared angular frequencies, rad^2/s^2).  ``K_c`` alone gives the
 isometries of the triangulated sheet (the counting theory's ``V_b + 3`` generic,
 ``V_b + V_i + 3`` flat); ``K_c + K_b`` keeps the faces that have panel diagonals planar
-(the count ``planar_faces_isometries``).  Both include the six rigid-body motions when no
-vertex is pinned.
+(the count ``planar_faces_isometries``).  Since both are positive semi-definite,
+``ker(K_c + K_b) = ker K_c  cap  ker K_b``: the full count is taken on ``Z^T K_b Z`` with
+``Z`` an orthonormal basis of the near-kernel of ``K_c``, each spectrum judged on its own
+scale (face bending may be 1e9 times stiffer than the soft edge constraints, so a single
+relative threshold over the summed spectrum counts constraint modes as zero).  Both
+include the six rigid-body motions when no vertex is pinned.
 
 The linearisation assumes no prestress (every fold free, or springs at rest in a flat
 state).  MuJoCo's bending is not force-free at a *folded* rest shape: it exerts zero torque
@@ -301,12 +305,27 @@ def soft_modes(built, qpos=None, *, method: str = "jacobian", zero_rtol: float =
     """
     m = built.model if hasattr(built, "model") else built
     kc, kb, mass = stiffness_matrices(m, qpos, step=step, method=method)
-    wc, _ = np.linalg.eigh(_normalised(kc, mass))
-    wt, vt = np.linalg.eigh(_normalised(kc + kb, mass))
-    order = np.argsort(np.abs(wt))
-    wt, vt = wt[order], vt[:, order]
-    n_t, gap_t, amb_t = count_near_zero(wt, zero_rtol=zero_rtol, min_gap=min_gap)
+    kcn, kbn = _normalised(kc, mass), _normalised(kb, mass)
+    wc, vc = np.linalg.eigh(kcn)
+    order = np.argsort(np.abs(wc))
+    wc, vc = wc[order], vc[:, order]
+    wt = np.linalg.eigvalsh(kcn + kbn)
     n_c, gap_c, amb_c = count_near_zero(wc, zero_rtol=zero_rtol, min_gap=min_gap)
+    # The soft modes of K_c + K_b lie in ker K_c (both are PSD): count them on the
+    # projection Z^T K_b Z onto the constraint kernel, with the bending spectrum's own scale.
+    # Counting the full spectrum against its largest eigenvalue (face bending can be 1e9
+    # times stiffer than MuJoCo's soft edge constraints) called every constraint mode
+    # "near zero": hypar.svg gave 288 soft modes against 101 bar modes (issue 12).
+    z = vc[:, :n_c]
+    proj = z.T @ kbn @ z
+    wp, vp = np.linalg.eigh(0.5 * (proj + proj.T))
+    op = np.argsort(np.abs(wp))
+    wp, vp = wp[op], vp[:, op]
+    if n_c:
+        n_t, gap_t, amb_t = count_near_zero(wp, zero_rtol=zero_rtol, min_gap=min_gap)
+    else:
+        n_t, gap_t, amb_t = 0, float("inf"), False
+    modes = z @ vp[:, :n_t]
     return ModeSpectrum(eigenvalues=np.sort(np.abs(wt)), constraint_eigenvalues=np.sort(
         np.abs(wc)), count=n_t, constraint_count=n_c, gap=gap_t, constraint_gap=gap_c,
-        ambiguous=bool(amb_t or amb_c), modes=vt[:, :n_t].copy(), method=method)
+        ambiguous=bool(amb_t or amb_c), modes=modes, method=method)

@@ -129,3 +129,31 @@ def test_folded_rest_shape_is_prestressed():
 def test_pinned_vertices_remove_rigid_modes():
     built = build_model(_scene(_folded(), joints=[{"vertices": [0, 1, 2], "type": "pinned"}]))
     assert soft_modes(built).count == 1  # the one-parameter folding motion
+
+
+def test_stiff_faces_do_not_turn_constraint_modes_into_soft_modes():
+    """hypar.svg at 10 cm: face bending ~1e9 x stiffer than the soft edge constraints.
+
+    Adding a positive semi-definite stiffness can only remove zero modes (issue 12: the
+    summed spectrum counted 288 soft modes against 101 bar modes).  Reference: the
+    kinematic counts of the same sheet (bars alone; faces with diagonals kept planar).
+    """
+    from pathlib import Path
+
+    from origami.pattern.cli import load_pattern
+
+    path = Path(__file__).resolve().parents[2] / ".." / "shared" / "patterns" / "hypar.svg"
+    if not path.exists():
+        path = Path("/work/shared/patterns/hypar.svg")
+    if not path.exists():
+        pytest.skip("shared patterns not found")
+    cp = load_pattern(str(path))
+    size = float(np.ptp(np.asarray(cp.vertices_coords)[:, :2], axis=0).max())
+    scene = load_scene({"version": 1, "gravity": [0, 0, 0],
+                        "pattern": {"file": str(path), "scale": 0.1 / size}})
+    built = build_model(scene)
+    res = soft_modes(built)
+    rep = dof_report(built.scene.pattern)
+    assert res.constraint_count == rep["isometries"]
+    assert res.count <= res.constraint_count
+    assert res.count == rep["planar_faces_isometries"]
