@@ -4,7 +4,8 @@ Every measurement runs in its own subprocess so that the peak resident memory
 (``resource.getrusage(...).ru_maxrss``, which also sees CHOLMOD's C allocations) and the
 Python-level peak (``tracemalloc``) belong to that case alone.  Sheets are
 ``origami.pattern.library.triangulated_grid`` patterns: *generic* with z noise of standard
-deviation 0.3 cells, *flat* with none.  Methods:
+deviation 0.3 cells, *flat* with none; and Miura-ori sheets ``miura_ori(m=n, n=n)``:
+*miura-folded* (fold angle 40 deg) and *miura-flat*.  Methods:
 
 ``auto``      :func:`origami.kinematics.rigidity.isometry_count` as users call it
 ``sparse``    the certified sparse path only (CHOLMOD if installed, else SuperLU)
@@ -12,8 +13,15 @@ deviation 0.3 cells, *flat* with none.  Methods:
 ``build``     building the rigidity matrix only (the floor)
 ``dense``     ``numpy.linalg.matrix_rank`` of the dense rigidity matrix (reference)
 ``pyrigi``    ``pyrigi.Framework.rigidity_matrix_rank(numerical=True)`` (if installed)
+``panels``    the rigid-panel count (quads kept planar; Miura rows only)
+``dof``       the whole :func:`origami.kinematics.counting.dof_report` (both counts and the
+              theory; Miura rows only)
 
-Every count is checked against the counting theory (``V_b + 3`` generic, ``V + 3`` flat).
+Every count is checked against the counting theory (``V_b + 3`` generic, ``V + 3`` flat;
+Miura triangulated ``V_b + 3`` folded, ``V + 3`` flat) and the rigid-panel counts against
+``7`` folded (six rigid motions and the one mechanism) and ``2n + 4`` flat (3 in-plane
+motions and ``2n + 1`` piecewise-affine vertical fields, checked against dense SVD for
+n = 2..7).  Same-run ratios: panels / auto and the folded / flat time at the largest size.
 Growth exponents are log-log slopes between consecutive sizes.  Run::
 
     python benchmarks/bench_rigidity.py --quick      # up to 10^4 vertices, ~1 minute
@@ -39,17 +47,36 @@ LIMITS = {
     "auto": (10**4 + 500, 10**5 + 1000),
     "sparse": (10**4 + 500, 10**5 + 1000),
     "superlu": (10**4 + 500, 10**5 + 1000),
+    "panels": (10**4 + 500, 10**5 + 1000),
+    "dof": (10**4 + 500, 10**5 + 1000),
     "dense": (300, 1100),
     "pyrigi": (100, 300),
 }
 
 
+MIURA_KINDS = ("miura-folded", "miura-flat")
+
+
 def _sheet(cells: int, kind: str):
     from origami.pattern import library
 
+    if kind in MIURA_KINDS:
+        from origami.kinematics.counting import sheet_bars
+
+        fold = 40.0 if kind == "miura-folded" else 0.0
+        cp = library.miura_ori(m=cells, n=cells, fold_angle=fold) if fold else (
+            library.miura_ori(m=cells, n=cells))
+        x, _t, bars, polys = sheet_bars(cp)
+        return x, bars, 4 * cells, polys, cp
     noise = 0.3 if kind == "generic" else 0.0
     cp = library.triangulated_grid(cells, noise=noise, seed=1)
-    return cp.vertices_coords, cp.edges_vertices, 4 * cells
+    return cp.vertices_coords, cp.edges_vertices, 4 * cells, None, cp
+
+
+def _expected(kind: str, method: str, nv: int, vb: int, cells: int) -> int:
+    if method == "panels":
+        return 7 if kind == "miura-folded" else 2 * cells + 4
+    return vb + 3 if kind in ("generic", "miura-folded") else nv + 3
 
 
 def worker(method: str, cells: int, kind: str) -> dict:
@@ -59,9 +86,10 @@ def worker(method: str, cells: int, kind: str) -> dict:
 
     import numpy as np
 
-    x, e, vb = _sheet(cells, kind)
+    x, e, vb, polys, cp = _sheet(cells, kind)
     nv = len(x)
-    expected = vb + 3 if kind == "generic" else nv + 3
+    expected = _expected(kind, method, nv, vb, cells)
+    from origami.kinematics.counting import dof_report
     from origami.kinematics.rigidity import isometry_count, rigidity_matrix
 
     f = None
@@ -82,6 +110,13 @@ def worker(method: str, cells: int, kind: str) -> dict:
         if method == "superlu":
             kw["backend"] = "superlu"
         count = isometry_count(x, e, **kw).count
+    elif method == "panels":
+        count = isometry_count(x, e, planar_groups=polys).count
+    elif method == "dof":
+        rep = dof_report(cp)
+        count = rep["planar_faces_isometries"]
+        expected = _expected(kind, "panels", nv, vb, cells)
+        assert rep["isometries"] == _expected(kind, "auto", nv, vb, cells)
     elif method == "dense":
         r = rigidity_matrix(x, e, normalize=True).toarray()
         count = 3 * nv - int(np.linalg.matrix_rank(r))
@@ -129,6 +164,8 @@ def main(argv=None) -> int:
     p.add_argument("--quick", action="store_true", help="sizes up to 10^4 vertices")
     p.add_argument("--json", metavar="FILE", help="also write the rows as JSON")
     p.add_argument("--methods", default="build,auto,sparse,superlu,dense,pyrigi")
+    p.add_argument("--miura-methods", default="auto,panels,dof,dense",
+                   help="methods of the Miura rows (folded and flat)")
     p.add_argument("--timeout", type=float, default=300.0, help="seconds per case")
     p.add_argument("--worker", nargs=3, metavar=("METHOD", "CELLS", "KIND"),
                    help=argparse.SUPPRESS)
@@ -164,6 +201,24 @@ def main(argv=None) -> int:
                 print(f"{method:8} {kind:8} {r['V']:7d} {r['E']:7d} {r['seconds']:9.4f} "
                       f"{count:>7} {ok:>4} {r['rss_growth_mb']:8.1f} {r['py_peak_mb']:8.1f}",
                       flush=True)
+    miura_methods = [m.strip() for m in args.miura_methods.split(",") if m.strip()]
+    miura_cells = [9, 20, 49, 99] if args.quick else [9, 20, 49, 99, 315]
+    for kind in MIURA_KINDS:
+        for method in miura_methods:
+            limit = LIMITS[method][0 if args.quick else 1]
+            for cells in miura_cells:
+                if (cells + 1) ** 2 > limit:
+                    continue
+                r = run_case(method, cells, kind, args.timeout)
+                rows.append(r)
+                if "error" in r:
+                    print(f"{method:8} {kind:12} {r['V']:7d} {'':>7} {r['error']}")
+                    continue
+                ok = "-" if r["correct"] is None else ("yes" if r["correct"] else "NO")
+                count = "-" if r["count"] is None else str(r["count"])
+                print(f"{method:8} {kind:12} {r['V']:7d} {r['E']:7d} {r['seconds']:9.4f} "
+                      f"{count:>7} {ok:>4} {r['rss_growth_mb']:8.1f} {r['py_peak_mb']:8.1f}",
+                      flush=True)
     print("\ngrowth exponents (time ~ V^k between consecutive sizes):")
     for (method, kind), ks in _slopes(rows).items():
         print(f"  {method:8} {kind:8} " + " ".join(f"{k:5.2f}" for k in ks))
@@ -177,6 +232,20 @@ def main(argv=None) -> int:
         if common:
             v = common[-1]
             print(f"dense / auto at V={v} ({kind}): {dense[v] / ours[v]:.1f}x")
+    times = {(r["method"], r["kind"], r["V"]): r["seconds"] for r in rows if "seconds" in r}
+    for v in sorted({r["V"] for r in rows if r.get("kind") in MIURA_KINDS}):
+        a = times.get(("auto", "miura-folded", v))
+        b = times.get(("panels", "miura-folded", v))
+        c = times.get(("auto", "miura-flat", v))
+        if a and b and c:
+            print(f"V={v}: panels / triangulated (folded) {b / a:.2f}x, folded / flat "
+                  f"(triangulated) {a / c:.2f}x")
+    load = os.getloadavg()
+    print(f"load average at the end: {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
+    out = args.json or os.path.join(ROOT, "benchmarks", "out", "bench_rigidity.json")
+    if out:
+        os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
+        args.json = out
     if args.json:
         tmp = args.json + ".tmp"
         with open(tmp, "w") as fh:

@@ -19,6 +19,7 @@ name                           value    meaning
 :data:`LSTSQ_RCOND`            1e-12    singular values below this x the largest are
                                         dropped in least-squares solves
 :data:`ANGLE_SLACK_DEG`        1e-9     round-off slack on angle ranges, degrees
+:data:`RANK_RTOL`              1e-9     closure-Jacobian rank threshold (continuation)
 :data:`DEFAULT_FRICTION`       -        MuJoCo contact friction (slide, torsion, roll)
 =============================  =======  ====================================================
 
@@ -40,6 +41,7 @@ __all__ = [
     "DEGENERACY_RTOL",
     "GEOMETRY_RTOL",
     "LSTSQ_RCOND",
+    "RANK_RTOL",
     "scaled",
 ]
 
@@ -48,6 +50,10 @@ DEGENERACY_RTOL: float = 1e-12
 CLOSURE_ATOL: float = 1e-12
 LSTSQ_RCOND: float = 1e-12
 ANGLE_SLACK_DEG: float = 1e-9
+
+#: Rank threshold of closure Jacobians in continuation and of second-order branch tests:
+#: singular values (or components) below this x ``max(1, sigma_max)`` are zero.
+RANK_RTOL: float = 1e-9
 DEFAULT_FRICTION: tuple[float, float, float] = (1.0, 0.005, 1e-4)
 
 _TINY = 1e-300

@@ -46,6 +46,7 @@ import numpy as np
 
 from origami.errors import KinematicsError
 from origami.kinematics.rigidity import _check_arrays, rigidity_matrix
+from origami.tolerances import GEOMETRY_RTOL
 
 __all__ = [
     "BranchResult",
@@ -89,7 +90,7 @@ class SecondOrderSystem:
 def _flat_xy(x: np.ndarray) -> np.ndarray:
     z = x[:, 2]
     scale = float(np.ptp(x, axis=0).max()) if len(x) else 0.0
-    if np.ptp(z) > 1e-9 * max(scale, 1e-300):
+    if np.ptp(z) > GEOMETRY_RTOL * max(scale, 1e-300):
         raise KinematicsError(
             "the second-order branch analysis needs a flat state (all z equal); "
             f"z spans {np.ptp(z):.3g} for a pattern of size {scale:.3g}"

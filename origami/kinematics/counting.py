@@ -55,6 +55,7 @@ import numpy as np
 
 from origami.errors import KinematicsError, PatternError
 from origami.kinematics.rigidity import component_labels, isometry_count
+from origami.tolerances import GEOMETRY_RTOL
 
 __all__ = [
     "MeshTopology",
@@ -244,7 +245,7 @@ def mesh_topology(num_vertices: int, triangles, bars=None) -> MeshTopology:
     )
 
 
-def locally_flat_interior_vertices(vertices, triangles, *, atol: float = 1e-9) -> int:
+def locally_flat_interior_vertices(vertices, triangles, *, atol: float = GEOMETRY_RTOL) -> int:
     """Interior vertices whose incident triangles all lie in one plane.
 
     In a non-flat state each such vertex can move normal to its flat star to first order

@@ -41,6 +41,7 @@ import scipy.sparse
 from origami.errors import KinematicsError
 from origami.kinematics.positions import hinge_faces
 from origami.pattern.model import CreasePattern
+from origami.tolerances import RANK_RTOL
 
 __all__ = [
     "BranchSelection",
@@ -365,7 +366,7 @@ class BranchSelection:
     unique: bool
 
 
-def select_branch(tangents, k, theta_bar, *, rtol: float = 1e-9) -> BranchSelection:
+def select_branch(tangents, k, theta_bar, *, rtol: float = RANK_RTOL) -> BranchSelection:
     """Branch selection by the flat-state energy gradient (Tachi & Hull's perpendicularity).
 
     Parameters

@@ -36,6 +36,7 @@ import numpy as np
 
 from origami.errors import KinematicsError
 from origami.pattern.model import CreasePattern
+from origami.tolerances import DEGENERACY_RTOL, GEOMETRY_RTOL
 
 __all__ = [
     "miura_cell_dimensions",
@@ -55,7 +56,7 @@ def _check(sector_angle, theta=None):
     if theta is None:
         return a
     t = np.asarray(theta, dtype=float)
-    if not np.isfinite(t).all() or (t < 0).any() or (t > np.pi / 2 + 1e-12).any():
+    if not np.isfinite(t).all() or (t < 0).any() or (t > np.pi / 2 + DEGENERACY_RTOL).any():
         raise KinematicsError("theta must lie in [0, pi/2] (0 flat, pi/2 folded flat)")
     return a, t
 
@@ -226,7 +227,7 @@ def miura_edge_fold_angles(cp: CreasePattern, sector_angle: float, theta: float)
     rz, rs = miura_fold_angles(sector_angle, theta)
     x = cp.vertices_coords
     e = cp.edges_vertices
-    zig = np.abs(x[e[:, 1], 0] - x[e[:, 0], 0]) > 1e-9 * max(cp.scale, 1e-300)
+    zig = np.abs(x[e[:, 1], 0] - x[e[:, 0], 0]) > GEOMETRY_RTOL * max(cp.scale, 1e-300)
     mag = np.where(zig, rz, rs)
     sign = np.select([cp.edges_assignment == "V", cp.edges_assignment == "M"], [1.0, -1.0],
                      np.nan)

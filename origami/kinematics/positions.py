@@ -35,6 +35,7 @@ from origami.errors import KinematicsError
 from origami.pattern.geometry import fold_angles as _triangle_fold_angles
 from origami.pattern.geometry import hinge_angles
 from origami.pattern.model import CreasePattern
+from origami.tolerances import GEOMETRY_RTOL
 
 __all__ = [
     "SheetTopology",
@@ -392,7 +393,7 @@ def positions_from_fold_angles(
     fold_angles: np.ndarray,
     *,
     root_face: int = 0,
-    atol: float | None = 1e-9,
+    atol: float | None = GEOMETRY_RTOL,
     return_residual: bool = False,
 ):
     """3D vertex positions of the sheet folded to given fold angles.

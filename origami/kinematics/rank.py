@@ -497,10 +497,10 @@ def certified_nullity(
         return None
     rng = np.random.default_rng(seed)
     k0 = 0 if known is None else int(np.atleast_2d(known).shape[0])
-    block = max(2 * k0, k0 + 8, 8)
+    block = min(max(2 * k0, k0 + 8, 8), n)
     at = sp.csr_matrix(a)
     while True:
-        if block * n > max_block_entries or block > min(n, max_kernel + 8):
+        if block * n > max_block_entries or block > max_kernel + 8:
             return None
         q = rng.standard_normal((n, block))
         if k0:
@@ -524,9 +524,9 @@ def certified_nullity(
                 break
             theta = new
         k = int(np.count_nonzero(sv < c))
-        if k < block:
+        if k < block or block == n:
             break
-        block *= 2
+        block = min(2 * block, n)
     t = q[:, :k].T  # (k, n) orthonormal, ascending residuals
     # ||R T^T||_2 <= ||R T^T||_F: a rigorous upper bound on the k smallest singular values
     delta = float(np.linalg.norm(np.asarray(at @ t.T))) if k else 0.0

@@ -56,6 +56,7 @@ from scipy.spatial.transform import Rotation
 from origami.errors import KinematicsError
 from origami.kinematics.rank import single_blas_thread as _single_blas_thread
 from origami.pattern.model import CreasePattern
+from origami.tolerances import DEGENERACY_RTOL, GEOMETRY_RTOL, LSTSQ_RCOND, RANK_RTOL
 
 __all__ = [
     "Degree4Branch",
@@ -99,7 +100,7 @@ def _rz(a):
     return out
 
 
-def _check_sectors(sector_angles, *, developable=False, atol=1e-9):
+def _check_sectors(sector_angles, *, developable=False, atol=GEOMETRY_RTOL):
     s = np.array(sector_angles, dtype=float).reshape(-1)
     if len(s) < 3:
         raise KinematicsError(f"a vertex needs at least 3 sector angles, got {len(s)}")
@@ -286,7 +287,7 @@ def crease_directions(sector_angles, fold_angles) -> np.ndarray:
     return np.array(out)
 
 
-def is_flat_foldable(sector_angles, *, atol: float = 1e-9) -> bool:
+def is_flat_foldable(sector_angles, *, atol: float = GEOMETRY_RTOL) -> bool:
     """Kawasaki's condition: even degree, alternating sector angles each summing to ``pi``.
 
     Examples
@@ -399,7 +400,7 @@ def solve_closure(sector_angles, guess, *, fixed=(), tol: float = 1e-13, maxiter
         if np.linalg.norm(r) <= tol:
             return t
         j = closure_jacobian(s, t)[:, free]
-        step = np.linalg.lstsq(j, -r, rcond=1e-12)[0]
+        step = np.linalg.lstsq(j, -r, rcond=LSTSQ_RCOND)[0]
         t[free] += step
         r_new = _rotvec(closure_product(s, t))
         if not np.isfinite(r_new).all():
@@ -470,7 +471,7 @@ class Degree4Branch:
     tangent: np.ndarray
 
 
-def degree4_branches(sector_angles, *, atol: float = 1e-9) -> tuple[Degree4Branch, ...]:
+def degree4_branches(sector_angles, *, atol: float = GEOMETRY_RTOL) -> tuple[Degree4Branch, ...]:
     """The two branches through the flat state of a developable degree-4 vertex.
 
     Solves the second-order closure at the flat state (:func:`flat_tangent_cone`): in the
@@ -521,7 +522,7 @@ def degree4_branches(sector_angles, *, atol: float = 1e-9) -> tuple[Degree4Branc
         u = v[:, 0] * np.sqrt(w[1]) + sgn * v[:, 1] * np.sqrt(-w[0])
         tan = basis @ u
         tan /= np.linalg.norm(tan)
-        tan = np.where(np.abs(tan) < 1e-12, 0.0, tan)
+        tan = np.where(np.abs(tan) < DEGENERACY_RTOL, 0.0, tan)
         signs = np.sign(tan)
         if signs.sum() < 0:
             tan, signs = -tan, -signs
@@ -578,7 +579,7 @@ def _fourbar_candidates(s, t1):
     n = np.cross(c2, c4) / np.sqrt(den)[:, None]
     out = np.full((k, 2, 4), np.nan)
     # allow tiny negative r2 from rounding at dead points / flat states
-    ok = (r2 > -1e-12) & ~degenerate
+    ok = (r2 > -DEGENERACY_RTOL) & ~degenerate
     r = np.sqrt(np.clip(r2, 0.0, None))
     for j, sgn in enumerate((1.0, -1.0)):
         c3 = p[:, None] * c2 + q[:, None] * c4 + (sgn * r)[:, None] * n
@@ -794,7 +795,7 @@ def degree4_fold_angles(sector_angles, driving_angle, driving_fold: int = 0, bra
     b = _branch(s, branch)
     sr = np.roll(s, -d)
     tan = np.roll(b.tangent, -d)
-    if abs(tan[0]) < 1e-12:
+    if abs(tan[0]) < DEGENERACY_RTOL:
         raise KinematicsError(
             f"crease {d} does not move to first order on branch {b.label}; drive another crease"
         )
@@ -805,7 +806,7 @@ def degree4_fold_angles(sector_angles, driving_angle, driving_fold: int = 0, bra
             raise KinematicsError("method 'tan' needs a flat-foldable vertex (Kawasaki)")
         m = _flat_foldable_multipliers(sr, (b.label - d) % 2)
         half = 0.5 * t[:, None]
-        m = np.where(np.abs(m) < 1e-12, 0.0, m)  # collinear creases: a straight-line fold
+        m = np.where(np.abs(m) < DEGENERACY_RTOL, 0.0, m)  # collinear creases: a straight-line fold
         out = 2.0 * np.arctan2(m[None, :] * np.sin(half), np.cos(half))
         out[:, m == 0.0] = 0.0
         out[:, 0] = t
@@ -824,7 +825,7 @@ def degree4_fold_angles(sector_angles, driving_angle, driving_fold: int = 0, bra
         # relative accuracy (O(t^2) quantities from O(1) ones): use the cancellation-free
         # formula there, on both methods' results
         near = (np.abs(t) <= NEAR_FLAT_ANGLE) & (t != 0)
-        if near.any() and np.all(np.abs(tan) > 1e-12):
+        if near.any() and np.all(np.abs(tan) > DEGENERACY_RTOL):
             nf = _near_flat_fourbar(sr, tan, t[near])
             good = np.isfinite(nf).all(axis=1)
             idx = np.flatnonzero(near)[good]
@@ -936,7 +937,7 @@ def _null_and_rank(j, tol):
 
 @_single_blas_thread
 def vertex_configuration_space(sector_angles, fold_angles=None, *, samples: int = 0,
-                               step: float = 0.1, seed: int = 0, tol: float = 1e-9):
+                               step: float = 0.1, seed: int = 0, tol: float = RANK_RTOL):
     """Dimension, tangent space and samples of a vertex's fold-angle configuration space.
 
     Parameters
@@ -985,7 +986,7 @@ def vertex_configuration_space(sector_angles, fold_angles=None, *, samples: int 
     out, res = [], []
     cur = point.copy()
     dimension = n - rank
-    flat = abs(s.sum() - TWO_PI) < 1e-9 and np.allclose(cur, 0.0)
+    flat = abs(s.sum() - TWO_PI) < GEOMETRY_RTOL and np.allclose(cur, 0.0)
     if singular and flat:
         first = _second_order_direction(s, tangent, rng)
         if first is None:
@@ -1034,7 +1035,7 @@ def _second_order_direction(s, tangent, rng, tries: int = 64):
         x = (-b + np.sqrt(disc)) / (2 * a)
         d = basis @ (u + x * v)
         norm = np.linalg.norm(d)
-        if norm < 1e-9 * (np.linalg.norm(u) + abs(x) * np.linalg.norm(v)):
+        if norm < RANK_RTOL * (np.linalg.norm(u) + abs(x) * np.linalg.norm(v)):
             continue  # the cone is only the origin (e.g. a rigid degree-3 vertex)
         return d / norm
     return None
