@@ -2,7 +2,9 @@
 
 Every writer in the package (FOLD/SVG files, simulation results, reports, figures, study
 tables) writes to a temporary file in the target's folder and renames it over the target
-with :func:`os.replace`, which is atomic on POSIX and Windows.  A failure removes the
+with :func:`os.replace`, which is atomic on POSIX and Windows; the data are flushed
+(``fsync``) before the rename and the folder after it, so that not even a crash of the
+machine leaves an empty or truncated file under the final name.  A failure removes the
 temporary file and leaves any previous target untouched.
 
 >>> import tempfile, pathlib
@@ -49,7 +51,9 @@ def atomic_output(path: str | os.PathLike, *, mkdir: bool = True) -> Iterator[Pa
     try:
         yield tmp
         os.chmod(tmp, 0o666 & ~_umask())
+        _fsync(tmp)
         os.replace(tmp, path)
+        _fsync_dir(path.parent)
     except BaseException:
         with contextlib.suppress(OSError):
             tmp.unlink()
@@ -68,6 +72,32 @@ def atomic_write_text(path: str | os.PathLike, text: str, *, encoding: str = "ut
     with atomic_output(path) as tmp:
         tmp.write_text(text, encoding=encoding, newline="\n")
     return Path(path)
+
+
+def _fsync(path: Path) -> None:
+    """Flush the file's data to the disk before it is renamed into place (otherwise a crash
+    of the machine can leave the new name pointing at an empty file)."""
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def _fsync_dir(folder: Path) -> None:
+    """Flush the rename itself (POSIX; folders cannot be opened on Windows)."""
+    if os.name != "posix":  # pragma: no cover
+        return
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:  # pragma: no cover - a folder we may not read
+        return
+    try:
+        os.fsync(fd)
+    except OSError:  # pragma: no cover - some file systems refuse fsync on folders
+        pass
+    finally:
+        os.close(fd)
 
 
 def _umask() -> int:

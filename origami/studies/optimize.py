@@ -1,38 +1,22 @@
 """Optimising a design objective over a study's parameters (CMA-ES or scipy.optimize).
 
-The ``optimize`` table of a study names a metric column and what to do with it; the
-study's parameters, each with a ``range`` (log-spaced ranges are searched in log space),
-span the search space, mapped to the unit cube.  Every evaluation is an ordinary study run
-(the same task, backends and results folder as :func:`origami.studies.runner.run_study`,
-its id the hash of its parameter values), so an interrupted optimisation resumes by
-replaying the optimiser: the seeded optimiser asks for the same points again, finds their
-runs finished in the folder and only simulates what is new.
+The ``optimize`` table of a study (keys and defaults: :mod:`origami.studies.optimize_settings`)
+names a metric column and what to do with it; the study's parameters, each with a
+``range`` (log-spaced ranges are searched in log space), span the search space, mapped to
+the unit cube.  Every evaluation is an ordinary study run (the same task, backends and
+results folder as :func:`origami.studies.runner.run_study`, its id the hash of its
+parameter values), so an interrupted optimisation resumes by replaying the optimiser: the
+seeded optimiser asks for the same points again, finds their runs finished in the folder
+and only simulates what is new.
 
-``optimize`` keys
------------------
-=============  ====================================================================
-key            meaning (default)
-=============  ====================================================================
-``objective``  metric column to optimise (``ball_max_travel``, ``target_error_deg``)
-``goal``       ``minimize`` (default) or ``maximize``
-``target``     a number: minimise ``|objective - target|`` instead
-``method``     ``cma`` (CMA-ES from the ``cma`` package, default), ``nelder-mead``
-               or ``powell`` (:func:`scipy.optimize.minimize` with bounds)
-``budget``     maximum number of evaluations (30); CMA-ES evaluates whole
-               generations, ``budget // popsize`` of them
-``popsize``    CMA-ES population per generation (4 + 3 ln n); evaluated in parallel
-               by the process-pool and Dask backends
-``sigma0``     CMA-ES initial step in the unit cube (0.25)
-``x0``         ``{parameter: value}`` start point (the centre of every range)
-``penalty``    minimised value of an unstable/failed run or of one that breaks
-               ``require`` (1e6)
-``require``    ``{column: [lo, hi]}`` bounds on metric columns (``null``: open), e.g.
-               ``{"ball_min_z": [0.02, null]}``: the sphere must stay on the sheet
-``seed``       seed of CMA-ES (the study's ``seed``)
-=============  ====================================================================
+Convergence is reported, not assumed: every evaluation's row (``optimize.csv``) has the
+minimised value ``f``, the best so far and, for CMA-ES, the search step in the unit cube;
+the result (and ``best.json``) says why the search stopped: ``xtol`` (the step fell below
+``optimize.xtol``), ``ftol``, ``ftarget``, ``budget`` (evaluations exhausted before
+converging) or the optimiser's own reason.
 
 The folder gets ``optimize.csv`` (one row per evaluation: generation, run id, parameters,
-objective, the minimised value ``f``, best so far), ``best.json`` and ``results.csv``.
+objective, the minimised value ``f``, best so far, step), ``best.json`` and ``results.csv``.
 
 Examples
 --------
@@ -65,142 +49,23 @@ import numpy as np
 
 from origami.atomic import atomic_write_bytes
 from origami.studies import store
-from origami.studies.runner import Progress, evaluate, make_backend
-from origami.studies.spec import Study, StudyError, load_study
+from origami.studies.errors import StudyError
+from origami.studies.optimize_settings import METHODS, check_optimize, violates
+from origami.studies.runner import Progress, evaluate, make_backend, order_columns
+from origami.studies.spec import load_study
 
 __all__ = ["METHODS", "OptimizeResult", "check_optimize", "optimize"]
 
-#: Optimisers.
-METHODS = ("cma", "nelder-mead", "powell")
-_KEYS = ("objective", "goal", "target", "method", "budget", "popsize", "sigma0", "x0",
-         "penalty", "seed", "require")
+#: Why a search stopped (besides the optimiser's own reasons, prefixed ``cma:``/``scipy:``).
+STOP_REASONS = ("xtol", "ftol", "ftarget", "budget")
 
 
-def _defaults(study: Study) -> dict:
-    o = dict(study.optimize)
-    n = len(study.parameters)
-    o.setdefault("goal", "minimize")
-    o.setdefault("method", "cma")
-    o.setdefault("budget", 30)
-    o.setdefault("popsize", 4 + int(3 * math.log(max(n, 1))))
-    o.setdefault("sigma0", 0.25)
-    o.setdefault("x0", {})
-    o.setdefault("penalty", 1e6)
-    o.setdefault("seed", study.seed)
-    o.setdefault("require", {})
-    return o
+class _Stop(Exception):
+    """Raised inside a scipy objective to end the search (budget, ftarget)."""
 
-
-def check_optimize(study: Study) -> dict:
-    """Validate the ``optimize`` table of a study; returns it with defaults filled in.
-
-    Raises
-    ------
-    StudyError
-        Naming the ``optimize.*`` key.
-    """
-    o = study.optimize
-    src = study.source
-
-    def err(k, msg):
-        return StudyError(msg, key=f"optimize.{k}" if k else "optimize", source=src)
-
-    unknown = set(o) - set(_KEYS)
-    if unknown:
-        raise err(sorted(unknown)[0], f"unknown key; accepted: {', '.join(_KEYS)}")
-    if not isinstance(o.get("objective"), str) or not o.get("objective"):
-        raise err("objective", "must name a metric column, e.g. 'target_error_deg'")
-    o = _defaults(study)
-    if o["goal"] not in ("minimize", "maximize"):
-        raise err("goal", f"must be 'minimize' or 'maximize', got {o['goal']!r}")
-    if "target" in o and (isinstance(o["target"], bool)
-                          or not isinstance(o["target"], (int, float))
-                          or not math.isfinite(o["target"])):
-        raise err("target", f"must be a number, got {o['target']!r}")
-    if o["method"] not in METHODS:
-        raise err("method", f"must be one of {', '.join(METHODS)}, got {o['method']!r}")
-    for k, lo in (("budget", 1), ("popsize", 2), ("seed", 0)):
-        v = o[k]
-        if isinstance(v, bool) or not isinstance(v, int) or v < lo:
-            raise err(k, f"must be an integer >= {lo}, got {v!r}")
-    if o["method"] == "cma" and o["budget"] < o["popsize"]:
-        raise err("budget", f"CMA-ES evaluates whole generations: budget {o['budget']} < "
-                  f"popsize {o['popsize']}")
-    s = o["sigma0"]
-    if isinstance(s, bool) or not isinstance(s, (int, float)) or not 0 < s <= 1:
-        raise err("sigma0", f"must be a number in (0, 1] (unit-cube step), got {s!r}")
-    p = o["penalty"]
-    if isinstance(p, bool) or not isinstance(p, (int, float)) or not math.isfinite(p):
-        raise err("penalty", f"must be a finite number, got {p!r}")
-    if not study.parameters:
-        raise err("", "needs at least one parameter to optimise")
-    for prm in study.parameters:
-        if prm.range is None:
-            raise StudyError("an optimised parameter needs a range [lo, hi] (not values)",
-                             key=f"parameters.{prm.name}", source=src)
-    if not isinstance(o["x0"], dict):
-        raise err("x0", f"must be a table {{parameter: value}}, got {o['x0']!r}")
-    for k, v in o["x0"].items():
-        prm = study.parameter(k) if k in [q.name for q in study.parameters] else None
-        if prm is None:
-            raise err(f"x0.{k}", f"not a parameter; parameters: "
-                      f"{[q.name for q in study.parameters]}")
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not \
-                prm.range[0] <= v <= prm.range[1]:
-            raise err(f"x0.{k}", f"must be a number in {list(prm.range)}, got {v!r}")
-    cols = _possible_columns(study) if study.kind == "scene" else None
-    if cols is not None and o["objective"] not in cols:
-        raise err("objective", f"{o['objective']!r} is not a metric column of this study; "
-                  f"columns: {', '.join(cols)}")
-    if not isinstance(o["require"], dict):
-        raise err("require", f"must be a table {{column: [lo, hi]}}, got {o['require']!r}")
-    for k, b in o["require"].items():
-        if cols is not None and k not in cols:
-            raise err(f"require.{k}", f"not a metric column of this study; columns: "
-                      f"{', '.join(cols)}")
-        ok = isinstance(b, list) and len(b) == 2 and all(
-            x is None or (not isinstance(x, bool) and isinstance(x, (int, float))) for x in b)
-        if not ok or all(x is None for x in b):
-            raise err(f"require.{k}", f"must be [lo, hi] (numbers, null for open), got {b!r}")
-    return o
-
-
-def _violates(row: dict, require: dict) -> bool:
-    for k, (lo, hi) in require.items():
-        v = row.get(k)
-        if v is None or (lo is not None and v < lo) or (hi is not None and v > hi):
-            return True
-    return False
-
-
-def _possible_columns(study: Study) -> list[str]:
-    """The metric columns a scene study's rows can have (fold columns from the pattern)."""
-    from origami.sim.build import build_model
-    from origami.sim.scene import load_scene
-
-    cols: list[str] = []
-    m = study.metrics
-    if "fold_angles" in m:
-        b = build_model(load_scene(study.base, base_dir=study.base_dir))
-        src = b.mesh.source_edge[b.fold_edges]
-        cols += [f"fold{int(e)}_deg" if e >= 0 else f"foldJ{int(k)}_deg"
-                 for e, k in zip(src, b.fold_edges, strict=True)]
-    if "strain" in m:
-        cols += ["max_strain", "final_strain"]
-    if "flatness" in m:
-        cols += ["max_flatness_deg"]
-    if "energy" in m:
-        cols += ["kinetic_final", "kinetic_max", "fold_energy_final", "potential_final"]
-    if "objects" in m:
-        for o in study.base.get("objects", []):
-            n = o["name"]
-            cols += [f"{n}_{s}" for s in ("x", "y", "z", "min_z", "max_z", "travel",
-                                          "max_travel")]
-    if "theory" in m:
-        cols += ["theory_max_error_deg", "theory_rms_error_deg"]
-    if "target" in m:
-        cols += ["target_error_deg", "target_rms_deg"]
-    return cols + ["wall_time_s", "cpu_time_s"]
+    def __init__(self, reason: str):
+        super().__init__(reason)
+        self.reason = reason
 
 
 @dataclasses.dataclass
@@ -215,11 +80,20 @@ class OptimizeResult:
     best_row : dict
         Its row (all metrics).
     history : list of dict
-        One row per evaluation (``optimize.csv``).
+        One row per evaluation (``optimize.csv``): ``eval``, ``generation``, ``run``, the
+        parameters, ``status``, ``objective``, ``f``, ``best_f`` (best so far),
+        ``best_run`` and ``step`` (CMA-ES search step in the unit cube, else None).
     out : Path
     executed, reused : int
         Evaluations simulated now and read back from the folder.
     wall_time_s : float
+    stop_reason : str
+        ``xtol``, ``ftol``, ``ftarget``, ``budget`` or the optimiser's own
+        (``cma: tolflatfitness``, ``scipy: ...``).
+    converged : bool
+        Stopped by ``xtol``, ``ftol`` or ``ftarget`` (or the optimiser's own convergence
+        test), not by running out of budget.
+    generations : int
     """
 
     best_params: dict
@@ -230,6 +104,9 @@ class OptimizeResult:
     executed: int
     reused: int
     wall_time_s: float
+    stop_reason: str = "budget"
+    converged: bool = False
+    generations: int = 0
 
 
 def optimize(study, out: str | os.PathLike, *, backend=None, workers: int | None = None,
@@ -239,7 +116,7 @@ def optimize(study, out: str | os.PathLike, *, backend=None, workers: int | None
     Parameters
     ----------
     study : Study, mapping or path
-        With an ``optimize`` table (see the module docs).
+        With an ``optimize`` table (see :mod:`origami.studies.optimize_settings`).
     out : path
         Results folder (resumable like a study's).
     backend, workers, dask, resume, progress
@@ -268,14 +145,14 @@ def optimize(study, out: str | os.PathLike, *, backend=None, workers: int | None
     def f_of(row) -> float:
         v = row.get(o["objective"])
         if (row.get("status") != "ok" or v is None or not math.isfinite(float(v))
-                or _violates(row, o["require"])):
+                or violates(row, o["require"])):
             return float(o["penalty"])
         v = float(v)
         if "target" in o:
             return abs(v - float(o["target"]))
         return sign * v
 
-    def batch(us, generation) -> list[float]:
+    def batch(us, generation, step=None) -> list[float]:
         runs = []
         for u in us:
             params = {p.name: p.from_unit(x) for p, x in zip(ps, u, strict=True)}
@@ -293,7 +170,7 @@ def optimize(study, out: str | os.PathLike, *, backend=None, workers: int | None
             history.append({"eval": len(history), "generation": generation, "run": r.id,
                             **r.params, "status": row["status"],
                             "objective": row.get(o["objective"]), "f": f, "best_f": best,
-                            "best_run": best_run})
+                            "best_run": best_run, "step": step})
             bar.update(row)
         store.write_table(out, history, stem="optimize")
         return fs
@@ -302,29 +179,36 @@ def optimize(study, out: str | os.PathLike, *, backend=None, workers: int | None
     try:
         with backend:
             if o["method"] == "cma":
-                _run_cma(batch, u0, o, budget)
+                reason, generations = _run_cma(batch, u0, o, budget)
+            elif o["method"] == "bounded":
+                reason, generations = _run_bounded(batch, o, budget)
             else:
-                _run_scipy(batch, u0, o, budget)
+                reason, generations = _run_scipy(batch, u0, o, budget)
     finally:
         bar.close()
     best = min(history, key=lambda h: h["f"])
     best_row = rows_by_id[best["run"]]
     best_params = {p.name: best[p.name] for p in ps}
-    from origami.studies.runner import _order_columns
-
-    store.write_table(out, _order_columns(study, rows_by_id.values()))
-    atomic_write_bytes(out / "best.json", (json.dumps(store._json_clean({
+    converged = reason != "budget"
+    store.write_table(out, order_columns(study, rows_by_id.values()))
+    atomic_write_bytes(out / "best.json", (json.dumps(store.json_clean({
         "objective": o["objective"], "goal": "target" if "target" in o else o["goal"],
         "target": o.get("target"), "method": o["method"], "f": best["f"],
         "params": best_params, "run": best["run"], "row": best_row,
-        "evaluations": len(history)}), indent=1) + "\n").encode())
+        "evaluations": len(history), "generations": generations, "stop_reason": reason,
+        "converged": converged}), indent=1) + "\n").encode())
     return OptimizeResult(best_params=best_params, best_value=best["f"], best_row=best_row,
                           history=history, out=out, executed=counts["executed"],
                           reused=len(history) - counts["executed"],
-                          wall_time_s=time.perf_counter() - t0)
+                          wall_time_s=time.perf_counter() - t0, stop_reason=reason,
+                          converged=converged, generations=generations)
 
 
-def _run_cma(batch, u0, o, budget) -> None:
+def _hit_target(fs, o) -> bool:
+    return o["ftarget"] is not None and min(fs) <= float(o["ftarget"])
+
+
+def _run_cma(batch, u0, o, budget) -> tuple[str, int]:
     try:
         import cma
     except ImportError:
@@ -333,41 +217,75 @@ def _run_cma(batch, u0, o, budget) -> None:
     rng = np.random.default_rng(o["seed"])
     opts = {"seed": np.nan, "randn": lambda *shape: rng.standard_normal(shape),
             "bounds": [0.0, 1.0], "popsize": o["popsize"], "maxfevals": budget,
+            "tolx": 0.0, "tolfun": 0.0, "tolfunhist": 0.0,
             "verbose": -9, "verb_log": 0, "verb_disp": 0}
-    if len(u0) == 1:  # cma needs n >= 2: a dummy coordinate the objective ignores
+    n = len(u0)
+    if n == 1:  # cma needs n >= 2: a dummy coordinate the objective ignores
         u0 = np.array([u0[0], 0.5])
-        pad = True
-    else:
-        pad = False
     es = cma.CMAEvolutionStrategy(list(u0), float(o["sigma0"]), opts)
     generation = 0
     done = 0
-    while not es.stop() and done + o["popsize"] <= budget:
+    while True:
+        if done + o["popsize"] > budget:
+            return "budget", generation
+        step = float(np.max(np.asarray(es.stds)[:n]))
         us = es.ask()
-        fs = batch([u[:1] if pad else u for u in us], generation)
+        fs = batch([u[:n] for u in us], generation, step)
         es.tell(us, fs)
         done += len(us)
         generation += 1
+        if _hit_target(fs, o):
+            return "ftarget", generation
+        if float(np.max(np.asarray(es.stds)[:n])) < o["xtol"]:
+            return "xtol", generation
+        if o["ftol"] > 0 and max(fs) - min(fs) < o["ftol"]:
+            return "ftol", generation
+        stop = {k: v for k, v in es.stop().items() if k != "maxfevals"}
+        if stop:
+            return "cma: " + ", ".join(sorted(stop)), generation
 
 
-def _run_scipy(batch, u0, o, budget) -> None:
-    from scipy.optimize import minimize
-
-    method = {"nelder-mead": "Nelder-Mead", "powell": "Powell"}[o["method"]]
+def _counted(batch, o, budget):
+    """A scalar objective over the unit cube that ends the search at the budget/ftarget."""
     state = {"n": 0}
-
-    class _Done(Exception):
-        pass
 
     def fun(u):
         if state["n"] >= budget:
-            raise _Done
+            raise _Stop("budget")
         state["n"] += 1
-        return batch([np.clip(u, 0.0, 1.0)], state["n"] - 1)[0]
+        f = batch([np.clip(np.atleast_1d(u), 0.0, 1.0)], state["n"] - 1)[0]
+        if _hit_target([f], o):
+            raise _Stop("ftarget")
+        return f
 
+    return fun, state
+
+
+def _run_scipy(batch, u0, o, budget) -> tuple[str, int]:
+    from scipy.optimize import minimize
+
+    method = {"nelder-mead": "Nelder-Mead", "powell": "Powell"}[o["method"]]
+    fun, state = _counted(batch, o, budget)
+    if method == "Nelder-Mead":
+        # scipy stops when both hold; ftol = 0 means "off", i.e. x alone decides
+        options = {"maxfev": budget + 1, "xatol": o["xtol"],
+                   "fatol": o["ftol"] if o["ftol"] > 0 else math.inf}
+    else:
+        options = {"maxfev": budget + 1, "xtol": o["xtol"], "ftol": o["ftol"] or 1e-12}
     try:
-        minimize(fun, u0, method=method, bounds=[(0.0, 1.0)] * len(u0),
-                 options={"maxfev": budget, "xatol": 1e-4, "fatol": 1e-9}
-                 if method == "Nelder-Mead" else {"maxfev": budget, "xtol": 1e-4})
-    except _Done:
-        pass
+        res = minimize(fun, u0, method=method, bounds=[(0.0, 1.0)] * len(u0), options=options)
+    except _Stop as stop:
+        return stop.reason, state["n"]
+    return ("xtol" if res.success else f"scipy: {res.message}"), state["n"]
+
+
+def _run_bounded(batch, o, budget) -> tuple[str, int]:
+    from scipy.optimize import minimize_scalar
+
+    fun, state = _counted(batch, o, budget)
+    try:
+        res = minimize_scalar(lambda u: fun([u]), bounds=(0.0, 1.0), method="bounded",
+                              options={"xatol": o["xtol"], "maxiter": budget + 1})
+    except _Stop as stop:
+        return stop.reason, state["n"]
+    return ("xtol" if res.success else f"scipy: {res.message}"), state["n"]

@@ -39,6 +39,7 @@ import io
 import multiprocessing
 import os
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -48,8 +49,15 @@ import numpy as np
 
 from origami.errors import OrigamiError, SimulationError
 from origami.studies import store
-from origami.studies.metrics import case_metrics, needed_records, scene_metrics
-from origami.studies.spec import Run, Study, StudyError, load_study
+from origami.studies.errors import StudyError
+from origami.studies.metrics import (
+    MetricContext,
+    ensure_metrics,
+    metric_modules,
+    needed_records,
+    run_metrics,
+)
+from origami.studies.spec import Run, Study, load_study
 
 __all__ = [
     "DaskBackend",
@@ -60,6 +68,7 @@ __all__ = [
     "execute",
     "make_backend",
     "make_task",
+    "order_columns",
     "run_study",
 ]
 
@@ -75,7 +84,8 @@ def make_task(study: Study, run: Run) -> dict:
     """The self-contained, picklable description of one run that :func:`execute` runs."""
     task = {"id": run.id, "study": study.fingerprint(), "index": run.index,
             "params": dict(run.params), "kind": study.kind,
-            "metrics": list(study.metrics), "theory": dict(study.theory),
+            "metrics": list(study.metrics), "metric_modules": metric_modules(study.metrics),
+            "theory": dict(study.theory),
             "target": dict(study.target), "record": study.record}
     if study.kind == "case":
         task.update(case=study.case, settings=dict(run.settings))
@@ -118,9 +128,10 @@ def execute(task: dict) -> dict:
     c0 = time.process_time()
     metrics: dict = {}
     try:
+        ensure_metrics(task["metrics"], task.get("metric_modules", {}))
         if task["kind"] == "case":
             res = run_case(task["case"], settings=task["settings"])
-            metrics = case_metrics(res)
+            metrics = run_metrics(res, task["metrics"], MetricContext())
             if res.error is not None:
                 row.update(status="unstable", error=res.error)
             if task["record"] and res.series:
@@ -128,8 +139,8 @@ def execute(task: dict) -> dict:
         else:
             scene = load_scene(task["scene"], base_dir=task.get("base_dir"))
             res = simulate(scene)
-            metrics = scene_metrics(res, task["scene"], task["metrics"],
-                                    theory=task["theory"], target=task["target"])
+            metrics = run_metrics(res, task["metrics"], MetricContext(
+                scene=task["scene"], theory=task["theory"], target=task["target"]))
             metrics["sim_steps"] = int(res.summary["steps"])
             if task["record"]:
                 recording = _npz_bytes(res.data)
@@ -162,11 +173,32 @@ class SequentialBackend:
             yield execute(t)
 
 
+#: How often (s) a pool worker checks that the process that started it is still alive.
+PARENT_POLL_S = 0.5
+
+
+def _exit_with_parent(parent: int, interval: float = PARENT_POLL_S) -> None:
+    """Pool-worker initializer: end this worker as soon as its parent process is gone.
+
+    A killed parent (``SIGKILL``, ``SIGTERM``, a crash) cannot shut its pool down, and its
+    workers would wait on their task queue for ever (they hold both ends of its pipe, so
+    they never see end-of-file), keeping the resource tracker alive with them.  A daemon
+    thread polls the parent pid (a dead parent's children are re-parented) and exits.
+    """
+    def watch():
+        while os.getppid() == parent:
+            time.sleep(interval)
+        os._exit(3)
+
+    threading.Thread(target=watch, name="origami-exit-with-parent", daemon=True).start()
+
+
 class ProcessBackend:
     """Run tasks on a pool of ``workers`` processes (``spawn`` start method).
 
     The pool starts on first use and is kept for the life of the ``with`` block, so an
-    optimiser's generations reuse the same warm workers.
+    optimiser's generations reuse the same warm workers.  Workers end within
+    :data:`PARENT_POLL_S` of their parent when it is killed (:func:`_exit_with_parent`).
     """
 
     name = "process"
@@ -190,7 +222,9 @@ class ProcessBackend:
         """Results of ``execute`` over ``tasks`` as they finish."""
         if self._pool is None:
             self._pool = ProcessPoolExecutor(self.workers,
-                                             mp_context=multiprocessing.get_context("spawn"))
+                                             mp_context=multiprocessing.get_context("spawn"),
+                                             initializer=_exit_with_parent,
+                                             initargs=(os.getpid(),))
         futures = [self._pool.submit(execute, t) for t in tasks]
         try:
             for f in as_completed(futures):
@@ -371,7 +405,9 @@ class StudyResult:
         return [r for r in self.rows if r["status"] != "ok"]
 
 
-def _order_columns(study: Study, rows: Iterable[dict]) -> list[dict]:
+def order_columns(study: Study, rows: Iterable[dict]) -> list[dict]:
+    """Rows with every column, in table order: run, index, parameters, status, metrics,
+    times (None where a row lacks a column)."""
     rows = list(rows)
     cols = ["run", "index", *[p.name for p in study.parameters], *STATUS_COLUMNS]
     for r in rows:
@@ -419,7 +455,7 @@ def run_study(study, out: str | os.PathLike, *, backend=None, workers: int | Non
             rows, executed = evaluate(study, runs, out, backend, progress=bar, on_row=on_row)
     finally:
         bar.close()
-    ordered = _order_columns(study, [{**rows[r.id], "index": r.index} for r in runs])
+    ordered = order_columns(study, [{**rows[r.id], "index": r.index} for r in runs])
     table = store.write_table(out, ordered)
     return StudyResult(rows=ordered, table=table, out=Path(out), executed=executed,
                        reused=len(runs) - executed, wall_time_s=time.perf_counter() - t0)

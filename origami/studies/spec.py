@@ -63,26 +63,27 @@ Examples
 ...             "parameters": {"material.yung": {"values": [1e9]}}})  # doctest: +ELLIPSIS
 Traceback (most recent call last):
 ...
-origami.studies.spec.StudyError: parameters.material.yung.path: ... material.yung: unknown key; ...
+origami.studies.errors.StudyError: parameters.material.yung.path: ... unknown key; ...
 """
 
 from __future__ import annotations
 
-import copy
 import dataclasses
-import hashlib
 import itertools
-import json
-import math
 import os
-import re
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from origami.errors import OrigamiError, SceneError
+from origami.documents import read_document
+from origami.errors import OrigamiError
+from origami.studies.errors import StudyError
+from origami.studies.metrics import check_metrics
+from origami.studies.optimize_settings import check_optimize
+from origami.studies.parameters import Parameter, canonical, fingerprint, parse_parameter, run_id
+from origami.studies.paths import apply_path, get_path, parse_path
 
 __all__ = [
     "DESIGNS",
@@ -102,227 +103,6 @@ STUDY_VERSION = 1
 DESIGNS = ("grid", "zip", "lhs", "random")
 _TOP = ("study", "name", "description", "scene", "case", "set", "parameters", "design",
         "samples", "seed", "metrics", "theory", "target", "record", "optimize")
-_PARAM_KEYS = ("name", "path", "values", "range", "num", "spacing", "integer")
-_TOKEN = re.compile(r"\.?([A-Za-z0-9_\-]+)|\[(\d+|\*)\]")
-
-
-class StudyError(SceneError):
-    """A study description has a wrong value; the message names the key path."""
-
-
-# ----------------------------------------------------------------------------- key paths
-def parse_path(path: str) -> list:
-    """Split a key path into tokens: str keys, int indices and ``"*"`` (every element).
-
-    Examples
-    --------
-    >>> parse_path("actuators[*].signal.amplitude")
-    ['actuators', '*', 'signal', 'amplitude']
-    >>> parse_path("pattern.params.sector_angles[1]")
-    ['pattern', 'params', 'sector_angles', 1]
-    >>> parse_path("a..b")
-    Traceback (most recent call last):
-    ...
-    ValueError: malformed key path 'a..b' at character 1
-    """
-    if not isinstance(path, str) or not path:
-        raise ValueError(f"a key path must be a non-empty string, got {path!r}")
-    out: list = []
-    pos = 0
-    while pos < len(path):
-        m = _TOKEN.match(path, pos)
-        if m is None or (pos == 0 and path[0] == ".") or (pos > 0 and m.group(1) is not None
-                                                          and path[pos] != "."):
-            raise ValueError(f"malformed key path {path!r} at character {pos}")
-        if m.group(1) is not None:
-            out.append(m.group(1))
-        else:
-            out.append("*" if m.group(2) == "*" else int(m.group(2)))
-        pos = m.end()
-    return out
-
-
-def _walk(doc: Any, tokens: list, path: str, *, create_last: bool):
-    """Yield (container, key) pairs addressed by ``tokens`` (several with ``*``)."""
-    def rec(node, i, where):
-        tok = tokens[i]
-        last = i == len(tokens) - 1
-        if isinstance(tok, str) and tok != "*":
-            if not isinstance(node, dict):
-                raise ValueError(f"{where or 'the document'} is a {type(node).__name__}, "
-                                 f"not a mapping with key {tok!r}")
-            if tok not in node and not (last and create_last):
-                keys = ", ".join(sorted(map(str, node))) or "none"
-                raise ValueError(f"no key {tok!r} in {where or 'the document'} (keys: {keys})")
-            sub = f"{where}.{tok}" if where else tok
-            if last:
-                yield node, tok
-            else:
-                yield from rec(node[tok], i + 1, sub)
-            return
-        if not isinstance(node, list):
-            raise ValueError(f"{where or 'the document'} is a {type(node).__name__}, not a "
-                             "list that can be indexed")
-        idx = range(len(node)) if tok == "*" else [tok]
-        if tok == "*" and not node:
-            raise ValueError(f"{where} is an empty list: [*] addresses nothing")
-        for k in idx:
-            if k >= len(node):
-                raise ValueError(f"index {k} out of range: {where} has {len(node)} entries")
-            if last:
-                yield node, k
-            else:
-                yield from rec(node[k], i + 1, f"{where}[{k}]")
-
-    yield from rec(doc, 0, "")
-
-
-def get_path(doc: Any, path: str) -> list:
-    """The values at a key path (a list: several with ``[*]``).
-
-    >>> get_path({"a": [{"k": 1}, {"k": 2}]}, "a[*].k")
-    [1, 2]
-    """
-    return [c[k] for c, k in _walk(doc, parse_path(path), path, create_last=False)]
-
-
-def apply_path(doc: Any, path: str, value: Any) -> Any:
-    """A deep copy of ``doc`` with ``value`` written at ``path`` (every element for ``[*]``).
-
-    The last key may be new in an existing mapping (a value left at its default); every
-    other key and index must exist.  ``doc`` itself is not changed.
-
-    Examples
-    --------
-    >>> d = {"a": [{"k": 1}, {"k": 2}], "b": {}}
-    >>> apply_path(d, "a[*].k", 5), apply_path(d, "b.new", 1)["b"], d["a"][0]["k"]
-    ({'a': [{'k': 5}, {'k': 5}], 'b': {}}, {'new': 1}, 1)
-    >>> apply_path(d, "a[2].k", 0)
-    Traceback (most recent call last):
-    ...
-    ValueError: index 2 out of range: a has 2 entries
-    """
-    out = copy.deepcopy(doc)
-    for container, key in list(_walk(out, parse_path(path), path, create_last=True)):
-        container[key] = copy.deepcopy(value)
-    return out
-
-
-# ----------------------------------------------------------------------------- values
-def _canonical(x: Any) -> Any:
-    """Plain Python scalars/lists (numpy scalars converted) for JSON and hashing."""
-    if isinstance(x, np.generic):
-        return x.item()
-    if isinstance(x, np.ndarray):
-        return [_canonical(v) for v in x.tolist()]
-    if isinstance(x, (list, tuple)):
-        return [_canonical(v) for v in x]
-    if isinstance(x, dict):
-        return {str(k): _canonical(v) for k, v in x.items()}
-    return x
-
-
-def run_id(params: Mapping) -> str:
-    """The id of a run: 16 hex digits of the SHA-256 of its parameter values.
-
-    The values are written as canonical JSON (sorted keys, shortest round-trip floats), so
-    the same parameters always get the same id, whichever process computes it.
-
-    >>> run_id({"a": 1.0, "b": 2}) == run_id({"b": 2, "a": 1.0}), len(run_id({}))
-    (True, 16)
-    """
-    text = json.dumps(_canonical(dict(params)), sort_keys=True, separators=(",", ":"),
-                      allow_nan=True)
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
-
-
-def fingerprint(obj: Any) -> str:
-    """SHA-256 (16 hex digits) of a JSON-able object (the study's fixed part)."""
-    text = json.dumps(_canonical(obj), sort_keys=True, separators=(",", ":"), default=str)
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
-
-
-@dataclasses.dataclass(frozen=True)
-class Parameter:
-    """One varied parameter.
-
-    Attributes
-    ----------
-    name : str
-        Column name in the results table.
-    targets : tuple of (path, scale, offset)
-        Where the value is written (``scale * value + offset``).
-    values : tuple or None
-        Explicit values.
-    range : (lo, hi) or None
-    num : int or None
-        Points of a range in grid/zip designs.
-    spacing : {"linear", "log"}
-    integer : bool
-        Round values to integers.
-    """
-
-    name: str
-    targets: tuple
-    values: tuple | None = None
-    range: tuple | None = None
-    num: int | None = None
-    spacing: str = "linear"
-    integer: bool = False
-
-    def _finish(self, x):
-        return int(round(float(x))) if self.integer else float(x)
-
-    def grid_values(self) -> list:
-        """The values of a grid or zip design.
-
-        >>> Parameter("k", (("k", 1.0, 0.0),), range=(2.5e-4, 4e-3), num=5,
-        ...           spacing="log").grid_values()
-        [0.00025, 0.0005, 0.001, 0.002, 0.004]
-        """
-        if self.values is not None:
-            return list(self.values)
-        lo, hi = self.range
-        if self.spacing == "log":
-            xs = np.geomspace(lo, hi, self.num)
-        else:
-            xs = np.linspace(lo, hi, self.num)
-        # 12 significant digits: 5e-4, not 0.0004999999999999999 (ids and tables stay tidy)
-        return [self._finish(float(f"{x:.12g}")) for x in xs]
-
-    def from_unit(self, u: float):
-        """The value at ``u`` in [0, 1] of the range (log-spaced ranges in log space), or
-        the list entry ``floor(u * n)`` of a list.
-
-        >>> p = Parameter("k", (("k", 1.0, 0.0),), range=(1.0, 100.0), spacing="log")
-        >>> round(p.from_unit(0.5), 12), p.from_unit(1.0)
-        (10.0, 100.0)
-        """
-        u = min(max(float(u), 0.0), 1.0)
-        if self.values is not None:
-            return self.values[min(int(u * len(self.values)), len(self.values) - 1)]
-        lo, hi = self.range
-        if self.spacing == "log":
-            x = math.exp(math.log(lo) + u * (math.log(hi) - math.log(lo)))
-        else:
-            x = lo + u * (hi - lo)
-        return self._finish(min(max(x, lo), hi))
-
-    def to_unit(self, x: float) -> float:
-        """Inverse of :meth:`from_unit` for ranged parameters."""
-        lo, hi = self.range
-        if self.spacing == "log":
-            return (math.log(x) - math.log(lo)) / (math.log(hi) - math.log(lo))
-        return (float(x) - lo) / (hi - lo)
-
-    def write(self, doc: Any, value: Any) -> Any:
-        """``doc`` with ``value`` written at every target path (a new document)."""
-        for path, scale, offset in self.targets:
-            v = value
-            if (scale, offset) != (1.0, 0.0):
-                v = scale * float(value) + offset
-            doc = apply_path(doc, path, v)
-        return doc
 
 
 @dataclasses.dataclass(frozen=True)
@@ -431,7 +211,7 @@ class Study:
 
     def make_run(self, params: Mapping, index: int = 0) -> Run:
         """The run with these parameter values (scene document or settings filled in)."""
-        params = {k: _canonical(v) for k, v in params.items()}
+        params = {k: canonical(v) for k, v in params.items()}
         if self.kind == "case":
             settings = dict(self.base)
             for p in self.parameters:
@@ -490,7 +270,7 @@ class Study:
 
     def to_dict(self) -> dict:
         """A JSON-ready description (written to ``study.json`` of a results folder)."""
-        return _canonical({
+        return canonical({
             "study": STUDY_VERSION, "name": self.name, "description": self.description,
             "kind": self.kind, "case": self.case, "design": self.design,
             "samples": self.samples, "seed": self.seed, "metrics": list(self.metrics),
@@ -506,99 +286,6 @@ class Study:
 # ----------------------------------------------------------------------------- loading
 def _err(key: str, msg: str, source: str | None) -> StudyError:
     return StudyError(msg, key=key, source=source)
-
-
-def _read(path: Path) -> dict:
-    text = path.read_text(encoding="utf-8")
-    try:
-        if path.suffix.lower() == ".toml":
-            import tomllib
-
-            return tomllib.loads(text)
-        return json.loads(text)
-    except ValueError as exc:
-        raise StudyError(f"not valid {'TOML' if path.suffix == '.toml' else 'JSON'}: {exc}",
-                         source=str(path)) from None
-
-
-def _number(x, key, src, *, positive=False):
-    if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
-        raise _err(key, f"must be a finite number, got {x!r}", src)
-    if positive and x <= 0:
-        raise _err(key, f"must be > 0, got {x!r}", src)
-    return x
-
-
-def _parse_parameter(name: str, spec: Any, key: str, src: str | None, kind: str) -> Parameter:
-    if not isinstance(spec, Mapping):
-        raise _err(key, f"must be a table with values or range, got {spec!r}", src)
-    unknown = set(spec) - set(_PARAM_KEYS)
-    if unknown:
-        raise _err(key, f"unknown keys {sorted(unknown)}; accepted: {list(_PARAM_KEYS)}", src)
-    raw = spec.get("path", name)
-    raw = raw if isinstance(raw, list) else [raw]
-    if not raw:
-        raise _err(f"{key}.path", "must name at least one key path", src)
-    targets = []
-    for i, t in enumerate(raw):
-        tkey = f"{key}.path" if len(raw) == 1 else f"{key}.path[{i}]"
-        if isinstance(t, Mapping):
-            extra = set(t) - {"path", "scale", "offset"}
-            if extra or "path" not in t:
-                raise _err(tkey, "must be a key path or {path, scale, offset}", src)
-            tp = t["path"]
-            scale = float(_number(t.get("scale", 1.0), f"{tkey}.scale", src))
-            offset = float(_number(t.get("offset", 0.0), f"{tkey}.offset", src))
-        else:
-            tp, scale, offset = t, 1.0, 0.0
-        if not isinstance(tp, str):
-            raise _err(tkey, f"must be a string key path, got {tp!r}", src)
-        if kind == "case":
-            from origami.validate.cases import Settings
-
-            fields = [f.name for f in dataclasses.fields(Settings)]
-            if tp not in fields:
-                raise _err(tkey, f"{tp!r} is not a validation setting; settings: "
-                           f"{', '.join(fields)}", src)
-        else:
-            try:
-                parse_path(tp)
-            except ValueError as exc:
-                raise _err(tkey, str(exc), src) from None
-        targets.append((tp, scale, offset))
-    spacing = spec.get("spacing", "linear")
-    if spacing not in ("linear", "log"):
-        raise _err(f"{key}.spacing", f"must be 'linear' or 'log', got {spacing!r}", src)
-    integer = spec.get("integer", False)
-    if not isinstance(integer, bool):
-        raise _err(f"{key}.integer", f"must be true or false, got {integer!r}", src)
-    values = rng = num = None
-    if ("values" in spec) == ("range" in spec):
-        raise _err(key, "needs exactly one of 'values' (a list) or 'range' ([lo, hi])", src)
-    if "values" in spec:
-        values = spec["values"]
-        if not isinstance(values, list) or not values:
-            raise _err(f"{key}.values", f"must be a non-empty list, got {values!r}", src)
-        values = tuple(_canonical(values))
-        if "num" in spec:
-            raise _err(f"{key}.num", "only applies to a range", src)
-    else:
-        r = spec["range"]
-        if not isinstance(r, list) or len(r) != 2:
-            raise _err(f"{key}.range", f"must be [lo, hi], got {r!r}", src)
-        lo = float(_number(r[0], f"{key}.range[0]", src))
-        hi = float(_number(r[1], f"{key}.range[1]", src))
-        if not lo < hi:
-            raise _err(f"{key}.range", f"needs lo < hi, got {r!r}", src)
-        if spacing == "log" and lo <= 0:
-            raise _err(f"{key}.range", f"log spacing needs lo > 0, got {r!r}", src)
-        rng = (lo, hi)
-        if "num" in spec:
-            num = spec["num"]
-            if isinstance(num, bool) or not isinstance(num, int) or num < 2:
-                raise _err(f"{key}.num", f"must be an integer >= 2, got {num!r}", src)
-    return Parameter(name=name, targets=tuple(targets), values=values, range=rng, num=num,
-                     spacing=spacing, integer=integer)
 
 
 def _base_scene(scene: Any, src: str | None, here: Path | None):
@@ -655,7 +342,7 @@ def load_study(study: str | os.PathLike | Mapping | Study) -> Study:
     ...             "parameters": {"material.young": {"range": [1e8, 1e9]}}})
     Traceback (most recent call last):
     ...
-    origami.studies.spec.StudyError: samples: the lhs design needs samples (an integer >= 1)
+    origami.studies.errors.StudyError: samples: the lhs design needs samples (an integer >= 1)
     """
     if isinstance(study, Study):
         return study
@@ -668,7 +355,7 @@ def load_study(study: str | os.PathLike | Mapping | Study) -> Study:
         src = str(path)
         if not path.is_file():
             raise StudyError("no such study file", source=src)
-        doc = _read(path)
+        doc = read_document(path, error=StudyError)
         here = path.resolve().parent
         doc.setdefault("name", path.stem)
     if not isinstance(doc, dict):
@@ -703,7 +390,7 @@ def load_study(study: str | os.PathLike | Mapping | Study) -> Study:
             if k not in fields:
                 raise _err(f"set.{k}", f"not a validation setting; settings: "
                            f"{', '.join(fields)}", src)
-        base = _canonical(dict(fixed))
+        base = canonical(dict(fixed))
         try:
             _settings(base)
         except (OrigamiError, TypeError) as exc:
@@ -713,9 +400,9 @@ def load_study(study: str | os.PathLike | Mapping | Study) -> Study:
         base, base_dir = _base_scene(doc["scene"], src, here)
         for k, v in fixed.items():
             try:
-                base = apply_path(base, k, _canonical(v))
-            except ValueError as exc:
-                raise _err(f"set.{k}", str(exc), src) from None
+                base = apply_path(base, k, canonical(v))
+            except StudyError as exc:
+                raise _err(f"set.{k}", exc.detail, src) from None
         if fixed:
             _check_scene(base, base_dir, "set", src, "the overrides write a bad scene: ")
     raw = doc.get("parameters", {})
@@ -741,7 +428,7 @@ def load_study(study: str | os.PathLike | Mapping | Study) -> Study:
             raise _err(k, f"a parameter name must be a non-empty string, got {n!r}", src)
         if names.count(n) > 1:
             raise _err(k, f"parameter name {n!r} used twice", src)
-    params = tuple(_parse_parameter(n, {k: v for k, v in p.items() if k != "name"}, key, src,
+    params = tuple(parse_parameter(n, {k: v for k, v in p.items() if k != "name"}, key, src,
                                     kind) for n, p, key in items)
     if kind == "scene":
         for p, (_, _, key) in zip(params, items, strict=True):
@@ -749,8 +436,8 @@ def load_study(study: str | os.PathLike | Mapping | Study) -> Study:
                 tkey = f"{key}.path" if len(p.targets) == 1 else f"{key}.path[{i}]"
                 try:
                     apply_path(base, tp, 0)
-                except ValueError as exc:
-                    raise _err(tkey, f"{tp!r}: {exc}", src) from None
+                except StudyError as exc:
+                    raise _err(tkey, f"{tp!r}: {exc.detail}", src) from None
             first = p.values[0] if p.values is not None else p.from_unit(0.0)
             _check_scene(p.write(base, first), base_dir, f"{key}.path", src,
                          f"{p.name} = {first!r} writes a bad scene: ")
@@ -780,14 +467,9 @@ def load_study(study: str | os.PathLike | Mapping | Study) -> Study:
             if len(set(lens.values())) > 1:
                 raise _err("parameters", f"a zip design needs equally many values per "
                            f"parameter, got {lens}", src)
-    from origami.studies.metrics import check_metrics
-
-    try:
-        metrics, theory, target = check_metrics(doc.get("metrics"), doc.get("theory"),
-                                                doc.get("target"), kind=kind, base=base)
-    except ValueError as exc:
-        raise _err(exc.args[1] if len(exc.args) > 1 else "metrics", str(exc.args[0]),
-                   src) from None
+    metrics, theory, target = check_metrics(doc.get("metrics"), doc.get("theory"),
+                                            doc.get("target"), kind=kind, base=base,
+                                            source=src)
     record = doc.get("record", True)
     if not isinstance(record, bool):
         raise _err("record", f"must be true or false, got {record!r}", src)
@@ -797,10 +479,8 @@ def load_study(study: str | os.PathLike | Mapping | Study) -> Study:
     out = Study(name=name, description=description, kind=kind, base=base, case=case,
                 base_dir=base_dir, parameters=params, design=design, samples=samples,
                 seed=seed, metrics=metrics, theory=theory, target=target, record=record,
-                optimize=_canonical(dict(optimize)), source=src)
+                optimize=canonical(dict(optimize)), source=src)
     if optimize:
-        from origami.studies.optimize import check_optimize
-
         check_optimize(out)
     return out
 

@@ -8,9 +8,12 @@ Layout of ``OUT/``::
     results.csv         the tidy table: one row per run, in design order
     results.parquet     the same table, when pyarrow is installed
 
-A run counts as finished when its ``.json`` exists; the recording is renamed into place
-before it, and every file goes through a temporary file and :func:`os.replace`, so an
-interrupted study never leaves a half-written file and resumes with the runs it lacks.
+A run counts as finished when its ``.json`` holds its row; the recording is renamed into
+place before it, and every file goes through a temporary file, ``fsync`` and
+:func:`os.replace` (:mod:`origami.atomic`), so an interrupted study never leaves a
+half-written file and resumes with the runs it lacks.  A ``.json`` that is empty or
+corrupt all the same (a crash of the machine on a file system that reorders writes) counts
+as unfinished: the run is done again and the file replaced.
 
 >>> import tempfile
 >>> d = tempfile.mkdtemp()
@@ -31,10 +34,12 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from origami.atomic import atomic_output, atomic_write_bytes
-from origami.studies.spec import Study, StudyError
+from origami.studies.errors import StudyError
+from origami.studies.spec import Study
 
 __all__ = [
     "finished_runs",
+    "json_clean",
     "prepare_folder",
     "read_row",
     "read_table",
@@ -43,13 +48,14 @@ __all__ = [
 ]
 
 
-def _json_clean(x):
+def json_clean(x):
+    """``x`` with non-finite floats as None (valid JSON), recursively."""
     if isinstance(x, float) and not math.isfinite(x):
         return None
     if isinstance(x, dict):
-        return {k: _json_clean(v) for k, v in x.items()}
+        return {k: json_clean(v) for k, v in x.items()}
     if isinstance(x, (list, tuple)):
-        return [_json_clean(v) for v in x]
+        return [json_clean(v) for v in x]
     return x
 
 
@@ -80,17 +86,31 @@ def prepare_folder(out: str | os.PathLike, study: Study, *, resume: bool) -> Pat
         raise StudyError(f"{out} already holds {len(done)} finished runs of this study; pass "
                          "--resume (resume=True) to continue it or choose another folder",
                          key="-o")
-    atomic_write_bytes(meta, (json.dumps(_json_clean(study.to_dict()), indent=1)
+    atomic_write_bytes(meta, (json.dumps(json_clean(study.to_dict()), indent=1)
                               + "\n").encode())
     return out
 
 
+def _load_row(p: Path) -> dict | None:
+    """The row stored in ``p``, or None when the file is missing, empty or not a row
+    (a crash before the data reached the disk: the run counts as unfinished)."""
+    try:
+        row = json.loads(p.read_bytes().decode("utf-8"))
+    except (OSError, ValueError):  # missing, unreadable, empty, truncated, not UTF-8
+        return None
+    if not isinstance(row, dict) or row.get("run") != p.stem or "status" not in row:
+        return None
+    return row
+
+
 def finished_runs(out: str | os.PathLike) -> set[str]:
-    """Ids of the finished runs in a results folder."""
+    """Ids of the finished runs in a results folder (a run whose ``.json`` is empty or
+    corrupt is unfinished and will be run again)."""
     d = Path(out) / "runs"
     if not d.is_dir():
         return set()
-    return {p.stem for p in d.glob("*.json") if not p.name.startswith(".")}
+    return {p.stem for p in d.glob("*.json")
+            if not p.name.startswith(".") and _load_row(p) is not None}
 
 
 def write_run(out: str | os.PathLike, row: dict, recording: bytes | None) -> None:
@@ -99,15 +119,13 @@ def write_run(out: str | os.PathLike, row: dict, recording: bytes | None) -> Non
     if recording is not None:
         atomic_write_bytes(d / f"{row['run']}.npz", recording)
     atomic_write_bytes(d / f"{row['run']}.json",
-                       (json.dumps(_json_clean(row), indent=1) + "\n").encode())
+                       (json.dumps(json_clean(row), indent=1) + "\n").encode())
 
 
 def read_row(out: str | os.PathLike, rid: str) -> dict | None:
-    """The stored row of run ``rid`` (None when it has not finished)."""
-    p = Path(out) / "runs" / f"{rid}.json"
-    if not p.is_file():
-        return None
-    return json.loads(p.read_text(encoding="utf-8"))
+    """The stored row of run ``rid`` (None when it has not finished, or its file is empty
+    or corrupt)."""
+    return _load_row(Path(out) / "runs" / f"{rid}.json")
 
 
 def _columns(rows: Sequence[dict]) -> list[str]:
