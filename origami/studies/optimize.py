@@ -220,15 +220,19 @@ def _run_cma(batch, u0, o, budget) -> tuple[str, int]:
             "tolx": 0.0, "tolfun": 0.0, "tolfunhist": 0.0,
             "verbose": -9, "verb_log": 0, "verb_disp": 0}
     n = len(u0)
-    if n == 1:  # cma needs n >= 2: a dummy coordinate the objective ignores
+    if n == 1:  # cma needs n >= 2: a second coordinate, fixed (not searched, ignored)
         u0 = np.array([u0[0], 0.5])
+        opts["fixed_variables"] = {1: 0.5}
+        # cma 4 cannot set up fixed variables unseeded; the samples still come from ``rng``
+        opts["seed"] = int(o["seed"]) + 1
+        opts["maxstd_boundrange"] = math.inf  # cma 4.6 fails limiting a fixed variable's std
     es = cma.CMAEvolutionStrategy(list(u0), float(o["sigma0"]), opts)
     generation = 0
     done = 0
+    step = float(o["sigma0"])  # the search step of the generation about to be asked
     while True:
         if done + o["popsize"] > budget:
             return "budget", generation
-        step = float(np.max(np.asarray(es.stds)[:n]))
         us = es.ask()
         fs = batch([u[:n] for u in us], generation, step)
         es.tell(us, fs)
@@ -236,7 +240,8 @@ def _run_cma(batch, u0, o, budget) -> tuple[str, int]:
         generation += 1
         if _hit_target(fs, o):
             return "ftarget", generation
-        if float(np.max(np.asarray(es.stds)[:n])) < o["xtol"]:
+        step = float(np.max(np.asarray(es.stds)[:n]))
+        if step < o["xtol"]:
             return "xtol", generation
         if o["ftol"] > 0 and max(fs) - min(fs) < o["ftol"]:
             return "ftol", generation

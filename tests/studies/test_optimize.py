@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
+import numpy as np
 import pytest
 
 from origami.cli import main
@@ -85,6 +87,10 @@ def test_maximize_sign(tmp_path):
     ({"x0": {"k": 5.0}}, "optimize.x0.k"),
     ({"require": {"fold6_deg": [None, None]}}, "optimize.require.fold6_deg"),
     ({"colour": 1}, "optimize.colour"),
+    ({"xtol": 0}, "optimize.xtol"),
+    ({"ftol": -1}, "optimize.ftol"),
+    ({"ftarget": "low"}, "optimize.ftarget"),
+    ({"method": "bounded"}, "optimize.method"),  # two parameters
 ])
 def test_optimize_errors(change, key):
     with pytest.raises(StudyError) as exc:
@@ -102,3 +108,128 @@ def test_cli_optimize(tmp_path, capsys):
     assert main(["optimize", str(path), "-o", str(tmp_path / "out"), "-q"]) == 0
     out = capsys.readouterr().out
     assert "4 evaluations (4 run now, 0 resumed)" in out and "best:" in out
+
+
+# ----------------------------------------------------------------------------- known optimum
+# The example study optimize_degree4_track.json: a flat-foldable degree-4 vertex with
+# sectors (a, 180-a, 180-a, a), a damped spring on crease 1 (rest 45 deg), released from
+# flat, must settle at fold angles -30 deg (crease 0) and 45 deg (crease 1).  The rigid
+# vertex does so at one sector angle a*, derived here independently of the package: the
+# closure condition of a single vertex, prod_i R_x(rho_i) R_z(alpha_i) = I, solved by Newton
+# for creases 0, 2, 3 at rho_1 = 45 deg, and a root-find on a for |rho_0| = 30 deg.
+def _rx(t):
+    c, s = np.cos(t), np.sin(t)
+    return np.array([[1.0, 0, 0], [0, c, -s], [0, s, c]])
+
+
+def _rz(t):
+    c, s = np.cos(t), np.sin(t)
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
+
+
+def _closure(rho, sectors):
+    r = np.eye(3)
+    for fold, sector in zip(rho, sectors, strict=True):
+        r = r @ _rx(fold) @ _rz(sector)
+    return np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]]) / 2
+
+
+def _newton_others(a_deg, rho1):
+    """(rho_0, rho_2, rho_3) closing the vertex at rho_1, by Newton (central-difference
+    Jacobian), started on the branch where creases 1 and 3 fold alike."""
+    sectors = np.radians([a_deg, 180 - a_deg, 180 - a_deg, a_deg])
+    x = np.array([-0.5, 0.5, 0.8])
+
+    def res(y):
+        return _closure([y[0], rho1, y[1], y[2]], sectors)
+
+    for _ in range(50):
+        f = res(x)
+        if np.linalg.norm(f) < 1e-15:
+            break
+        jac = np.column_stack([(res(x + h) - res(x - h)) / 2e-7 for h in np.eye(3) * 1e-7])
+        x = x - np.linalg.solve(jac, f)
+    assert np.linalg.norm(res(x)) < 1e-13
+    return x
+
+
+def analytic_optimum() -> float:
+    """The sector angle (deg) where the rigid vertex has rho_1 = 45 and |rho_0| = 30 deg."""
+    from scipy.optimize import brentq
+
+    rho1 = np.radians(45.0)
+    return brentq(lambda a: abs(_newton_others(a, rho1)[0]) - np.radians(30.0), 40.0, 85.0,
+                  xtol=1e-12)
+
+
+A_STAR = analytic_optimum()
+#: Stated tolerance on the optimiser's sector angle (deg): the simulated sheet's fold angles
+#: differ from the rigid vertex's by ~0.02 deg (face bending, edge compliance), which moves
+#: its optimum by 0.02 / (d rho_0 / d a = 0.59) ~ 0.04 deg.
+A_TOL = 0.1
+TRACK = Path(__file__).resolve().parents[2] / "examples" / "studies" / \
+    "optimize_degree4_track.json"
+
+
+def test_analytic_optimum_is_the_packages_vertex():
+    # closed form of a flat-foldable vertex, tan(rho_0/2) = cos(a) tan(rho_1/2) ...
+    closed = np.degrees(np.arccos(np.tan(np.radians(15)) / np.tan(np.radians(22.5))))
+    assert A_STAR == pytest.approx(closed, abs=1e-9)
+    assert A_STAR == pytest.approx(49.69, abs=0.01)
+    # ... and the package's rigid-folding solution agrees at a*: (-30, 45, 30, 45) deg
+    from origami.kinematics.vertex import degree4_fold_angles
+
+    s = np.radians([A_STAR, 180 - A_STAR, 180 - A_STAR, A_STAR])
+    # (on branch 1 crease 1 does not move to first order: branch 0 is the one)
+    got = np.degrees(degree4_fold_angles(s, np.radians(45.0), 1, 0))
+    np.testing.assert_allclose(got, [-30, 45, 30, 45], atol=1e-9)
+    x = np.degrees(_newton_others(A_STAR, np.radians(45.0)))
+    np.testing.assert_allclose(x, [-30, 30, 45], atol=1e-9)
+
+
+def _track(**opt):
+    doc = json.loads(TRACK.read_text())
+    doc["optimize"].update(opt)
+    return doc
+
+
+def _check_history(res):
+    fs = [h["f"] for h in res.history]
+    assert [h["best_f"] for h in res.history] == [min(fs[:i + 1]) for i in range(len(fs))]
+    assert res.best_value == min(fs)
+
+
+def test_bounded_search_reaches_the_analytic_optimum(tmp_path):
+    res = optimize(_track(method="bounded"), tmp_path / "b")
+    _check_history(res)
+    assert res.stop_reason == "xtol" and res.converged
+    assert len(res.history) <= 25
+    a = res.best_params["sector_angle"]
+    assert abs(a - A_STAR) < A_TOL, (a, A_STAR)
+    assert res.best_value < 0.05  # deg: both fold angles within 0.05 deg of the target
+    best = json.loads((tmp_path / "b" / "best.json").read_text())
+    assert best["stop_reason"] == "xtol" and best["converged"] is True
+
+
+@pytest.mark.slow
+def test_cma_reaches_the_analytic_optimum(tmp_path):
+    res = optimize(_track(), tmp_path / "c")  # the example file as it is: CMA-ES
+    _check_history(res)
+    assert res.stop_reason == "xtol" and res.converged, res.stop_reason
+    assert res.history[-1]["step"] < 0.01
+    assert abs(res.best_params["sector_angle"] - A_STAR) < A_TOL
+    assert res.best_value < 0.05
+
+
+def test_stop_reasons(tmp_path):
+    # the budget runs out before the step is small: reported as not converged
+    res = optimize(opt_study(budget=8), tmp_path / "budget")
+    assert res.stop_reason == "budget" and not res.converged and res.generations == 2
+    # ftarget: stops after the first generation that reaches it
+    res = optimize(opt_study(budget=40, ftarget=1e9), tmp_path / "ft")
+    assert res.stop_reason == "ftarget" and len(res.history) == 4
+    res = optimize(opt_study(method="nelder-mead", budget=40, ftarget=1e9), tmp_path / "nm")
+    assert res.stop_reason == "ftarget" and len(res.history) == 1
+    # steps are recorded per CMA-ES generation and shrink from sigma0
+    steps = [h["step"] for h in optimize(opt_study(budget=16), tmp_path / "s").history]
+    assert steps[0] == 0.25 and steps[-1] < steps[0]
