@@ -9,7 +9,9 @@ process pool or on a Dask cluster, with resumable, atomically written results.
 [{'material.young': 1000000000.0}, {'material.young': 3000000000.0}]
 """
 
+from origami.studies.errors import StudyError
 from origami.studies.optimize import OptimizeResult, optimize
+from origami.studies.registry import METRICS, MetricContext, register_metric
 from origami.studies.runner import (
     DaskBackend,
     ProcessBackend,
@@ -20,11 +22,13 @@ from origami.studies.runner import (
     make_task,
     run_study,
 )
-from origami.studies.spec import Parameter, Run, Study, StudyError, load_study
+from origami.studies.spec import Parameter, Run, Study, load_study
 from origami.studies.store import read_table, write_table
 
 __all__ = [
+    "METRICS",
     "DaskBackend",
+    "MetricContext",
     "OptimizeResult",
     "Parameter",
     "ProcessBackend",
@@ -38,6 +42,7 @@ __all__ = [
     "make_backend",
     "make_task",
     "optimize",
+    "register_metric",
     "read_table",
     "run_study",
     "write_table",
