@@ -108,8 +108,11 @@ def _log_spaced(v) -> bool:
 
 
 def plot_lines(rows, x: str, y: str, by: str | None = None, *, ax=None, logx=None,
-               logy: bool = False):
-    """A metric ``y`` against parameter ``x``, one line per value of ``by``."""
+               logy: bool = False, by_unit: str = "", by_label: str | None = None):
+    """A metric ``y`` against parameter ``x``, one line per value of ``by``.
+
+    Legend entries read ``<by_label or by> = <value> <by_unit>`` (give the unit: a legend
+    ``frequency = 0.25`` does not say 0.25 of what)."""
     import matplotlib.pyplot as plt
 
     if ax is None:
@@ -119,8 +122,10 @@ def plot_lines(rows, x: str, y: str, by: str | None = None, *, ax=None, logx=Non
     n = max(len(data), 1)
     for i, (key, (xs, ys, bad)) in enumerate(data.items()):
         col = cmap(i / max(n - 1, 1) * 0.9)
-        label = f"{by} = {key:.3g}" if by and isinstance(key, (int, float)) else (
-            f"{by} = {key}" if by else y)
+        name = by_label or by
+        unit = f" {by_unit}" if by_unit else ""
+        label = f"{name} = {key:.3g}{unit}" if by and isinstance(key, (int, float)) else (
+            f"{name} = {key}{unit}" if by else y)
         if bad:
             label += f" ({len(bad)} unstable)"
         ax.plot(xs, ys, "o-", color=col, ms=3.5, label=label)
@@ -143,9 +148,16 @@ def _fmt(v) -> str:
 
 
 def plot_heatmap(rows, x: str, y: str, z: str, *, ax=None, cmap: str = "magma",
-                 log: bool = False, label: str | None = None):
+                 log: bool = False, label: str | None = None, reference=None,
+                 reference_label: str = "", flag: str | None = None, flag_label: str = "",
+                 annotate: bool = False, fmt: str = "{:.3g}"):
     """A metric ``z`` over parameters ``x`` and ``y`` (one cell per grid point; colour-bar
-    label ``label``, default ``z``)."""
+    label ``label``, default ``z``; unstable cells hatched).
+
+    ``reference`` draws a line on the colour bar at that value (``reference_label``
+    beside it); ``flag`` names a boolean column whose false cells get a white cross
+    (``flag_label`` in the legend), e.g. ``ball_stays_on_sheet``; ``annotate`` writes each
+    cell's value (``fmt``) into it."""
     import matplotlib.pyplot as plt
     from matplotlib.colors import LogNorm
 
@@ -162,15 +174,48 @@ def plot_heatmap(rows, x: str, y: str, z: str, *, ax=None, cmap: str = "magma",
                                    ec="0.5", lw=0))
     ax.set_xticks(range(len(xs)), [_fmt(v) for v in xs], rotation=45 if len(xs) > 5 else 0)
     ax.set_yticks(range(len(ys)), [_fmt(v) for v in ys])
+    if flag is not None:
+        _check_column(rows, flag)
+        bad = [(xs.index(r[x]), ys.index(r[y])) for r in rows
+               if r.get("status", "ok") == "ok" and r.get(flag) is False]
+        if bad:
+            bx, by = np.array(bad, dtype=float).T
+            ax.plot(bx, by, "x", color="w", mec="k", ms=7, mew=1.6, ls="none",
+                    label=flag_label or f"{flag} false")
+            ax.legend(frameon=True, fontsize=6, loc="upper left")
     ax.set_xlabel(x)
     ax.set_ylabel(y)
-    ax.figure.colorbar(im, ax=ax, label=label or z)
+    if annotate:
+        lo, hi = (np.nanmin(zz), np.nanmax(zz)) if np.isfinite(zz).any() else (0, 1)
+        for j, i in zip(*np.nonzero(np.isfinite(zz)), strict=True):
+            light = (zz[j, i] - lo) < 0.5 * (hi - lo)
+            ax.text(i, j, fmt.format(zz[j, i]), ha="center", va="center", fontsize=6,
+                    color="w" if light else "k")
+    cb = ax.figure.colorbar(im, ax=ax, label=label or z)
+    lo, hi = cb.mappable.get_clim()
+    if reference is not None and lo <= reference <= hi:  # a line outside the scale says nothing
+        cb.ax.axhline(reference, color="#2ca02c", lw=2)
+        if reference_label:
+            cb.ax.text(-0.2, reference, reference_label, transform=cb.ax.get_yaxis_transform(),
+                       ha="right", va="center", fontsize=6, color="#2ca02c")
     return ax
 
 
-def plot_progress(history, *, ax=None, objective: str | None = None):
-    """Optimiser progress: the minimised value of every evaluation (colour: generation)
-    and the best so far."""
+def plot_progress(history, *, ax=None, objective: str | None = None, reference=None,
+                  reference_label: str = "optimum", step_ax: bool = True):
+    """Optimiser progress: the minimised value of every evaluation and the best so far.
+
+    Generations are discrete: alternate generations are shaded and numbered along the top
+    (no colour scale to read), every evaluation is a marker, unstable/failed runs are red
+    crosses, the best design is a large star drawn above everything, ``reference`` (e.g. the
+    known optimum's value) a dotted line.  With ``step_ax`` the search step of CMA-ES (the
+    ``step`` column, unit-cube units) is drawn on a log-scaled right axis: the convergence
+    evidence beside the values.
+
+    Returns
+    -------
+    Axes
+    """
     import matplotlib.pyplot as plt
 
     if ax is None:
@@ -180,16 +225,46 @@ def plot_progress(history, *, ax=None, objective: str | None = None):
     best = np.array([h["best_f"] for h in history], dtype=float)
     gen = np.array([h["generation"] for h in history])
     ok = np.array([h["status"] == "ok" for h in history])
-    sc = ax.scatter(ev[ok], f[ok], c=gen[ok], s=12, cmap="viridis", label="evaluation")
+    gens = sorted(set(gen.tolist()))
+    if len(gens) < len(ev):  # population methods: shade and number the generations
+        every = max(1, int(np.ceil(len(gens) / 10)))
+        for k, g in enumerate(gens):
+            sel = np.flatnonzero(gen == g)
+            lo, hi = ev[sel].min() - 0.5, ev[sel].max() + 0.5
+            if k % 2 == 0:
+                ax.axvspan(lo, hi, color="0.92", lw=0, zorder=0)
+            if k % every == 0:
+                ax.text((lo + hi) / 2, 0.01, str(g), transform=ax.get_xaxis_transform(),
+                        ha="center", va="bottom", fontsize=5.5, color="0.4")
+        ax.text(0.99, 0.06, "generation (shaded)", transform=ax.transAxes, ha="right",
+                va="bottom", fontsize=5.5, color="0.4")
+    ax.plot(ev[ok], f[ok], "o", ms=3.2, mfc="#4c72b0", mec="none", label="evaluation",
+            zorder=3)
     if (~ok).any():
-        ax.scatter(ev[~ok], f[~ok], marker="x", color="#d62728", s=20, label="unstable")
-    ax.step(ev, best, where="post", color="k", lw=1.4, label="best so far")
+        ax.plot(ev[~ok], f[~ok], "x", color="#d62728", ms=5, mew=1.3,
+                label="unstable/failed", zorder=3)
+    ax.step(ev, best, where="post", color="k", lw=1.3, label="best so far", zorder=4)
+    i = int(np.argmin(f))
+    ax.plot(ev[i], f[i], "*", ms=13, mfc="#ffbf00", mec="k", mew=0.8, zorder=6,
+            label=f"best: {f[i]:.3g}", clip_on=False)
+    if reference is not None:
+        ax.axhline(reference, color="#2ca02c", ls=":", lw=1.2, label=reference_label,
+                   zorder=2)
     if (f > 0).all() and f.max() / max(f.min(), 1e-300) > 50:
         ax.set_yscale("log")
     ax.set_xlabel("evaluation")
     ax.set_ylabel(f"f ({objective})" if objective else "f (minimised)")
-    ax.figure.colorbar(sc, ax=ax, label="generation")
-    ax.legend(frameon=False)
+    steps = [h.get("step") for h in history]
+    if step_ax and any(isinstance(v, (int, float)) for v in steps):
+        sx = ax.twinx()
+        st = np.array([np.nan if v is None else float(v) for v in steps])
+        sx.plot(ev, st, "-", color="#dd8452", lw=1.0, zorder=1)
+        sx.set_yscale("log")
+        sx.set_ylabel("search step (unit cube)", color="#dd8452")
+        sx.tick_params(axis="y", colors="#dd8452")
+        sx.spines["right"].set_visible(True)
+        ax.plot([], [], "-", color="#dd8452", lw=1.0, label="search step (right)")
+    ax.legend(frameon=False, fontsize=6)
     return ax
 
 

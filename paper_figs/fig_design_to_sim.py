@@ -37,17 +37,20 @@ __all__ = ["draw_design", "make", "plot", "simulated_frame"]
 STEM = "fig_a_design_to_sim"
 
 
-#: The seed paper's GUI colours (Fig. 1): purple moving vertices, yellow linear actuators,
-#: black boundary edges, red folds.
-GUI_PURPLE, GUI_YELLOW, GUI_RED = "#7b3294", "#ffd92f", "#d7301f"
+#: The seed paper's GUI colours (Fig. 1): purple moving vertices, yellow linear actuators
+#: (folds: mountain red, valley blue, from :data:`paper_figs.style.ASSIGNMENT_STYLE`).
+GUI_PURPLE, GUI_YELLOW = "#7b3294", "#ffd92f"
 
 
 def draw_design(ax, scene) -> None:
     """The pattern graph of a scene in the seed paper's GUI style (2D, pattern frame).
 
-    Black boundary edges, red folds (dash-dot mountain, dashed valley; start angle
-    labelled), purple moving vertices, yellow highlights on actuated vertices with the
-    slide axis as a double arrow, black triangles for pinned vertices.
+    Black boundary edges; folds in the convention of :data:`paper_figs.style.ASSIGNMENT_STYLE`
+    (mountain red dash-dot, valley blue dashed, as in Origami Simulator and the FOLD
+    viewer; start angle labelled, valley positive), purple moving vertices, yellow
+    highlights on actuated vertices with the slide axis as a double arrow, black triangles
+    for pinned vertices.  (The seed paper's GUI draws every fold red; a figure must tell
+    mountain from valley without the angle labels.)
     """
     cp = scene.pattern
     x = cp.vertices_coords[:, :2]
@@ -55,17 +58,16 @@ def draw_design(ax, scene) -> None:
     shown = set()
     for i, ((a, b), c) in enumerate(zip(cp.edges_vertices.tolist(), cp.edges_assignment,
                                         strict=True)):
-        _, ls, lw, lab = style.ASSIGNMENT_STYLE.get(c, style.ASSIGNMENT_STYLE["U"])
+        col, ls, lw, lab = style.ASSIGNMENT_STYLE.get(c, style.ASSIGNMENT_STYLE["U"])
         fold = c in ("M", "V", "U", "F")
-        col = GUI_RED if fold else "#111111"
-        label = f"fold ({lab})" if fold else "boundary edge" if c == "B" else lab
+        label = f"{lab} fold" if fold else "boundary edge" if c == "B" else lab
         ax.plot(*x[[a, b]].T, color=col, ls=ls, lw=lw + 0.5,
                 label=None if label in shown else label, zorder=2)
         shown.add(label)
         if c in ("M", "V"):
             mid = x[[a, b]].mean(axis=0)
             angle = fa[i] if fa is not None and np.isfinite(fa[i]) else 0.0
-            ax.annotate(f"fold {i}\n{angle:+.0f} deg", mid, xytext=(3, 0),
+            ax.annotate(f"fold {i}\n{angle:+.0f}\N{DEGREE SIGN}", mid, xytext=(3, 0),
                         textcoords="offset points", fontsize=6, color=col, rotation=90,
                         va="center", ha="left")
     kinds = {v: scene.default_joint for v in range(cp.num_vertices)}

@@ -4,8 +4,9 @@ Reads the results folder ``<data>/study_sweep`` written by ``origami study``; wh
 missing, runs ``examples/studies/main_scene_actuators.json`` there first (``quick``: a
 3 x 3 grid of 1 s runs instead of the file's 4 x 3 grid of 2 s runs).  Left: the largest
 horizontal travel of the sphere against the left feet's amplitude, one line per
-frequency; right: the lowest height of the sphere's centre over amplitude x frequency
-(unstable runs hatched).
+frequency (Hz), zero marked; right: the lowest height of the sphere's centre over
+amplitude x frequency (mm, each cell labelled; unstable runs hatched, runs in which the
+sphere left the sheet crossed, from the ``contact`` metric).
 
 ``python paper_figs/fig_study_sweep.py [-o OUT] [--data DIR] [--full]``
 """
@@ -49,22 +50,31 @@ def load_rows(data_dir=None, *, quick: bool = True) -> list[dict]:
 
 
 def plot(rows: list[dict]):
-    """The two-panel figure."""
+    """The two-panel figure (lengths in mm, frequencies in Hz)."""
     style.setup()
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(7.2, 3.0), constrained_layout=True)
+    rows = [dict(r) for r in rows]
     for r in rows:
         for k in ("ball_max_travel", "ball_min_z"):
             if r.get(k) is not None:
                 r[k] = 1e3 * r[k]
-    plot_lines(rows, "amplitude", "ball_max_travel", "frequency", ax=ax)
-    ax.set_xlabel("left-feet amplitude (m)")
+        r["amplitude_mm"] = 1e3 * r["amplitude"]
+    plot_lines(rows, "amplitude_mm", "ball_max_travel", "frequency", ax=ax, by_unit="Hz",
+               by_label="f")
+    ax.axhline(0.0, color="0.6", lw=0.8, zorder=0)
+    ax.set_xlabel("left-feet amplitude (mm)")
     ax.set_ylabel("largest sphere travel (mm)")
     ax.set_title("sphere travel against actuator amplitude")
-    plot_heatmap(rows, "amplitude", "frequency", "ball_min_z", ax=bx, cmap="viridis",
-                 label="lowest sphere centre (mm)")
-    bx.set_xlabel("left-feet amplitude (m)")
+    flag = "ball_stays_on_sheet" if any("ball_stays_on_sheet" in r for r in rows) else None
+    plot_heatmap(rows, "amplitude_mm", "frequency", "ball_min_z", ax=bx, cmap="viridis",
+                 label="lowest sphere centre (mm)", flag=flag, flag_label="left the sheet",
+                 annotate=True, fmt="{:.1f}")
+    bx.set_xlabel("left-feet amplitude (mm)")
     bx.set_ylabel("left-feet frequency (Hz)")
-    bx.set_title("how low the sphere sinks")
+    title = "how low the sphere sinks"
+    if flag and all(r.get(flag) is not False for r in rows):
+        title += "\n(it stays on the sheet in every run)"
+    bx.set_title(title)
     return fig
 
 

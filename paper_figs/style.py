@@ -30,7 +30,9 @@ REPO_ROOT = Path(__file__).resolve().parents[1]
 #: Default output directory of the figures.
 FIG_DIR = REPO_ROOT / "paper_figs" / "out"
 
-#: Line style of each crease assignment (colour, line style, width, label).
+#: Line style of each crease assignment (colour, line style, width, label).  Convention of
+#: every figure: mountain folds red dash-dot, valley folds blue dashed (the colours of
+#: Origami Simulator and the FOLD viewer; the line styles tell them apart in greyscale).
 ASSIGNMENT_STYLE = {
     "M": ("#c0392b", (0, (6, 2, 1, 2)), 1.8, "mountain"),
     "V": ("#2166ac", (0, (4, 2)), 1.8, "valley"),
