@@ -113,8 +113,8 @@ def test_design_figure_fallback_without_rendering(tmp_path):
 
 
 def test_make_all_command_line(small_data, tmp_path):
-    assert make_all.main(["-o", str(tmp_path), "--data", str(small_data), "--only", "d",
-                          "e"]) == 0
+    assert make_all.main(["-o", str(tmp_path), "--data", str(small_data), "--from-data",
+                          "--only", "d", "e"]) == 0
     names = sorted(p.name for p in tmp_path.iterdir())
-    assert names == ["fig_d_fold_energy.pdf", "fig_d_fold_energy.png",
+    assert names == ["MANIFEST.json", "fig_d_fold_energy.pdf", "fig_d_fold_energy.png",
                      "fig_e_degree4_branches.pdf", "fig_e_degree4_branches.png"]
