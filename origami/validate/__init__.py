@@ -2,7 +2,13 @@
 
 Cases drive a sheet in MuJoCo and compare fold angles, strain, flatness, soft modes and fold
 energy with :mod:`origami.kinematics`; :mod:`origami.validate.extreme` covers stiff and
-extreme parameters.
+extreme parameters.  Layout: :mod:`~origami.validate.settings` (what a run changes in its
+scene), :mod:`~origami.validate.harness` (the spring drive), one module per case family
+(:mod:`~origami.validate.degree4`, :mod:`~origami.validate.miura`,
+:mod:`~origami.validate.waterbomb`, :mod:`~origami.validate.twist`,
+:mod:`~origami.validate.selffold`, :mod:`~origami.validate.softmodes`), the registry
+:mod:`~origami.validate.cases` (how to add a family), :mod:`~origami.validate.compare` and
+:mod:`~origami.validate.report`.
 """
 
 from origami.validate.cases import (
@@ -12,6 +18,7 @@ from origami.validate.cases import (
     fast_cases,
     run_case,
     run_cases,
+    slow_cases,
     standard_cases,
 )
 from origami.validate.report import to_json, to_markdown
@@ -23,6 +30,7 @@ __all__ = [
     "fast_cases",
     "run_case",
     "run_cases",
+    "slow_cases",
     "standard_cases",
     "to_json",
     "to_markdown",

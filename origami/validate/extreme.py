@@ -4,8 +4,14 @@ Each :class:`Extreme` runs a validation case (:mod:`origami.validate.cases`) wit
 settings.  The outcome is one of
 
 ``stable``
-    The run finished, every recorded number is finite and, when the case states an error
-    bound, the fold-angle error is within it (``within_bound``);
+    The run finished, every recorded number is finite, the faces stayed within the case's
+    face-flatness bound (``flatness_bound_deg``, largest change of a dihedral inside a face;
+    default :data:`FLATNESS_BOUND_DEG`) and, when the case states an error bound, the
+    fold-angle error is within it (``within_bound``);
+``bent``
+    The run finished with finite numbers, but faces bent beyond the flatness bound: the
+    rigid-face assumption of the theory failed, so no accuracy is claimed (a case that
+    states an error bound and ends ``bent`` is a failure);
 ``refused``
     The run stopped with the package's :class:`~origami.errors.SimulationError` (message
     naming the step, the time and a remedy);
@@ -15,9 +21,10 @@ settings.  The outcome is one of
 ``garbage``
     NaN/Inf in the results, or another exception: never acceptable.
 
-A bound of ``None`` means the theory does not claim the case (for example faces so thin
-that they bend under the drive: the ideal-origami assumption of rigid faces fails, which the
-face flatness shows); such a case must still be finite or refused.
+An error bound of ``None`` means the theory does not claim the case (for example faces so
+thin that they bend under the drive: the ideal-origami assumption of rigid faces fails,
+which the face flatness shows, and the status says ``bent``); such a case must still be
+finite or refused.
 
 :func:`stability_sweep` steps one case over a list of timesteps per integrator and reports
 where each integrator stops being stable and where it stops being accurate.
@@ -38,9 +45,16 @@ import time
 import numpy as np
 
 from origami.errors import OrigamiError
-from origami.validate.cases import CASES, CaseResult, Settings, run_case
+from origami.validate.cases import CASES, run_case
+from origami.validate.result import CaseResult
+from origami.validate.settings import Settings, as_settings
 
-__all__ = ["EXTREMES", "Extreme", "ExtremeResult", "run_extreme", "stability_sweep"]
+__all__ = ["EXTREMES", "FLATNESS_BOUND_DEG", "Extreme", "ExtremeResult", "run_extreme",
+           "stability_sweep"]
+
+#: Default face-flatness bound (degrees): largest change of a dihedral angle inside a face
+#: for which a run still counts as a rigid-face run (``stable``); beyond it ``bent``.
+FLATNESS_BOUND_DEG = 1.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -58,6 +72,8 @@ class Extreme:
         Stated fold-angle error bound when stable (None: no accuracy claim).
     slow : bool
         Too long for the default tests.
+    flatness_bound_deg : float
+        Face-flatness bound (degrees) of a ``stable`` run; beyond it the run is ``bent``.
     """
 
     name: str
@@ -66,6 +82,7 @@ class Extreme:
     settings: dict
     bound_deg: float | None = 0.5
     slow: bool = False
+    flatness_bound_deg: float = FLATNESS_BOUND_DEG
 
 
 @dataclasses.dataclass(eq=False)
@@ -87,13 +104,24 @@ class ExtremeResult:
     error: str | None
     settings: dict
     result: CaseResult | None = dataclasses.field(default=None, repr=False)
+    flatness_bound_deg: float | None = None
+
+    @property
+    def acceptable(self) -> bool:
+        """Stable within its bounds, refused with a clear error, or bent where no accuracy
+        is claimed; never rejected or garbage."""
+        if self.status == "stable":
+            return self.within_bound is not False
+        if self.status == "bent":
+            return self.bound_deg is None
+        return self.status == "refused"
 
     def to_dict(self) -> dict:
         """JSON-ready dict (without the full case result)."""
         out = {k: getattr(self, k) for k in (
             "name", "case", "description", "status", "bound_deg", "within_bound",
-            "max_error_deg", "rms_error_deg", "max_strain", "max_flatness_deg", "wall_time_s",
-            "steps", "error", "settings")}
+            "max_error_deg", "rms_error_deg", "max_strain", "flatness_bound_deg",
+            "max_flatness_deg", "wall_time_s", "steps", "error", "settings", "acceptable")}
         for k in ("max_error_deg", "rms_error_deg", "max_strain", "max_flatness_deg"):
             v = out[k]
             out[k] = None if v is None or not math.isfinite(v) else float(v)
@@ -216,20 +244,22 @@ def _degree4_nearest_branch(res: CaseResult, sectors) -> None:
 
 def _extra_case(name: str, st: Settings) -> CaseResult:
     """Cases that need other motions than the registry's (degree-4, prescribed branch 0)."""
-    from origami.validate import cases as C
+    from origami.validate.degree4 import degree4_motion
+    from origami.validate.harness import run_motion
+    from origami.validate.selffold import run_self_folding, tangent_rest
 
     if name == "self_folding_170":
-        return C._run_self_folding(st, "self-folding, rest angles up to 170 deg",
-                                   rest_deg=C._tangent_rest(1, 170.0), name=name)
+        return run_self_folding(st, "self-folding, rest angles up to 170 deg",
+                                rest_deg=tangent_rest(1, 170.0), name=name)
     specs = {"near_flat": ((60.0, 100.0, 120.0, 80.0), 0, 0.1, 5.0, 1.0),
              "near_folded": ((60.0, 100.0, 120.0, 80.0), 0, 170.0, 179.0, 1.0),
              "sliver_10": ((10.0, 100.0, 170.0, 80.0), 0, 10.0, 120.0, 2.0),
              "sliver_5": ((5.0, 100.0, 175.0, 80.0), 0, 10.0, 120.0, 2.0),
              "sliver_2": ((2.0, 100.0, 178.0, 80.0), 0, 10.0, 120.0, 2.0)}
     sectors, branch, lo, hi, tdrive = specs[name]
-    mo = C._degree4_motion(f"{name}_b{branch}", sectors, branch, start_deg=lo, end_deg=hi,
-                           drive_time=tdrive)
-    res = C._run_motion(mo, st, tolerance=0.5)
+    mo = degree4_motion(f"{name}_b{branch}", sectors, branch, start_deg=lo, end_deg=hi,
+                        drive_time=tdrive)
+    res = run_motion(mo, st, tolerance=0.5)
     _degree4_nearest_branch(res, sectors)
     return res
 
@@ -259,30 +289,35 @@ def run_extreme(name: str, *, settings: Settings | dict | None = None) -> Extrem
         if x.case in CASES:
             res = run_case(x.case, settings=st)
         else:
-            res = _extra_case(x.case, Settings(**st))
+            res = _extra_case(x.case, as_settings(st))
         err = res.error
     except OrigamiError as exc:  # a clear error of the package (e.g. MuJoCo rejected it)
         return ExtremeResult(name, x.case, x.description, "rejected", x.bound_deg, None, None,
                              None, None, None, time.perf_counter() - t0, 0,
-                             f"{type(exc).__name__}: {exc}", st)
+                             f"{type(exc).__name__}: {exc}", st,
+                             flatness_bound_deg=x.flatness_bound_deg)
     except Exception as exc:  # anything else is garbage
         return ExtremeResult(name, x.case, x.description, "garbage", x.bound_deg, None, None,
                              None, None, None, time.perf_counter() - t0, 0,
-                             f"{type(exc).__name__}: {exc}", st)
+                             f"{type(exc).__name__}: {exc}", st,
+                             flatness_bound_deg=x.flatness_bound_deg)
     finite = _finite_series(res)
     if not finite:
         status = "garbage"
     elif err is not None:
         status = "refused"
+    elif res.max_flatness_deg is None or res.max_flatness_deg > x.flatness_bound_deg:
+        status = "bent"
     else:
         status = "stable"
     within = None
-    if status == "stable" and x.bound_deg is not None:
-        within = res.max_error_deg is not None and res.max_error_deg <= x.bound_deg
+    if status in ("stable", "bent") and x.bound_deg is not None:
+        within = (status == "stable" and res.max_error_deg is not None
+                  and res.max_error_deg <= x.bound_deg)
     return ExtremeResult(name, x.case, x.description, status, x.bound_deg, within,
                          res.max_error_deg, res.rms_error_deg, res.max_strain,
                          res.max_flatness_deg, time.perf_counter() - t0, res.steps, err, st,
-                         res)
+                         res, flatness_bound_deg=x.flatness_bound_deg)
 
 
 def stability_sweep(case: str = "miura_2x2", timesteps=(1e-4, 3e-4, 1e-3, 3e-3, 1e-2),

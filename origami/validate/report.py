@@ -21,7 +21,7 @@ from pathlib import Path
 
 from origami.atomic import atomic_write_text
 
-__all__ = ["to_json", "to_markdown", "write_report"]
+__all__ = ["extremes_markdown", "to_json", "to_markdown", "write_report"]
 
 _COLUMNS = ("case", "kind", "max err (deg)", "rms err (deg)", "max strain", "flatness (deg)",
             "soft modes", "predicted", "wall (s)", "steps", "tol (deg)", "pass")
@@ -39,7 +39,7 @@ def _f(x, fmt: str) -> str:
     return format(v, fmt)
 
 
-def to_markdown(results, *, details: bool = True) -> str:
+def to_markdown(results, *, details: bool = True, extremes=None) -> str:
     """Markdown table of results (one row per case), then failures and notes.
 
     Parameters
@@ -47,6 +47,8 @@ def to_markdown(results, *, details: bool = True) -> str:
     results : sequence of CaseResult
     details : bool
         Append the error messages of unstable runs and the checks that failed.
+    extremes : sequence of ExtremeResult, optional
+        Append the stiff-and-extreme matrix (:func:`extremes_markdown`).
     """
     rows = ["| " + " | ".join(_COLUMNS) + " |", "|" + "---|" * len(_COLUMNS)]
     notes = []
@@ -82,22 +84,58 @@ def to_markdown(results, *, details: bool = True) -> str:
     out = "\n".join(rows)
     if notes:
         out += "\n\n" + "\n".join(notes)
+    if extremes:
+        out += "\n\n## Stiff and extreme cases\n\n" + extremes_markdown(extremes).rstrip()
     return out + "\n"
 
 
-def to_json(results, *, series: bool = False, indent: int | None = 2) -> str:
+def extremes_markdown(extremes) -> str:
+    """Markdown table of :class:`~origami.validate.extreme.ExtremeResult` rows: status
+    (``stable``, ``bent``, ``refused``, ``rejected``, ``garbage``), the error bound and the
+    face-flatness bound with the measured values, then the statuses' meaning.
+
+    >>> from origami.validate.extreme import ExtremeResult
+    >>> x = ExtremeResult("demo", "degree4_flat_b0", "d", "bent", None, None, 3.0, 1.0, 1e-4,
+    ...                   109.0, 1.5, 4000, None, {}, flatness_bound_deg=5.0)
+    >>> print(extremes_markdown([x]).splitlines()[2])
+    | demo | degree4_flat_b0 | bent | - | - | 3.000 | 5 | 109.000 | 1.0e-04 | 4000 | 1.50 | yes |  |
+    """
+    rows = ["| extreme | case | status | error bound (deg) | within | max err (deg) | "
+            "flatness bound (deg) | flatness (deg) | max strain | steps | wall (s) | "
+            "acceptable | note |", "|" + "---|" * 13]
+    for x in extremes:
+        within = "-" if x.within_bound is None else ("yes" if x.within_bound else "NO")
+        note = (x.error or "").split(";")[0][:70].replace("|", "/")
+        rows.append("| " + " | ".join([
+            x.name, x.case, x.status, _f(x.bound_deg, "g"), within, _f(x.max_error_deg, ".3f"),
+            _f(x.flatness_bound_deg, "g"), _f(x.max_flatness_deg, ".3f"),
+            _f(x.max_strain, ".1e"), str(x.steps), _f(x.wall_time_s, ".2f"),
+            "yes" if x.acceptable else "NO", note]) + " |")
+    rows += ["", "stable: finished, finite, faces within the flatness bound (and the error "
+             "within its bound where one is stated); bent: finished and finite but faces bent "
+             "beyond the flatness bound (rigid-face theory does not apply: no accuracy "
+             "claim); refused: SimulationError naming step, time and remedy; rejected: the "
+             "scene could not be built; garbage: NaN/Inf or another exception (never "
+             "acceptable)."]
+    return "\n".join(rows) + "\n"
+
+
+def to_json(results, *, series: bool = False, indent: int | None = 2, extremes=None) -> str:
     """JSON list of objects (``case``, ``max_error_deg``, ``rms_error_deg``, ``max_strain``,
     ``soft_modes``, ``predicted_isometries``, ``wall_time_s`` and more; ``series`` adds the
-    time series)."""
-    return json.dumps([r.to_dict(series=series) for r in results], indent=indent,
-                      allow_nan=False)
+    time series).  With ``extremes``: an object ``{"cases": [...], "extremes": [...]}``."""
+    cases = [r.to_dict(series=series) for r in results]
+    doc = cases if extremes is None else {"cases": cases,
+                                          "extremes": [x.to_dict() for x in extremes]}
+    return json.dumps(doc, indent=indent, allow_nan=False)
 
 
-def write_report(results, path: str | os.PathLike, *, series: bool = False) -> Path:
+def write_report(results, path: str | os.PathLike, *, series: bool = False,
+                 extremes=None) -> Path:
     """Write ``.json`` (with ``series`` on request) or ``.md`` atomically; returns the path."""
     p = Path(path)
-    text = to_json(results, series=series) + "\n" if p.suffix.lower() == ".json" else (
-        to_markdown(results))
+    text = to_json(results, series=series, extremes=extremes) + "\n" if (
+        p.suffix.lower() == ".json") else to_markdown(results, extremes=extremes)
     p.parent.mkdir(parents=True, exist_ok=True)
     atomic_write_text(p, text)
     return p

@@ -14,6 +14,7 @@ from origami.kinematics.miura import miura_edge_fold_angles, miura_theta
 from origami.kinematics.vertex import closure_residual, degree4_fold_angles
 from origami.pattern import library
 from origami.validate import cases as C
+from origami.validate import twist
 
 MOTION = ["degree4_flat_b0", "degree4_flat_b1", "degree4_generic_b0", "degree4_generic_b1",
           "miura_2x2"]
@@ -80,7 +81,7 @@ def test_square_twist_refused_and_strained(results):
     assert r.theory.startswith("not rigidly foldable (KinematicsError")
     assert r.checks["theory_refuses"]
     # a rigidly foldable sheet under the same drive stays below 1e-4 strain, 0.1 degree
-    assert r.max_strain >= C.TWIST_STRAIN or r.max_flatness_deg >= C.TWIST_FLATNESS_DEG
+    assert r.max_strain >= twist.TWIST_STRAIN or r.max_flatness_deg >= twist.TWIST_FLATNESS_DEG
     # the drive could not reach its rest angles: the sheet resists
     lag = np.abs(np.array(r.extra["final_driven_deg"]) - np.array(r.extra["final_rest_deg"]))
     assert lag.max() > 20.0
@@ -171,7 +172,7 @@ def test_square_twist_folds_rigidly_with_another_assignment(results):
     assert r.error is None and r.max_error_deg <= TOL_DEG
     assert r.max_strain < 1e-4 and r.max_flatness_deg < 0.1
     final = np.concatenate([r.series["driving_deg"][-1], r.series["simulated_deg"][-1]])
-    assert np.array_equal(np.sign(final[:12]), np.array(C.TWIST_RIGID_SIGNS))
+    assert np.array_equal(np.sign(final[:12]), np.array(twist.TWIST_RIGID_SIGNS))
     cp = library.square_twist()
     flat_foldable = np.where(cp.edges_assignment[:12] == "V", 1, -1)
     assert not np.array_equal(np.sign(final[:12]), flat_foldable)

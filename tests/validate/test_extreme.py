@@ -20,14 +20,21 @@ FAST = [n for n, x in EXTREMES.items() if not x.slow]
 @pytest.mark.parametrize("name", FAST)
 def test_extreme_stable_or_refused(name):
     r = run_extreme(name)
-    assert r.status in ("stable", "refused"), r.error
-    if r.status == "refused":
+    assert r.status in ("stable", "bent", "refused"), r.error
+    assert r.acceptable
+    if r.status == "bent":
+        # faces bent beyond the stated flatness bound: only where no accuracy is claimed,
+        # and never reported as within an error bound
+        assert r.bound_deg is None and r.within_bound is None
+        assert r.max_flatness_deg > r.flatness_bound_deg
+    elif r.status == "refused":
         assert name in MUST_REFUSE or r.bound_deg is None, r.error
         # the package's message: step, time and a remedy
         assert r.error.startswith("step ") and " t=" in r.error
         assert "reduce sim.timestep" in r.error
     else:
         assert name not in MUST_REFUSE
+        assert r.max_flatness_deg <= r.flatness_bound_deg
         for v in (r.max_strain, r.max_flatness_deg):
             assert v is not None and math.isfinite(v)
         series = r.result.series
@@ -40,7 +47,8 @@ def test_faces_that_bend_are_visible():
     """Where no accuracy is claimed because faces bend, the face flatness says so."""
     soft = run_extreme("young_1e03")
     stiff = run_extreme("young_1e12")
-    assert soft.status == stiff.status == "stable"
+    assert soft.status == "bent" and stiff.status == "stable"
+    assert not soft.within_bound and stiff.within_bound is True
     assert soft.max_flatness_deg > 10.0 > 0.01 > stiff.max_flatness_deg
     assert soft.max_error_deg > 10.0 and stiff.max_error_deg < 0.05
 
