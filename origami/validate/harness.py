@@ -149,7 +149,13 @@ def scene_doc(mo: Motion, st: Settings, *, springs: dict, pinned=True, duration=
 
 
 def tune_model(m: mujoco.MjModel, st: Settings) -> None:
-    """Write the settings the scene has no key for (``tolerance``, ``edge_solref``)."""
+    """Write the settings the scene has no key for (``tolerance``, ``edge_solref``).
+
+    An ``edge_solref`` time constant below ``2 dt`` is applied as given: MuJoCo's
+    ``refsafe`` clamp (which silently raises any time constant to ``2 dt``) is disabled
+    for it, as the builder does for its own ``dt / 2`` (without this an ``euler`` run with
+    ``0.5 dt`` gave the numbers of ``2 dt`` to every digit).
+    """
     if st.tolerance is not None:
         m.opt.tolerance = float(st.tolerance)
     if st.edge_solref is not None:
@@ -161,6 +167,10 @@ def tune_model(m: mujoco.MjModel, st: Settings) -> None:
         if n == 0:
             raise SimulationError("edge_solref given but the model has no edge-length "
                                   "constraint (mjEQ_FLEX) to apply it to")
+        tau = float(st.edge_solref[0])
+        if 0 < tau < 2 * float(m.opt.timestep):
+            m.opt.disableflags = int(m.opt.disableflags) | int(
+                mujoco.mjtDisableBit.mjDSBL_REFSAFE)
 
 
 def _material(st: Settings, key: str) -> float:
@@ -418,6 +428,10 @@ def run_motion(mo: Motion, st: Settings, *, tolerance: float | None, kind: str =
         pred = mo.predict(drv)
         result.series["predicted_deg"] = np.degrees(pred)
         err = angle_errors(simc, pred)
+        # a sample the theory cannot predict (beyond its range) is reported, never dropped
+        uncompared = int((np.isfinite(simc) & ~np.isfinite(pred)).sum())
+        result.extra["uncompared"] = uncompared
+        result.checks["all_compared"] = uncompared == 0
         result.max_error_deg = err["max_error_deg"]
         result.rms_error_deg = err["rms_error_deg"]
         result.extra["per_fold_max_error_deg"] = err["per_fold_max_deg"]

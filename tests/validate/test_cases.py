@@ -10,8 +10,6 @@ import numpy as np
 import pytest
 
 from origami.errors import SceneError
-from origami.kinematics.miura import miura_edge_fold_angles, miura_theta
-from origami.kinematics.vertex import closure_residual, degree4_fold_angles
 from origami.pattern import library
 from origami.validate import cases as C
 from origami.validate import twist
@@ -49,31 +47,119 @@ def test_motion_within_half_degree(results, name):
     assert hi - lo > 60.0
 
 
+def _rotation(axis, angle):
+    """Rodrigues' rotation matrix about the unit ``axis`` by ``angle``."""
+    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]],
+                  [-axis[1], axis[0], 0.0]])
+    return np.eye(3) + math.sin(angle) * k + (1.0 - math.cos(angle)) * (k @ k)
+
+
+def _closure_residual(dirs, rho):
+    """The vertex rotation product ``R(c_1, rho_1) ... R(c_n, rho_n) - I`` as 3 numbers
+    (its antisymmetric part; the product is a rotation, so this vanishes iff it is I near
+    the identity).  Independent of the package: creases as flat unit vectors in cyclic
+    order; the sign convention of the angles does not matter (a mirror maps every closed
+    state to its negative)."""
+    r = np.eye(3)
+    for c, a in zip(dirs, rho, strict=True):
+        r = r @ _rotation(c, a)
+    return np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]]) / 2, r
+
+
+def _newton_closure(dirs, rho, fixed):
+    """Solve the closure for the angles not in ``fixed`` by Newton's method (finite-
+    difference Jacobian, least squares), starting from ``rho``."""
+    rho = np.array(rho, dtype=float)
+    free = [i for i in range(len(rho)) if i not in fixed]
+    for _ in range(50):
+        f, _r = _closure_residual(dirs, rho)
+        if np.abs(f).max() < 1e-14:
+            break
+        jac = np.empty((3, len(free)))
+        for j, i in enumerate(free):
+            d = rho.copy()
+            d[i] += 1e-7
+            jac[:, j] = (_closure_residual(dirs, d)[0] - f) / 1e-7
+        rho[free] -= np.linalg.lstsq(jac, f, rcond=None)[0]
+    f, r = _closure_residual(dirs, rho)
+    assert np.abs(r - np.eye(3)).max() < 1e-11  # the whole product, not just its skew part
+    return rho
+
+
+def _crease_dirs(cp, vertex, edges):
+    x = cp.vertices_coords
+    out = []
+    for e in edges:
+        a, b = cp.edges_vertices[e]
+        other = b if a == vertex else a
+        d = x[other] - x[vertex]
+        out.append(d / np.linalg.norm(d))
+    return out
+
+
+def _cyclic(cp, vertex, edges):
+    """``edges`` around ``vertex`` sorted counter-clockwise in the flat pattern, starting
+    with ``edges[0]``."""
+    dirs = _crease_dirs(cp, vertex, edges)
+    order = [edges[i] for i in np.argsort([math.atan2(d[1], d[0]) for d in dirs])]
+    k = order.index(edges[0])
+    return order[k:] + order[:k]
+
+
 @pytest.mark.parametrize("name", ["degree4_flat_b0", "degree4_generic_b1"])
-def test_degree4_prediction_is_independent_theory(results, name):
-    """The predicted series is the closed form at the measured driving angle and closes."""
+def test_degree4_prediction_against_independent_closure(results, name):
+    """The predicted series equals the closure of the vertex solved here by Newton on the
+    rotation product (started from the *simulated* angles, the driving angle fixed)."""
     r = _get(results, name)
     sectors = (60.0, 100.0, 120.0, 80.0) if "flat" in name else (80.0, 100.0, 95.0, 85.0)
-    branch = int(name[-1])
-    s = np.radians(sectors)
+    cp = library.degree4_vertex(sectors, assignments="UUUU")
+    creases = [0, 1, 2, 3]
+    assert _cyclic(cp, 0, creases) == creases  # crease i of the library is the i-th CCW
+    dirs = _crease_dirs(cp, 0, creases)
     drv = np.radians(r.series["driving_deg"][:, 0])
-    full = degree4_fold_angles(s, drv, 0, branch, method="newton")
-    assert np.allclose(np.degrees(full[:, 1:]), r.series["predicted_deg"], atol=1e-7)
-    assert max(closure_residual(s, f) for f in full) < 1e-10
-    # both branches differ, so the simulation really is on the predicted one
-    other = degree4_fold_angles(s, drv, 0, 1 - branch)
-    ok = np.isfinite(other).all(axis=1) & (np.abs(drv) > np.radians(30))
-    sep = np.abs(np.degrees(other[ok, 1:]) - r.series["simulated_deg"][ok]).max()
-    assert sep > 10.0
+    sim = np.radians(r.series["simulated_deg"])
+    pred = np.radians(r.series["predicted_deg"])
+    worst = 0.0
+    for k in range(0, len(drv), 3):
+        guess = np.concatenate([[drv[k]], sim[k]])
+        ref = _newton_closure(dirs, guess, fixed=[0])
+        worst = max(worst, float(np.abs(ref[1:] - pred[k]).max()))
+    assert worst < 1e-9
+    # the other branch differs, so the simulation really is on the predicted one: a Newton
+    # solve started from the other sign of the smallest fold converges elsewhere
+    k = len(drv) - 1
+    if abs(drv[k]) > math.radians(30):
+        guess = np.concatenate([[drv[k]], -sim[k]])
+        other = _newton_closure(dirs, guess, fixed=[0])
+        assert np.degrees(np.abs(other[1:] - sim[k]).max()) > 10.0
 
 
-def test_miura_prediction(results):
+def test_miura_prediction_against_independent_closure(results):
+    """A 2 x 2 Miura-ori has one interior vertex carrying the driven and the three compared
+    folds: its closure solved here by Newton gives the predicted angles."""
     r = _get(results, "miura_2x2")
     cp = library.miura_ori(2, 2, folded=False)
-    z = np.radians(r.series["driving_deg"][-1, 0])
-    th = miura_theta(math.radians(60.0), zigzag=abs(z))
-    pred = miura_edge_fold_angles(cp, math.radians(60.0), th)[r.series["compared_edges"]]
-    assert np.allclose(np.degrees(pred), r.series["predicted_deg"][-1], atol=1e-9)
+    compared = [int(e) for e in r.series["compared_edges"]]
+    driven = [int(e) for e in r.series["driven_edges"]]
+    ev = cp.edges_vertices
+    inner = 4  # vertex (1, 1) of the 3 x 3 vertex grid
+    at_inner = sorted(int(e) for e in np.flatnonzero((ev == inner).any(axis=1)))
+    assert sorted(driven + compared) == at_inner
+    order = _cyclic(cp, inner, at_inner)
+    dirs = _crease_dirs(cp, inner, order)
+    fixed = [order.index(driven[0])]
+    drv = np.radians(r.series["driving_deg"][:, 0])
+    sim = np.radians(r.series["simulated_deg"])
+    pred = np.radians(r.series["predicted_deg"])
+    worst = 0.0
+    for k in range(0, len(drv), 3):
+        angle = dict(zip(compared, sim[k], strict=True))
+        angle[driven[0]] = drv[k]
+        ref = _newton_closure(dirs, [angle[e] for e in order], fixed=fixed)
+        got = dict(zip(order, ref, strict=True))
+        worst = max(worst, max(abs(got[e] - p) for e, p in zip(compared, pred[k],
+                                                                 strict=True)))
+    assert worst < 1e-9
 
 
 def test_square_twist_refused_and_strained(results):
@@ -150,10 +236,37 @@ def test_bad_input():
 
 
 def test_registry():
-    assert set(C.fast_cases()) <= set(C.standard_cases()) == set(C.CASES)
-    assert {"waterbomb", "miura_3x3", "square_twist"} <= set(C.CASES)
+    fast, standard, slow = map(set, (C.fast_cases(), C.standard_cases(), C.slow_cases()))
+    assert fast <= standard and not standard & slow and standard | slow == set(C.CASES)
+    assert {"waterbomb", "miura_3x3", "square_twist", "miura_corner_20x20"} <= set(C.CASES)
     for name, case in C.CASES.items():
-        assert case.name == name and case.description
+        assert case.name == name and case.description and case.family in C.FAMILIES
+
+
+def test_registry_rejects_duplicates():
+    with pytest.raises(ValueError, match="already registered"):
+        C._registry(("degree4", "degree4"))
+
+
+def test_settings_are_scene_overrides():
+    """Settings mean what the scene keys mean; None keeps the scene's default."""
+    from origami.sim.scene import MaterialSpec
+    from origami.validate.degree4 import FLAT_SECTORS, degree4_motion
+    from origami.validate.harness import scene_doc
+    from origami.validate.settings import as_settings
+
+    mo = degree4_motion("x", FLAT_SECTORS, 0)
+    doc = scene_doc(mo, as_settings(None), springs={})
+    assert "face_rigidity" not in doc["material"]  # the scene's default applies
+    assert MaterialSpec().face_rigidity == 100.0
+    doc = scene_doc(mo, as_settings({"max_area": 1e-4, "sim.timestep": 1e-3,
+                                     "material.poisson": 0.4}), springs={})
+    assert doc["pattern"]["mesh"] == {"max_area": 1e-4}  # m^2, the scene's meaning
+    assert doc["sim"]["timestep"] == 1e-3 and doc["material"]["poisson"] == 0.4
+    with pytest.raises(SceneError, match="may only be changed"):
+        as_settings({"folds.default": {}})
+    with pytest.raises(SceneError, match="has its own setting"):
+        as_settings({"scene": {"sim.timestep": 1e-3}})
 
 
 @pytest.mark.slow
@@ -162,6 +275,19 @@ def test_standard_motion_cases(name):
     r = C.run_case(name)
     assert r.error is None and r.max_error_deg <= TOL_DEG
     assert r.soft_modes == r.predicted_isometries
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["miura_corner_10x10", "miura_corner_20x20"])
+def test_large_corner_driven_miura(name):
+    """Large sheets driven from a corner follow rigid_fold_path within 0.5 degree."""
+    r = C.run_case(name)
+    assert r.error is None and r.extra["uncompared"] == 0
+    assert r.max_error_deg <= TOL_DEG, r.max_error_deg
+    assert 0.0 < r.rms_error_deg <= r.max_error_deg
+    lo, hi = r.extra["driving_range_deg"]
+    assert hi - lo > 90.0
+    assert r.passed
 
 
 def test_square_twist_folds_rigidly_with_another_assignment(results):
