@@ -6,9 +6,14 @@ garbage) and sweeps the timestep per integrator on reference validation cases, p
 markdown tables: for each integrator the largest stable step and the largest step that
 still meets the 0.5 degree fold-angle tolerance.
 
-The integrators: ``discrete`` (the package default), ``euler`` with the builder's edge
-constraint time constant (``solref = 0.5 dt``) and ``euler`` with MuJoCo's recommended
-``solref = 2 dt``.
+The integrators: ``discrete`` (the package default, edge solref ``0.5 dt``), ``euler``
+with the builder's edge-constraint time constant for it (``2 dt``,
+``origami.sim.build.EDGE_TIMECONST``) and ``euler`` with an override ``solref = 0.5 dt``
+(MuJoCo's ``refsafe`` clamp disabled so that it is applied: before that fix the override
+was silently raised to ``2 dt`` and the two euler variants agreed to every digit).
+
+Writes ``benchmarks/out/bench_extreme.json`` and ``.md`` (the markdown is the report's
+"stiff and extreme" section, :func:`origami.validate.report.extremes_markdown`).
 
 Usage::
 
@@ -28,7 +33,11 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from origami.atomic import atomic_write_text  # noqa: E402
 from origami.validate.extreme import EXTREMES, run_extreme, stability_sweep  # noqa: E402
+from origami.validate.report import extremes_markdown  # noqa: E402
+
+OUT = Path(__file__).resolve().parent / "out"
 
 QUICK_CASES = ("young_1e03", "young_1e12", "thickness_1e-5", "mass_1e-6", "size_1m",
                "near_folded", "sliver_5", "stiff_springs_2ms", "timestep_0.1", "euler_2ms")
@@ -40,25 +49,14 @@ def _f(x, fmt):
 
 
 def extremes_table(names) -> tuple[str, list]:
-    rows = ["| case | status | bound (deg) | within | max err (deg) | max strain | "
-            "flatness (deg) | steps | wall (s) | note |", "|" + "---|" * 10]
-    out = []
-    for n in names:
-        r = run_extreme(n)
-        out.append(r.to_dict())
-        note = (r.error or "").split(";")[0][:70]
-        rows.append(f"| {n} | {r.status} | {_f(r.bound_deg, 'g')} | "
-                    f"{'-' if r.within_bound is None else ('yes' if r.within_bound else 'NO')} "
-                    f"| {_f(r.max_error_deg, '.3f')} | {_f(r.max_strain, '.1e')} | "
-                    f"{_f(r.max_flatness_deg, '.3f')} | {r.steps} | {r.wall_time_s:.2f} | "
-                    f"{note} |")
-    return "\n".join(rows), out
+    results = [run_extreme(n) for n in names]
+    return extremes_markdown(results), [r.to_dict() for r in results]
 
 
 def sweep_table(case, timesteps, drive_time) -> tuple[str, list]:
-    variants = (("discrete", "discrete", {}),
-                ("euler (solref 0.5 dt)", "euler", {}),
-                ("euler (solref 2 dt)", "euler", None))
+    variants = (("discrete", "discrete", None),
+                ("euler (builder default, solref 2 dt)", "euler", None),
+                ("euler (solref 0.5 dt override)", "euler", 0.5))
     rows_out = []
     table = ["| integrator | dt (s) | status | max err (deg) | max strain | steps | wall (s) |",
              "|" + "---|" * 7]
@@ -67,7 +65,8 @@ def sweep_table(case, timesteps, drive_time) -> tuple[str, list]:
         stable, accurate = [], []
         for dt in timesteps:
             st = {"drive_time": drive_time}
-            st.update(extra if extra is not None else {"edge_solref": (2 * dt, 1.0)})
+            if extra is not None:
+                st["edge_solref"] = (extra * dt, 1.0)
             r = stability_sweep(case, timesteps=(dt,), integrators=(integ,), settings=st)[0]
             r["variant"] = label
             rows_out.append(r)
@@ -96,6 +95,7 @@ def main(argv=None) -> int:
     text, ext_rows = extremes_table(names)
     print("## Extreme cases\n")
     print(text)
+    md = ["## Stiff and extreme cases", "", text]
     drive = 2.0  # the validation cases' quasi-static drive
     if args.quick:
         dts = (1e-4, 1e-3, 1e-2, 1e-1)
@@ -107,10 +107,18 @@ def main(argv=None) -> int:
         sweeps[case] = rows
         print(f"\n## Timestep sweep: {case} (drive {drive:g} s)\n")
         print(text)
-    print(f"\ntotal wall time {time.perf_counter() - t0:.1f} s")
+        md += ["", f"## Timestep sweep: {case} (drive {drive:g} s)", "", text]
+    import os
+
+    load = os.getloadavg()
+    print(f"\ntotal wall time {time.perf_counter() - t0:.1f} s (load {load[0]:.2f})")
+    doc = {"quick": bool(args.quick), "load": load, "extremes": ext_rows, "sweeps": sweeps}
+    text = json.dumps(doc, indent=2, default=str) + "\n"
+    OUT.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(OUT / "bench_extreme.json", text)
+    atomic_write_text(OUT / "bench_extreme.md", "\n".join(md) + "\n")
     if args.json:
-        Path(args.json).write_text(json.dumps({"extremes": ext_rows, "sweeps": sweeps},
-                                              indent=2, default=str) + "\n")
+        atomic_write_text(Path(args.json), text)
     return 0
 
 

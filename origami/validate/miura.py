@@ -29,7 +29,7 @@ from origami.tolerances import CLOSURE_ATOL, GEOMETRY_RTOL
 from origami.validate.harness import Motion, run_motion
 from origami.validate.result import Case
 
-__all__ = ["PATH_END_DEG", "cases", "miura_corner_motion", "miura_motion"]
+__all__ = ["CORNER_DRIVE_TIME", "PATH_END_DEG", "cases", "miura_corner_motion", "miura_motion"]
 
 #: Angles (rad) by which a measured driving angle may precede the path's start and still
 #: count as its start (rounding of the start state).
@@ -137,13 +137,19 @@ def miura_corner_motion(name, m, n, alpha_deg=60.0, start_deg=5.0, end_deg=60.0,
         predict=predict, drive_time=drive_time)
 
 
+#: Drive durations (s) of the corner-driven cases: the drive spring is calibrated on the
+#: lightest vertex, the sheet's folding mode moves all of it; measured on 20 x 20 with a
+#: 2 s ramp the driven fold reached only 34 of its 120 degrees (the 10 x 10 reaches 142).
+CORNER_DRIVE_TIME = {10: 2.0, 20: 6.0}
+
+
 def _corner_case(name, m, n, tier) -> Case:
     desc = (f"{m}x{n} Miura-ori (60 deg) driven from a corner: the far corner's zigzag fold "
             "10..120 deg, every fold against rigid_fold_path")
 
     def run(st):
-        return run_motion(miura_corner_motion(name, m, n), st, tolerance=0.5,
-                          description=desc, modes=False)
+        mo = miura_corner_motion(name, m, n, drive_time=CORNER_DRIVE_TIME.get(m, 2.0))
+        return run_motion(mo, st, tolerance=0.5, description=desc, modes=False)
     return Case(name, "motion", desc, run, tier=tier, tolerance_deg=0.5, family="miura")
 
 

@@ -302,3 +302,31 @@ def test_square_twist_folds_rigidly_with_another_assignment(results):
     cp = library.square_twist()
     flat_foldable = np.where(cp.edges_assignment[:12] == "V", 1, -1)
     assert not np.array_equal(np.sign(final[:12]), flat_foldable)
+
+
+def test_miura_sheet_self_folds_along_the_selected_branch(results):
+    """A flat 3 x 3 Miura sheet under fold springs leaves the flat state along the branch
+    with the largest energy-gradient slope (select_branch, 40 flat branches) and comes to
+    rest at the cosine-energy minimum along the Miura branch, not at its rest angles."""
+    from origami.kinematics.miura import miura_edge_fold_angles
+    from origami.validate import selffold
+    from origami.validate.miura import _zigzag_folds
+
+    r = _get(results, "self_folding_miura_3x3")
+    e = r.extra
+    assert r.error is None and r.passed
+    assert e["branches"] == 40 and e["observed_branch"] == e["predicted_branch"]
+    assert e["observed_direction"] == e["predicted_direction"] != 0
+    assert e["observed_branch"] == e["miura_branch"]
+    # the branch was read clearly: its tangent is much more parallel than any other
+    c = e["cosines_sorted"]
+    assert c[0] > 0.9 and c[1] < 0.6
+    assert r.max_error_deg <= TOL_DEG and e["final_speed"] < 1e-3
+    # the rest angles are off the branch, so the minimum is not the rest state
+    cp = library.miura_ori(3, 3, folded=False)
+    fold = np.isin(cp.edges_assignment, ("M", "V"))
+    tb = miura_edge_fold_angles(cp, math.radians(60.0),
+                                math.radians(selffold.MIURA_REST_THETA_DEG))
+    tb = np.where(_zigzag_folds(cp), tb, selffold.MIURA_STRAIGHT_FACTOR * tb)[fold]
+    off = np.abs(np.array(e["minimum_cosine_deg"]) - np.degrees(tb)).max()
+    assert off > 1.0 > r.max_error_deg
