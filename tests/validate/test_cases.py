@@ -330,3 +330,32 @@ def test_miura_sheet_self_folds_along_the_selected_branch(results):
     tb = np.where(_zigzag_folds(cp), tb, selffold.MIURA_STRAIGHT_FACTOR * tb)[fold]
     off = np.abs(np.array(e["minimum_cosine_deg"]) - np.degrees(tb)).max()
     assert off > 1.0 > r.max_error_deg
+
+
+def test_waterbomb_tessellation(results):
+    """A waterbomb tessellation patch (3 interior degree-6 vertices) driven along 8 folds
+    follows the closure of the whole sheet with its other 9 folds, which move by tens of
+    degrees; every interior vertex of the predicted states closes (the test's own
+    rotation product)."""
+    from origami.validate.waterbomb import waterbomb_tessellation
+
+    r = _get(results, "waterbomb_tessellation")
+    assert r.error is None and r.passed and r.extra["uncompared"] == 0
+    assert r.max_error_deg <= TOL_DEG and 0.0 < r.rms_error_deg <= r.max_error_deg
+    moved = np.ptp(r.series["simulated_deg"], axis=0)
+    assert moved.min() > 5.0 and moved.max() > 20.0
+    cp = waterbomb_tessellation(3, 3)
+    ev = cp.edges_vertices
+    driven = [int(e) for e in r.series["driven_edges"]]
+    compared = [int(e) for e in r.series["compared_edges"]]
+    deg = np.bincount(ev.ravel(), minlength=cp.num_vertices)
+    boundary = set(ev[cp.edges_assignment == "B"].ravel().tolist())
+    inner = [v for v in range(cp.num_vertices) if v not in boundary]
+    assert len(inner) == 3 and all(deg[v] == 6 for v in inner)
+    k = len(r.series["time"]) - 1
+    angle = dict(zip(compared, np.radians(r.series["predicted_deg"][k]), strict=True))
+    angle.update(zip(driven, np.radians(r.series["driving_deg"][k]), strict=True))
+    for v in inner:
+        around = _cyclic(cp, v, sorted(int(e) for e in np.flatnonzero((ev == v).any(axis=1))))
+        f, rot = _closure_residual(_crease_dirs(cp, v, around), [angle[e] for e in around])
+        assert np.abs(rot - np.eye(3)).max() < 1e-9
