@@ -5,9 +5,15 @@ of the sweep (one factor at a time around the package's defaults: timestep, inte
 solver, iterations, tolerance, edge-constraint ``solref``, face bending stiffness, mesh
 refinement, layout; plus the seed paper's layout with MuJoCo's default options at several
 timesteps) the case is simulated, the fold-angle error against theory and the wall time are
-measured in the same process (best of ``repeats`` runs), and the rows are written to
-``error_vs_time.{csv,md,json}`` with the Pareto front and a summary (what the defaults cost
-and how much faster they reach the baseline's error).
+measured in the same process over ``repeats`` runs (median, with the min-max range and the
+spread as error bars; unstable runs are rows too, at the time they failed), and the rows are
+written to ``error_vs_time.{csv,md,json}`` with the Pareto front and a summary (what the
+defaults cost, whether they are on the front and which settings dominate them, and how much
+faster they reach the baseline's error).
+
+Large sheets (:func:`run_large`): the corner-driven Miura-ori of :mod:`origami.validate`
+at 10 x 10 and 20 x 20 cells (spring drive, against ``rigid_fold_path``), a few settings
+each, stepping time from the case's own clock.
 
 Run ``python analysis/error_vs_time.py [--quick] [-o DIR]`` (the benchmark
 ``benchmarks/bench_error_vs_time.py`` adds printing and the plot).
@@ -39,12 +45,22 @@ from analysis.driving import (  # noqa: E402
     run_driving,
 )
 
-__all__ = ["API_CASES", "COLUMNS", "api_crosscheck", "main", "pareto_front", "run_sweep",
-           "summarize", "sweep_settings"]
+__all__ = ["API_CASES", "COLUMNS", "LARGE_CASES", "LARGE_SETTINGS", "api_crosscheck", "main",
+           "pareto_front", "run_large", "run_sweep", "summarize", "sweep_settings"]
 
 #: Table columns written to CSV/markdown.
 COLUMNS = ("case", "setting", "group", "stable", "max_error_deg", "rms_error_deg", "max_strain",
-           "wall_time_s", "compile_time_s", "steps", "timestep", "pareto", "message")
+           "wall_time_s", "wall_time_min", "wall_time_max", "repeats", "compile_time_s",
+           "steps", "timestep", "pareto", "message")
+#: Large-sheet cases of :mod:`origami.validate` (benchmark case name -> validation case).
+LARGE_CASES = {"miura_10x10": "miura_corner_10x10", "miura_20x20": "miura_corner_20x20"}
+#: ``(group, label, validate settings)`` of the large-sheet rows.
+LARGE_SETTINGS = (
+    ("defaults", "package defaults", {}),
+    ("face", "face_rigidity 1000", {"face_rigidity": 1000.0}),
+    ("timestep", "dt=0.001", {"timestep": 1e-3}),
+    ("timestep", "dt=0.002", {"timestep": 2e-3}),
+)
 
 
 def sweep_settings(quick: bool = False) -> list[tuple[str, Settings]]:
@@ -107,30 +123,22 @@ def pareto_front(times, errors) -> list[int]:
     return front
 
 
-def run_sweep(quick: bool = False, *, cases=None, repeats: int | None = None,
-              duration: float = 1.0, progress: bool = False) -> list[dict]:
-    """Run every setting on every case; one row per run (best wall time of ``repeats``)."""
-    cases = list(BENCH_CASES) if cases is None else list(cases)
-    repeats = (1 if quick else 3) if repeats is None else int(repeats)
-    rows = []
-    settings = sweep_settings(quick)
-    for case in cases:
-        for k, (group, s) in enumerate(settings):
-            best = None
-            for _ in range(max(1, repeats)):
-                r = run_driving(case, s, duration=duration)
-                if best is None or (r.stable and r.wall_time_s < best.wall_time_s):
-                    best = r
-                if not r.stable:
-                    break
-            row = best.row()
-            row["group"] = group
-            rows.append(row)
-            if progress:
-                print(f"[{case} {k + 1}/{len(settings)}] {row['setting']}: "
-                      f"err {row['max_error_deg']} deg, {row['wall_time_s']:.3f} s",
-                      file=sys.stderr, flush=True)
-    for case in cases:
+def _timed_row(runs: list) -> dict:
+    """One row from repeated runs of one setting: the median stepping time with its
+    min-max range (stable runs only, unless none was stable)."""
+    ok = [r for r in runs if r.stable]
+    use = ok or runs
+    walls = sorted(r.wall_time_s for r in use)
+    row = use[len(use) // 2].row() if ok else runs[-1].row()
+    row["wall_time_s"] = round(float(np.median(walls)), 5)
+    row["wall_time_min"] = round(float(walls[0]), 5)
+    row["wall_time_max"] = round(float(walls[-1]), 5)
+    row["repeats"] = len(use)
+    return row
+
+
+def _mark_pareto(rows: list[dict]) -> None:
+    for case in sorted({r["case"] for r in rows}):
         idx = [i for i, r in enumerate(rows) if r["case"] == case]
         t = [rows[i]["wall_time_s"] if rows[i]["stable"] else math.nan for i in idx]
         e = [rows[i]["max_error_deg"] if rows[i]["stable"] else math.nan for i in idx]
@@ -138,7 +146,92 @@ def run_sweep(quick: bool = False, *, cases=None, repeats: int | None = None,
         front = {idx[j] for j in pareto_front(t, e)}
         for i in idx:
             rows[i]["pareto"] = i in front
+
+
+def run_sweep(quick: bool = False, *, cases=None, repeats: int | None = None,
+              duration: float = 1.0, progress: bool = False) -> list[dict]:
+    """Run every setting on every case; one row per setting (median of ``repeats`` runs,
+    with ``wall_time_min``/``wall_time_max``; an unstable setting is a row with
+    ``stable = False`` and its time to failure)."""
+    cases = list(BENCH_CASES) if cases is None else list(cases)
+    repeats = (1 if quick else 3) if repeats is None else int(repeats)
+    rows = []
+    settings = sweep_settings(quick)
+    for case in cases:
+        for k, (group, s) in enumerate(settings):
+            runs = []
+            for _ in range(max(1, repeats)):
+                r = run_driving(case, s, duration=duration)
+                runs.append(r)
+                if not r.stable:
+                    break
+            row = _timed_row(runs)
+            row["group"] = group
+            rows.append(row)
+            if progress:
+                print(f"[{case} {k + 1}/{len(settings)}] {row['setting']}: "
+                      f"err {row['max_error_deg']} deg, {row['wall_time_s']:.3f} s",
+                      file=sys.stderr, flush=True)
+    _mark_pareto(rows)
     return rows
+
+
+def run_large(quick: bool = False, *, repeats: int | None = None,
+              progress: bool = False) -> list[dict]:
+    """Rows of the corner-driven large Miura-ori cases (:data:`LARGE_CASES`).
+
+    ``quick``: the 10 x 10 sheet at the defaults only.  Time is the stepping time
+    (``extra["step_time_s"]``, the same clock as the driven rows), median over ``repeats``
+    (default 2; 1 for the 20 x 20 sheet, whose run takes minutes).
+    """
+    from origami.validate.cases import run_case
+
+    rows = []
+    cases = {"miura_10x10": LARGE_CASES["miura_10x10"]} if quick else LARGE_CASES
+    for bench, vcase in cases.items():
+        plan = LARGE_SETTINGS[:1] if quick else LARGE_SETTINGS
+        n_rep = (1 if "20x20" in bench else 2) if repeats is None else int(repeats)
+        for group, label, st in plan:
+            walls, res = [], None
+            for _ in range(max(1, n_rep)):
+                res = run_case(vcase, settings=st)
+                walls.append(float(res.extra.get("step_time_s", res.wall_time_s)))
+                if res.error:
+                    break
+            stable = res.error is None and res.max_error_deg is not None
+            rows.append({
+                "case": bench, "setting": label, "group": group, "stable": stable,
+                "max_error_deg": res.max_error_deg, "rms_error_deg": res.rms_error_deg,
+                "max_strain": res.max_strain, "wall_time_s": round(float(np.median(walls)), 5),
+                "wall_time_min": round(min(walls), 5), "wall_time_max": round(max(walls), 5),
+                "repeats": len(walls), "compile_time_s": None, "steps": res.steps,
+                "timestep": res.extra.get("timestep"), "message": res.error or "",
+                "passed": res.passed, "uncompared": res.extra.get("uncompared"),
+                "driving_range_deg": res.extra.get("driving_range_deg"),
+                "s_validate_settings": st})
+            if progress:
+                print(f"[{bench}] {label}: err {res.max_error_deg} deg, "
+                      f"{rows[-1]['wall_time_s']:.2f} s", file=sys.stderr, flush=True)
+    _mark_pareto(rows)
+    return rows
+
+
+def _dominating(rows: list[dict], ref: dict) -> list[dict]:
+    """Stable rows with a lower error than ``ref`` at no more time; ``beyond_noise`` when
+    even their slowest repeat is faster than ``ref``'s fastest."""
+    if not ref["stable"] or ref["max_error_deg"] is None:
+        return []
+    out = []
+    for r in rows:
+        if (r is ref or not r["stable"] or r["max_error_deg"] is None
+                or r["max_error_deg"] >= ref["max_error_deg"]
+                or r["wall_time_s"] > ref["wall_time_s"]):
+            continue
+        out.append({"setting": r["setting"], "max_error_deg": r["max_error_deg"],
+                    "wall_time_s": r["wall_time_s"],
+                    "beyond_noise": bool(r.get("wall_time_max", r["wall_time_s"])
+                                         < ref.get("wall_time_min", ref["wall_time_s"]))})
+    return out
 
 
 def summarize(rows: list[dict]) -> dict:
@@ -148,7 +241,12 @@ def summarize(rows: list[dict]) -> dict:
     unstable, at the largest stable timestep of the baseline group.  ``speedup_same_error`` is
     the baseline's wall time over that of the fastest package-layout run (defaults with only
     the timestep changed) whose error is at most the baseline's; ``baseline_best_error`` is
-    the smallest error the baseline group reaches at any timestep.
+    the smallest error the baseline group reaches at any timestep.  ``defaults_on_front``
+    says whether the defaults are on the Pareto front; ``dominating_defaults`` lists the
+    settings that are both more accurate and no slower (median times), with
+    ``beyond_noise`` when their time ranges do not overlap; ``unstable`` the settings that
+    failed.  Cases without a baseline group (the large sheets) get the defaults' entries
+    only.
     """
     out = {}
     for case in sorted({r["case"] for r in rows}):
@@ -185,6 +283,9 @@ def summarize(rows: list[dict]) -> dict:
                                                  if dflt["max_error_deg"] else math.inf)
         entry["pareto"] = [r["setting"] for r in sorted(
             (r for r in rs if r.get("pareto")), key=lambda r: r["wall_time_s"])]
+        entry["defaults_on_front"] = bool(dflt.get("pareto"))
+        entry["dominating_defaults"] = _dominating(rs, dflt)
+        entry["unstable"] = [r["setting"] for r in rs if not r["stable"]]
         out[case] = entry
     return out
 

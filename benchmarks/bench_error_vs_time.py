@@ -6,11 +6,15 @@ by a servo; a 3 x 3 Miura-ori pushed by a servo) every setting of the sweep
 edge-constraint solref, face bending stiffness, mesh refinement, layout, and the seed
 paper's per-face layout with MuJoCo 4's default options as the baseline) is simulated; the
 largest fold-angle error against the rigid-folding theory at the same driving angle and
-the wall time of stepping are measured in the same run (best of ``--repeats``).  The
-script prints the table, writes ``error_vs_time.{csv,md,json}`` and
-``error_vs_time_summary.json``, plots error against run time with the Pareto front
-(``error_vs_time.png``), and states which settings the package's defaults use, why, and
-how much faster they reach the baseline's error.
+the wall time of stepping are measured in the same run (median of ``--repeats`` runs, the
+min-max range as error bars; unstable settings are rows and points too, at their time to
+failure).  The large sheets of :mod:`origami.validate` (the corner-driven Miura-ori at
+10 x 10 and 20 x 20 cells against ``rigid_fold_path``) add rows at a few settings
+(``--no-large`` skips them; ``--quick`` runs the 10 x 10 defaults only).  The script prints
+the table, writes ``error_vs_time.{csv,md,json}`` and ``error_vs_time_summary.json``, plots
+error against run time with the Pareto front (``error_vs_time.png``), and states which
+settings the package's defaults use, why, whether they are on the front (and what
+dominates them), and how much faster they reach the baseline's error.
 
 MuJoCo 4.0.1's defaults (``mujoco.MjModel.from_xml_string('<mujoco/>').opt``): timestep
 0.002 s, integrator Euler, solver Newton, 100 iterations, tolerance 1e-8, solref
@@ -48,20 +52,23 @@ def _fmt(x, spec=".3g") -> str:
 
 
 def print_table(rows: list[dict]) -> None:
-    """Fixed-width table on stdout."""
-    head = f"{'case':8s} {'group':10s} {'setting':52s} {'dt':>7s} {'max err':>8s} " \
-           f"{'rms err':>8s} {'strain':>8s} {'wall s':>8s} {'P':1s}"
+    """Fixed-width table on stdout (wall: median of the repeats, then the min-max range)."""
+    head = f"{'case':11s} {'group':10s} {'setting':48s} {'dt':>7s} {'max err':>8s} " \
+           f"{'rms err':>8s} {'strain':>8s} {'wall s':>8s} {'range':>15s} {'P':1s}"
     print(head)
     print("-" * len(head))
     for r in rows:
-        print(f"{r['case']:8s} {r['group']:10s} {r['setting'][:52]:52s} "
+        rng = f"{_fmt(r.get('wall_time_min'), '.4f')}-{_fmt(r.get('wall_time_max'), '.4f')}"
+        print(f"{r['case']:11s} {r['group']:10s} {r['setting'][:48]:48s} "
               f"{_fmt(r['timestep'], 'g'):>7s} {_fmt(r['max_error_deg']):>8s} "
               f"{_fmt(r['rms_error_deg']):>8s} {_fmt(r['max_strain'], '.1e'):>8s} "
-              f"{_fmt(r['wall_time_s'], '.4f'):>8s} {'*' if r.get('pareto') else ' '}"
+              f"{_fmt(r['wall_time_s'], '.4f'):>8s} {rng:>15s} "
+              f"{'*' if r.get('pareto') else ' '}"
               + ("" if r["stable"] else f"  UNSTABLE: {r['message'][:70]}"))
 
 
 def _best(rows, case, group, **match):
+    """The most accurate stable row of ``group`` matching ``s_<key> == value``."""
     rs = [r for r in rows if r["case"] == case and r["group"] == group and r["stable"]
           and all(r.get(f"s_{k}") == v for k, v in match.items())]
     return min(rs, key=lambda r: r["max_error_deg"]) if rs else None
@@ -107,6 +114,8 @@ def defaults_text(summary: dict, rows: list[dict] | None = None) -> str:
              "integrator 'discrete', solver CG, 100 iterations, tolerance 1e-8, timestep and "
              "edge solref derived from the scene (origami.sim.build.derive_options)."]
     for case in summary:
+        if case not in CASES:  # the large sheets of origami.validate: their own drive
+            continue
         o = derive_options(load_scene(driving_scene(case, PACKAGE_DEFAULTS)))
         tc = o["edge_solref"][0]
         lines.append(f"  {case}: derived timestep {o['timestep']:g} s ({o['reason']}), "
@@ -121,8 +130,17 @@ def defaults_text(summary: dict, rows: list[dict] | None = None) -> str:
             lines.append(f"  {case}: {e}")
     for case, s in summary.items():
         d = s["defaults"]
-        lines.append(f"{case}: defaults {d['max_error_deg']:.3g} deg in {d['wall_time_s']:.3g} s"
-                     f" (dt {d['timestep']:g} s).")
+        err = "unstable" if d["max_error_deg"] is None else f"{d['max_error_deg']:.3g} deg"
+        lines.append(f"{case}: defaults {err} in {d['wall_time_s']:.3g} s"
+                     f" (dt {d['timestep']:g} s); on the Pareto front: "
+                     f"{'yes' if s.get('defaults_on_front') else 'NO'}.")
+        for dom in s.get("dominating_defaults", []):
+            lines.append(f"  dominated by {dom['setting']}: {dom['max_error_deg']:.3g} deg in "
+                         f"{dom['wall_time_s']:.3g} s"
+                         + ("" if dom["beyond_noise"] else " (time ranges overlap: within "
+                            "the run-to-run noise)"))
+        if s.get("unstable"):
+            lines.append(f"  unstable: {', '.join(s['unstable'])}")
         if "baseline" in s:
             b = s["baseline"]
             note = "" if s["baseline_dt_0.002_stable"] else (
@@ -138,7 +156,7 @@ def defaults_text(summary: dict, rows: list[dict] | None = None) -> str:
                 lines.append(f"  baseline's error reached by {f['setting']} "
                              f"({f['max_error_deg']:.3g} deg) {s['speedup_same_error']:.2f}x "
                              "faster than the baseline.")
-        else:
+        elif any(r["case"] == case and r["group"] == "baseline" for r in rows or []):
             lines.append("  baseline: unstable at every timestep of the sweep.")
     return "\n".join(lines)
 
@@ -147,16 +165,20 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="small sweep (~15 s)")
     ap.add_argument("-o", "--out", default=str(OUT), help="output directory")
-    ap.add_argument("--repeats", type=int, default=None, help="best-of repeats per run "
-                    "(3 quick, 5 full)")
+    ap.add_argument("--repeats", type=int, default=None,
+                    help="repeats per setting: median, min-max error bars (3 quick, 5 full)")
     ap.add_argument("--cases", nargs="*", choices=list(CASES), default=None)
     ap.add_argument("--no-plot", action="store_true")
+    ap.add_argument("--no-large", action="store_true",
+                    help="skip the 10x10 / 20x20 corner-driven Miura rows")
     ap.add_argument("--no-api", action="store_true",
                     help="skip the cross-check with origami.validate's spring-driven cases")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     repeats = args.repeats if args.repeats is not None else (3 if args.quick else 5)
     rows = evt.run_sweep(args.quick, cases=args.cases, repeats=repeats, progress=True)
+    if not args.no_large:
+        rows += evt.run_large(args.quick, progress=True)
     summary = evt.summarize(rows)
     print_table(rows)
     print()
@@ -173,9 +195,14 @@ def main(argv=None) -> int:
     out = Path(args.out)
     paths = write_table(out, "error_vs_time", rows, evt.COLUMNS,
                         title="Fold-angle error against run time")
+    import os
+
+    load = os.getloadavg()
+    print(f"load average at the end: {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
     write_json(out / "error_vs_time_summary.json",
-               {"quick": bool(args.quick), "repeats": repeats, "summary": summary,
-                "defaults_text": text, "api_crosscheck": api, "rows": rows})
+               {"quick": bool(args.quick), "repeats": repeats, "load": load,
+                "summary": summary, "defaults_text": text, "api_crosscheck": api,
+                "rows": rows})
     written = [paths["csv"], paths["json"], out / "error_vs_time_summary.json"]
     if not args.no_plot:
         from paper_figs import fig_error_vs_time, style

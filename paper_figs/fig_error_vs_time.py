@@ -2,9 +2,13 @@
 
 Reads ``error_vs_time_summary.json`` written by ``analysis/error_vs_time.py`` (or by
 ``benchmarks/bench_error_vs_time.py``); when it is missing, runs the quick sweep first.
-One panel per driven case: every stable setting as a point (marker by group), the Pareto
-front as a step line, the package defaults and the seed-layout/MuJoCo-default baseline
-highlighted.
+One panel per driven case (the servo-driven degree-4 vertex and 3 x 3 Miura-ori, and the
+corner-driven 10 x 10 and 20 x 20 Miura-ori of ``origami validate``): every setting as a
+point (marker by group) at its median stepping time with the min-max range of the repeats
+as a horizontal error bar, the Pareto front as a step line, the package defaults and the
+seed-layout/MuJoCo-default baseline highlighted, and the defaults' place against the front
+stated in the panel (on it, or dominated by which setting).  Unstable or rejected settings
+are drawn too, as crosses on the panel's top edge at their time to failure.
 
 ``python paper_figs/fig_error_vs_time.py [-o OUT] [--data DIR]``
 """
@@ -42,7 +46,10 @@ GROUP_STYLE = {
     "mesh": ("h", "#17becf", "mesh refinement"),
     "layout": ("<", "#bcbd22", "per-face layout"),
 }
-CASE_TITLE = {"degree4": "degree-4 vertex (60/120/120/60)", "miura": "Miura-ori 3 x 3"}
+CASE_TITLE = {"degree4": "degree-4 vertex (60/120/120/60), servo",
+              "miura": "Miura-ori 3 x 3, servo",
+              "miura_10x10": "Miura-ori 10 x 10, corner spring drive",
+              "miura_20x20": "Miura-ori 20 x 20, corner spring drive"}
 
 
 def _tick(v, _pos=None) -> str:
@@ -78,16 +85,25 @@ def plot(rows: list[dict], summary: dict | None = None):
     style.setup()
     cases = [c for c in CASE_TITLE if any(r["case"] == c for r in rows)] + sorted(
         {r["case"] for r in rows} - set(CASE_TITLE))
-    fig, axes = plt.subplots(1, len(cases), figsize=(3.4 * len(cases), 3.0), squeeze=False)
+    ncol = min(len(cases), 2 if len(cases) == 4 else 3)
+    nrow = math.ceil(len(cases) / ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(3.6 * ncol, 3.1 * nrow), squeeze=False)
+    for ax in axes.ravel()[len(cases):]:
+        ax.set_visible(False)
     seen = set()
-    for ax, case in zip(axes[0], cases, strict=True):
+    for ax, case in zip(axes.ravel(), cases, strict=False):
         rs = [r for r in rows if r["case"] == case and r["stable"]
               and r["max_error_deg"] is not None]
         for r in rs:
             mk, col, lab = GROUP_STYLE.get(r["group"], ("o", "k", r["group"]))
             big = r["group"] == "defaults" or (r["group"] == "baseline"
                                                and r["timestep"] == 2e-3)
-            ax.scatter(r["wall_time_s"], r["max_error_deg"], marker=mk, color=col,
+            t = r["wall_time_s"]
+            lo, hi = r.get("wall_time_min", t), r.get("wall_time_max", t)
+            if hi > lo:
+                ax.errorbar(t, r["max_error_deg"], xerr=[[t - lo], [hi - t]], fmt="none",
+                            ecolor=col, elinewidth=0.6, capsize=1.5, zorder=2)
+            ax.scatter(t, r["max_error_deg"], marker=mk, color=col,
                        s=70 if big else 22, edgecolor="k" if big else "none", linewidth=0.5,
                        zorder=4 if big else 3, label=None if lab in seen else lab)
             seen.add(lab)
@@ -99,16 +115,24 @@ def plot(rows: list[dict], summary: dict | None = None):
                     ls="--", zorder=2, label=None if "Pareto" in seen else "Pareto front")
             seen.add("Pareto")
         unstable = [r for r in rows if r["case"] == case and not r["stable"]]
+        if unstable:
+            top = max([r["max_error_deg"] for r in rs] + [1.0]) * 3
+            for r in unstable:
+                ax.scatter(max(r["wall_time_s"], 1e-4), top, marker="x", color="#d62728",
+                           s=26, linewidth=1.0, zorder=5,
+                           label=None if "unstable" in seen else
+                           "unstable / rejected (time to failure)")
+                seen.add("unstable")
         ax.set_xscale("log")
         ax.set_yscale("log")
         for axis in (ax.xaxis, ax.yaxis):
             axis.set_major_formatter(FuncFormatter(_tick))
             axis.set_minor_formatter(FuncFormatter(_minor_tick))
-        ax.set_xlabel("wall time of the run (s)")
+        ax.set_xlabel("stepping time of the run (s; median, min-max bar)")
         ax.set_ylabel("max fold-angle error vs theory (deg)")
         title = CASE_TITLE.get(case, case)
         if unstable:
-            title += f"\n({len(unstable)} unstable or rejected settings not shown)"
+            title += f"\n({len(unstable)} unstable or rejected: crosses at the top)"
         ax.set_title(title)
         ax.axhline(0.5, color="#999999", lw=0.7, ls=":")
         ax.annotate("0.5 deg", (1.0, 0.5), xycoords=("axes fraction", "data"), ha="right",
@@ -121,12 +145,23 @@ def plot(rows: list[dict], summary: dict | None = None):
                 ax.annotate(txt, (r["wall_time_s"], r["max_error_deg"]), xytext=(6, -2),
                             textcoords="offset points", fontsize=6.5, va="top")
         s = (summary or {}).get(case, {})
+        notes = []
         if "speedup_same_error" in s and math.isfinite(s["speedup_same_error"]):
-            ax.text(0.02, 0.02, f"baseline's error reached\n{s['speedup_same_error']:.1f}x "
-                    "faster", transform=ax.transAxes, ha="left", va="bottom", fontsize=6.5)
+            notes.append(f"baseline's error reached {s['speedup_same_error']:.1f}x faster")
+        if "defaults_on_front" in s:
+            dom = s.get("dominating_defaults", [])
+            if s["defaults_on_front"] or not dom:
+                notes.append("defaults on the Pareto front")
+            else:
+                best = min(dom, key=lambda d: d["max_error_deg"])
+                noise = "" if best["beyond_noise"] else " (times within noise)"
+                notes.append(f"defaults dominated by\n{best['setting']}{noise}")
+        if notes:
+            ax.text(0.02, 0.02, "\n".join(notes), transform=ax.transAxes, ha="left",
+                    va="bottom", fontsize=6.0)
         ax.grid(True, which="major", lw=0.3, alpha=0.5)
     handles, labels = [], []
-    for ax in axes[0]:
+    for ax in axes.ravel()[:len(cases)]:
         h, lab = ax.get_legend_handles_labels()
         for hh, ll in zip(h, lab, strict=True):
             if ll not in labels:
