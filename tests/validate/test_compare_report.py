@@ -125,3 +125,23 @@ def test_cli_json_and_list(capsys, tmp_path):
 def test_cli_bad_case(capsys):
     assert main(["validate", "--case", "nope", "-q"]) == 2
     assert "unknown case" in capsys.readouterr().err
+
+
+def test_report_includes_the_extreme_matrix():
+    from origami.validate.extreme import ExtremeResult
+
+    r = CaseResult(case="demo", kind="motion", max_error_deg=0.04, passed=True)
+    bent = ExtremeResult("soft", "miura_2x2", "faces bend", "bent", None, None, 125.6, 30.0,
+                         6.8e-5, 97.8, 4.5, 4000, None, {}, flatness_bound_deg=1.0)
+    claimed = ExtremeResult("claimed", "miura_2x2", "faces bend", "bent", 0.5, False, 3.0,
+                            1.0, 6.8e-5, 12.0, 4.5, 4000, None, {}, flatness_bound_deg=1.0)
+    assert bent.acceptable and not claimed.acceptable
+    md = to_markdown([r], extremes=[bent, claimed])
+    assert "## Stiff and extreme cases" in md
+    row = next(line for line in md.splitlines() if line.startswith("| soft |"))
+    assert "| bent |" in row and "97.800" in row and row.rstrip().endswith("| yes |  |")
+    assert "| claimed |" in md and "| NO |" in md
+    doc = json.loads(to_json([r], extremes=[bent]))
+    assert doc["cases"][0]["case"] == "demo"
+    assert doc["extremes"][0]["status"] == "bent"
+    assert doc["extremes"][0]["flatness_bound_deg"] == 1.0
