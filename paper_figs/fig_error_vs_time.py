@@ -125,9 +125,12 @@ def plot(rows: list[dict], summary: dict | None = None):
                 seen.add("unstable")
         ax.set_xscale("log")
         ax.set_yscale("log")
-        for axis in (ax.xaxis, ax.yaxis):
+        for axis, lim in ((ax.xaxis, ax.get_xlim()), (ax.yaxis, ax.get_ylim())):
             axis.set_major_formatter(FuncFormatter(_tick))
-            axis.set_minor_formatter(FuncFormatter(_minor_tick))
+            # minor labels (2, 5) only where they do not crowd: spans up to 2 decades
+            wide = lim[0] > 0 and lim[1] / lim[0] > 100.0
+            axis.set_minor_formatter(FuncFormatter(lambda v, p=None: "") if wide
+                                     else FuncFormatter(_minor_tick))
         ax.set_xlabel("stepping time of the run (s; median, min-max bar)")
         ax.set_ylabel("max fold-angle error vs theory (deg)")
         title = CASE_TITLE.get(case, case)
