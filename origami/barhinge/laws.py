@@ -9,6 +9,9 @@ spring ``k = L k0`` (Liu & Paulino 2017, Proc. R. Soc. A 473:20170348: the rotat
 stiffness is proportional to the length of the fold).  Two moment laws:
 
 * ``"linear"``: ``M = k (rho - rho0)``.
+* ``"cosine"``: ``E = k (1 - cos(rho - rho0))``, ``M = k sin(rho - rho0)``: the law of the
+  MuJoCo sheet's fold springs (:mod:`origami.sim.build`), offered so that the two models can
+  be compared with the same spring; it equals ``"linear"`` to second order in ``rho - rho0``.
 * ``"enhanced"``: Liu & Paulino's enhanced linear law, linear for
   ``|rho| <= rho1`` and stiffening to infinity as a fold closes flat, so that panels cannot
   pass through each other.  Written for the signed fold angle ``rho`` (0 flat, +-pi folded
@@ -175,9 +178,9 @@ def fold_moment(rho: np.ndarray, rest: np.ndarray, k: np.ndarray, *, law: str = 
     ----------
     rho, rest, k : (H,) float
         Fold angle, rest angle (rad, valley +) and stiffness (N m/rad).
-    law : {"linear", "enhanced"}
+    law : {"linear", "cosine", "enhanced"}
     limit : float
-        ``rho1`` of the enhanced law (rad, in (0, pi)); ignored by ``"linear"``.
+        ``rho1`` of the enhanced law (rad, in (0, pi)); ignored by the others.
 
     Returns
     -------
@@ -200,8 +203,10 @@ def fold_moment(rho: np.ndarray, rest: np.ndarray, k: np.ndarray, *, law: str = 
     stiff = np.array(k, dtype=float, copy=True)
     if law == "linear":
         return energy, moment, stiff
+    if law == "cosine":
+        return k * (1.0 - np.cos(d)), k * np.sin(d), k * np.cos(d)
     if law != "enhanced":
-        raise ValueError(f"law must be 'linear' or 'enhanced', got {law!r}")
+        raise ValueError(f"law must be 'linear', 'cosine' or 'enhanced', got {law!r}")
     r1 = float(limit)
     if not 0 < r1 < np.pi:
         raise ValueError(f"limit must be in (0, pi), got {limit!r}")

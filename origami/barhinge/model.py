@@ -64,7 +64,8 @@ class BarHingeModel:
     hinge_edge : (H,) int
         The pattern edge of a fold hinge, -1 for a panel diagonal.
     law : str
-        Moment law of the fold hinges (``"linear"`` / ``"enhanced"``); panel hinges are linear.
+        Moment law of the fold hinges (``"linear"``, ``"cosine"``, ``"enhanced"``); panel
+        hinges are linear.
     limit : float
         ``rho1`` of the enhanced law, rad.
     bar_residual : float
@@ -242,7 +243,8 @@ def barhinge_model(vertices, faces, edges=None, assignment=None, *, young: float
     fold_rest : (E,) float, optional
         Rest angles of the pattern edges' folds, rad (valley +); default: their angle in
         ``vertices``.
-    law : {"linear", "enhanced"}
+    law : {"linear", "cosine", "enhanced"}
+        Moment law of the folds (:func:`~origami.barhinge.laws.fold_moment`).
     limit : float
         ``rho1`` of the enhanced law, rad.
     panel_factor : float

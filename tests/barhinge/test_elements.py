@@ -74,7 +74,7 @@ def _folded_miura(law="linear"):
                               fold_stiffness=0.2, law=law, limit=np.radians(100)), x
 
 
-@pytest.mark.parametrize("law", ["linear", "enhanced"])
+@pytest.mark.parametrize("law", ["linear", "cosine", "enhanced"])
 def test_tangent_is_the_derivative_of_the_internal_force(law):
     m, x = _folded_miura(law)
     rng = np.random.default_rng(11)
@@ -182,6 +182,9 @@ def test_moment_laws_are_consistent():
     np.testing.assert_allclose(mo[inside], 1.7 * (rho[inside] - 0.4), rtol=1e-12)
     assert (s[~inside] > 1.7).all()
     e_pi, _, _ = fold_moment(np.array([np.pi]), np.array([0.0]), np.array([1.0]), law="enhanced")
+    e, mo, s = fold_moment(rho, rest, k, law="cosine")
+    np.testing.assert_allclose(mo, 1.7 * np.sin(rho - 0.4), rtol=1e-12)
+    np.testing.assert_allclose(e, 1.7 * (1 - np.cos(rho - 0.4)), rtol=1e-12)
     assert np.isinf(e_pi[0])
 
 

@@ -1,0 +1,98 @@
+"""Quasi-static loading through the MuJoCo simulator: a single fold pushed by a servo and by
+a motor against the analytic moment balance, the quasi-static check, the record's files."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from origami.errors import SimulationError
+from origami.sim.loading import quasi_static_load, smooth_ramp
+from origami.sim.scene import _SQUARE_FOLD
+
+K = 1.0  # fold spring, N m / rad (stiff against the light sheet: quasi-static in 1 s)
+H = np.sqrt(0.5)  # distance of vertex 1 from the fold 0-2 of the unit square
+
+
+def _scene(kind, **act):
+    return {"version": 1, "pattern": {"fold": _SQUARE_FOLD}, "gravity": [0, 0, 0],
+            "material": {"density": 8.0},
+            "folds": {"default": {"model": "spring", "stiffness": K}},
+            "joints": [{"vertices": [0, 2, 3], "type": "pinned"}],
+            "actuators": [{"name": "push", "joint": "v1_z", "type": kind, **act}],
+            "sim": {"duration": 1.0}}
+
+
+def _rho(x):
+    # flap (0, 1, 2) turned about the diagonal 0-2: height of vertex 1 over its arm
+    return np.arcsin(np.clip(x[1, 2] / H, -1, 1))
+
+
+def test_displacement_control_reaction_balances_the_fold_spring():
+    rec = quasi_static_load(_scene("position", kp=200.0), ["push"], amplitude=0.3,
+                            ramp_time=3.0, hold_time=0.3)
+    assert rec.quasi_static["ok"], rec.quasi_static
+    rho = np.array([_rho(x) for x in rec.positions])
+    # moment about the fold: F_z times the horizontal arm h cos(rho) balances the spring's
+    # moment, k sin(rho) (the MuJoCo sheet's springs store k (1 - cos), origami.sim.build)
+    hold = rec.time > 3.05
+    expect = K * np.sin(rho) / (H * np.cos(rho))
+    np.testing.assert_allclose(rec.force[hold, 0], expect[hold], rtol=1e-3)
+    # along the ramp the force exceeds the static one by a viscous part (servo damping and
+    # the soft constraints' damping): it halves when the ramp is twice as slow
+    mid = np.argmin(np.abs(rec.time - 1.5))
+    excess = rec.force[mid, 0] - expect[mid]
+    slow = quasi_static_load(_scene("position", kp=200.0), ["push"], amplitude=0.3,
+                             ramp_time=6.0, hold_time=0.0)
+    i = np.argmin(np.abs(slow.time - 3.0))  # the same ramp fraction
+    rho_s = _rho(slow.positions[i])
+    excess_slow = slow.force[i, 0] - K * np.sin(rho_s) / (H * np.cos(rho_s))
+    assert 0 < excess < 0.06 * expect[mid]
+    np.testing.assert_allclose(excess_slow / excess, 0.5, atol=0.1)
+    np.testing.assert_allclose(rec.displacement[-1, 0], rec.positions[-1][1, 2], atol=1e-9)
+    # the driver's work is the fold's elastic energy k (1 - cos rho), within the damping loss
+    np.testing.assert_allclose(rec.work[-1], K * (1 - np.cos(rho[-1])), rtol=0.04)
+
+
+def test_force_control_turns_the_fold_to_the_analytic_angle():
+    F = 1.0
+    rec = quasi_static_load(_scene("motor"), ["push"], amplitude=F, mode="force",
+                            ramp_time=1.5, hold_time=1.0)
+    rho = _rho(rec.positions[-1])
+    np.testing.assert_allclose(rec.force[-1, 0], F, rtol=1e-9)
+    from scipy.optimize import brentq
+    expect = brentq(lambda r: K * np.sin(r) - F * H * np.cos(r), 0, np.pi / 2)
+    # undamped hinge: what is left of the ramp's oscillation is the error
+    np.testing.assert_allclose(rho, expect, rtol=0.05)
+
+
+def test_fast_loading_is_flagged_and_refused_on_request():
+    fast = dict(amplitude=0.3, ramp_time=0.004, hold_time=0.02, ke_fraction=1e-3)
+    rec = quasi_static_load(_scene("position", kp=200.0), ["push"], **fast)
+    assert not rec.quasi_static["ok"] and rec.quasi_static["max_ratio"] > 1e-3
+    with pytest.raises(SimulationError, match="not quasi-static.*ramp_time"):
+        quasi_static_load(_scene("position", kp=200.0), ["push"], require=True, **fast)
+
+
+def test_wrong_actuators_are_refused():
+    with pytest.raises(SimulationError, match="no actuator named 'pull'"):
+        quasi_static_load(_scene("motor"), ["pull"], amplitude=1.0)
+    with pytest.raises(SimulationError, match="needs 'position'"):
+        quasi_static_load(_scene("motor"), ["push"], amplitude=1.0)
+
+
+def test_record_saves_csv_and_json(tmp_path):
+    rec = quasi_static_load(_scene("position", kp=200.0), ["push"], amplitude=0.05,
+                            ramp_time=0.3, hold_time=0.0)
+    p = rec.save(tmp_path / "fd.csv")
+    head = p.read_text().splitlines()[0].split(",")
+    assert "total_force_N" in head and "mean_displacement_m" in head
+    data = np.loadtxt(p, delimiter=",", skiprows=1)
+    np.testing.assert_allclose(data[:, head.index("total_force_N")], rec.total_force,
+                               rtol=1e-10, atol=1e-15)
+    doc = json.loads(rec.save(tmp_path / "fd.json").read_text())
+    assert doc["units"]["force"] == "N" and doc["mode"] == "displacement"
+    assert doc["quasi_static"]["ok"] in (True, False)
+    np.testing.assert_allclose(smooth_ramp([0.0, 0.25, 1.0]), [0.0, 0.15625, 1.0])
