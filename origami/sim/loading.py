@@ -24,10 +24,10 @@ through ``controls=``); scenes need no extra field.
 >>> import numpy as np
 >>> from origami.sim.scene import _SQUARE_FOLD
 >>> scene = {"version": 1, "pattern": {"fold": _SQUARE_FOLD}, "gravity": [0, 0, 0],
-...     "folds": {"default": {"model": "spring", "stiffness": 0.01}},
+...     "material": {"density": 8.0}, "folds": {"default": {"model": "spring", "stiffness": 1}},
 ...     "joints": [{"vertices": [0, 2, 3], "type": "pinned"}],
 ...     "actuators": [{"name": "push", "joint": "v1_z", "type": "position", "kp": 50}]}
->>> rec = quasi_static_load(scene, ["push"], amplitude=0.01, ramp_time=0.5, hold_time=0.1)
+>>> rec = quasi_static_load(scene, ["push"], amplitude=0.1, ramp_time=1.0, hold_time=0.1)
 >>> rec.units["force"], bool(rec.quasi_static["ok"]), bool(rec.force[-1, 0] > 0)
 ('N', True, True)
 """
