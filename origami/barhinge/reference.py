@@ -134,7 +134,7 @@ def kresling_truss_energy(n: int, radius: float, rest_a: float, rest_b: float, k
 
 
 def miura_rigid_force(m: int, a: float, b: float, sector_angle: float, theta, theta0: float,
-                      k_zigzag: np.ndarray, k_straight: np.ndarray):
+                      k_zigzag: np.ndarray, k_straight: np.ndarray, *, law: str = "linear"):
     """Force conjugate to the x-extent ``X = 2 m S`` along rigid folding (module notes).
 
     Parameters
@@ -145,6 +145,8 @@ def miura_rigid_force(m: int, a: float, b: float, sector_angle: float, theta, th
         Rest state of the fold springs.
     k_zigzag, k_straight : (nz,), (ns,) float
         Stiffness of every zigzag and straight crease (N m/rad).
+    law : {"linear", "cosine"}
+        Spring energy ``k d^2 / 2`` or ``k (1 - cos d)`` of the fold-angle change ``d``.
 
     Returns
     -------
@@ -159,9 +161,15 @@ def miura_rigid_force(m: int, a: float, b: float, sector_angle: float, theta, th
     ks = float(np.sum(k_straight))
     z0, s0 = miura_fold_angles(sector_angle, theta0)
 
+    if law not in ("linear", "cosine"):
+        raise BarHingeError(f"law must be 'linear' or 'cosine', got {law!r}")
+
+    def spring(d):
+        return 0.5 * d**2 if law == "linear" else 1.0 - np.cos(d)
+
     def energy(t):
         z, s = miura_fold_angles(sector_angle, t)
-        return 0.5 * (kz * (z - z0) ** 2 + ks * (s - s0) ** 2)
+        return kz * spring(z - z0) + ks * spring(s - s0)
 
     def extent(t):
         return 2 * m * miura_cell_dimensions(a, b, sector_angle, t)["S"]

@@ -1,0 +1,292 @@
+"""The MuJoCo sheet against the bar-and-hinge model and the analytic references.
+
+Cases (each function returns rows: ``case, quantity, unit, analytic, mujoco, barhinge``,
+the relative errors against the analytic value, the MuJoCo-vs-bar-and-hinge disagreement and
+its ``reason``):
+
+* :func:`miura_poisson_rows` - in-plane Poisson's ratio of a Miura sheet under a small
+  in-plane displacement of one side, against ``nu_SL = -tan^2(alpha) cos^2(theta)``
+  (Schenk & Guest 2013).
+* :func:`miura_stiffness_rows` - the force needed to compress the same sheet in-plane, against
+  the rigid-folding force ``F = E'(theta) / X'(theta)`` of its fold springs
+  (:func:`origami.barhinge.reference.miura_rigid_force`).
+* :func:`kresling_rows` - the Kresling cell's two stable heights and energy barrier from the
+  bar-and-hinge model against the truss model.  The MuJoCo run of this case needs an
+  in-plane elastic sheet (panels must stretch to pass the snap); with today's inextensible
+  edge constraints it cannot snap, so its MuJoCo column is empty and the row says so.
+
+The MuJoCo runs use :func:`origami.sim.loading.quasi_static_load` (servo displacement control,
+the force read at the final hold where the servo is at rest); the bar-and-hinge runs use
+:func:`origami.barhinge.solve_displacement` with the same supports, the same fold springs
+(the MuJoCo sheet's ``k (1 - cos)`` law, ``law="cosine"``) and the same material.
+
+>>> rows = kresling_rows()
+>>> [(r["quantity"], abs(r["err_barhinge"]) < 1e-4, r["mujoco"]) for r in rows][:2]
+[('barrier energy', True, None), ('barrier height', True, None)]
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from scipy.optimize import brentq
+
+from origami.barhinge import barhinge_model, model_from_pattern, solve_displacement
+from origami.barhinge.reference import (
+    kresling_states,
+    kresling_truss_energy,
+    kresling_vertices,
+    miura_rigid_force,
+)
+from origami.kinematics.miura import (
+    miura_cell_dimensions,
+    miura_pattern,
+    miura_poisson_ratio,
+    miura_positions,
+)
+
+__all__ = ["MiuraCase", "comparison_rows", "kresling_landscape", "kresling_rows",
+           "miura_poisson_rows", "miura_stiffness_rows", "run_miura"]
+
+
+@dataclasses.dataclass(frozen=True)
+class MiuraCase:
+    """A Miura sheet compressed in-plane by servos on its right column (SI units)."""
+
+    m: int = 2
+    n: int = 2
+    a: float = 0.05
+    sector_angle_deg: float = 60.0
+    theta_deg: float = 40.0
+    fold_k: float = 1e-3  # N m / rad per fold edge
+    young: float = 3e9
+    thickness: float = 3e-4
+    poisson: float = 0.3
+    density: float = 800.0
+    face_rigidity: float = 100.0
+    displacement: float = -2e-4  # of the right column along x, m
+    ramp_time: float = 2.0
+    kp: float = 50.0
+
+    @property
+    def alpha(self) -> float:
+        return float(np.radians(self.sector_angle_deg))
+
+    @property
+    def theta(self) -> float:
+        return float(np.radians(self.theta_deg))
+
+    def vid(self, i: int, j: int) -> int:
+        return j * (2 * self.m + 1) + i
+
+    def geometry(self):
+        cp = miura_pattern(self.m, self.n, self.a, self.a, self.alpha)
+        x = miura_positions(self.m, self.n, self.a, self.a, self.alpha, self.theta)
+        return cp, x
+
+    @property
+    def left(self):
+        return [self.vid(0, j) for j in range(2 * self.n + 1)]
+
+    @property
+    def right(self):
+        return [self.vid(2 * self.m, j) for j in range(2 * self.n + 1)]
+
+    def scene(self) -> dict:
+        """The MuJoCo scene: left column held in x, rigid motions removed, servos on the
+        right column's x."""
+        cp, x = self.geometry()
+        fold = {"vertices_coords": cp.vertices_coords.tolist(),
+                "edges_vertices": cp.edges_vertices.tolist(),
+                "edges_assignment": cp.edges_assignment.tolist(),
+                "faces_vertices": [[int(v) for v in f] for f in cp.faces_vertices]}
+        top = self.vid(0, 2 * self.n)
+        joints = [{"vertex": self.vid(0, 0), "type": "pinned"},
+                  {"vertex": top, "type": "slide", "axes": "y"}]
+        joints += [{"vertex": v, "type": "slide", "axes": "yz"} for v in self.left[1:-1]]
+        acts = [{"name": f"drive{v}", "joint": f"v{v}_x", "type": "position", "kp": self.kp}
+                for v in self.right]
+        return {"version": 1, "name": "miura_inplane", "pattern": {"fold": fold},
+                "shape": {"vertices": {str(i): x[i].tolist() for i in range(len(x))}},
+                "material": {"young": self.young, "poisson": self.poisson,
+                             "thickness": self.thickness, "density": self.density,
+                             "face_rigidity": self.face_rigidity},
+                "folds": {"default": {"model": "spring", "stiffness": self.fold_k,
+                                      "rest_angle": "initial"}},
+                "gravity": [0, 0, 0], "joints": joints, "actuators": acts,
+                "sim": {"duration": self.ramp_time}}
+
+    def barhinge(self):
+        cp, x = self.geometry()
+        k = np.where(np.isin(cp.edges_assignment, ("M", "V")), self.fold_k, 0.0)
+        model = model_from_pattern(cp, x, young=self.young, thickness=self.thickness,
+                                   poisson=self.poisson, fold_k=k, law="cosine",
+                                   panel_factor=self.face_rigidity)
+        top = self.vid(0, 2 * self.n)
+        fixed = np.r_[3 * np.array(self.left), 3 * self.vid(0, 0) + 1, 3 * self.vid(0, 0) + 2,
+                      3 * top + 2]
+        return model, fixed, 3 * np.array(self.right)
+
+    def measure(self, x0, x1) -> dict:
+        """Extents, Poisson ratio and the folding parameter at the end (rigid-folding inverse)."""
+        r, lo, top = self.right, self.vid(0, 0), self.vid(0, 2 * self.n)
+        X0 = x0[r, 0].mean() - x0[self.left, 0].mean()
+        X1 = x1[r, 0].mean() - x1[self.left, 0].mean()
+        L0, L1 = x0[top, 1] - x0[lo, 1], x1[top, 1] - x1[lo, 1]
+        nu = -((L1 - L0) / L0) / ((X1 - X0) / X0)
+        return {"X0": X0, "X1": X1, "nu": float(nu)}
+
+
+def run_miura(case: MiuraCase = MiuraCase()) -> dict:
+    """Run the case in both models: ``{"mujoco": {...}, "barhinge": {...}, "analytic": {...}}``
+    with the Poisson ratio (secant over the displacement) and the total end force (N)."""
+    from origami.sim.loading import quasi_static_load
+
+    scene = case.scene()
+    drives = [a["name"] for a in scene["actuators"]]
+    rec = quasi_static_load(scene, drives, amplitude=case.displacement,
+                            ramp_time=case.ramp_time, hold_time=0.5)
+    mj = case.measure(rec.positions[0], rec.positions[-1])
+    mj["force"] = float(rec.total_force[-1])
+    mj["quasi_static"] = rec.quasi_static
+    mj["displacement"] = float(rec.mean_displacement[-1])
+    mj["curve"] = {"displacement_m": rec.mean_displacement.tolist(),
+                   "force_N": rec.total_force.tolist(), "time_s": rec.time.tolist()}
+    model, fixed, driven = case.barhinge()
+    u = np.linspace(0.0, mj["displacement"], 5)  # the displacement MuJoCo reached
+    p = solve_displacement(model, fixed, driven, 1.0, u)
+    bh = case.measure(p.positions[0], p.positions[-1])
+    bh["force"] = float(p.force[-1])
+    bh["curve"] = {"displacement_m": u.tolist(), "force_N": p.force.tolist()}
+    # analytic: rigid folding from theta to the theta of the reached extent
+    X_end = bh["X1"]
+
+    def extent(t):
+        return 2 * case.m * miura_cell_dimensions(case.a, case.a, case.alpha, t)["S"] - X_end
+
+    th1 = brentq(extent, 1e-6, np.pi / 2 - 1e-6)
+    cp, _ = case.geometry()
+    xf = cp.vertices_coords
+    crease = np.isin(cp.edges_assignment, ("M", "V"))
+    e = cp.edges_vertices[crease]
+    zig = np.abs(xf[e[:, 1], 0] - xf[e[:, 0], 0]) > 1e-9 * case.a
+    k = np.full(len(e), case.fold_k)
+    F, _ = miura_rigid_force(case.m, case.a, case.a, case.alpha, [th1], case.theta, k[zig],
+                             k[~zig], law="cosine")
+    # the right column's force conjugate to the mean x-displacement of its 2n+1 vertices:
+    # F is conjugate to X = 2 m S, and every right vertex moves by dX, so the total is F
+    an = {"nu": float(miura_poisson_ratio(case.alpha, case.theta)), "force": float(F[0]),
+          "theta_end_deg": float(np.degrees(th1))}
+    return {"mujoco": mj, "barhinge": bh, "analytic": an}
+
+
+def _row(case, quantity, unit, analytic, mujoco, barhinge, reason):
+    def rel(v):
+        if v is None or analytic is None or analytic == 0:
+            return None
+        return float((v - analytic) / abs(analytic))
+
+    dis = None
+    if mujoco is not None and barhinge is not None and barhinge != 0:
+        dis = float((mujoco - barhinge) / abs(barhinge))
+    return {"case": case, "quantity": quantity, "unit": unit, "analytic": analytic,
+            "mujoco": mujoco, "barhinge": barhinge, "err_mujoco": rel(mujoco),
+            "err_barhinge": rel(barhinge), "mujoco_vs_barhinge": dis, "reason": reason}
+
+
+def miura_poisson_rows(case: MiuraCase = MiuraCase(), result: dict | None = None) -> list:
+    """Poisson's ratio row of a Miura case (module notes)."""
+    r = result or run_miura(case)
+    name = f"miura {case.m}x{case.n} theta={case.theta_deg:g} deg"
+    return [_row(name, "poisson nu_SL", "-", r["analytic"]["nu"], r["mujoco"]["nu"],
+                 r["barhinge"]["nu"],
+                 "analytic is the tangent at theta; both models give the secant over the "
+                 f"imposed {abs(case.displacement):.2g} m; MuJoCo's edges are soft "
+                 "constraints and its faces bend (face_rigidity x D), the bar-and-hinge's "
+                 "bars stretch (E t) and its panels bend (Filipov x face_rigidity)")]
+
+
+def miura_stiffness_rows(case: MiuraCase = MiuraCase(), result: dict | None = None) -> list:
+    """In-plane compression force row of a Miura case (module notes)."""
+    r = result or run_miura(case)
+    name = f"miura {case.m}x{case.n} theta={case.theta_deg:g} deg"
+    qs = r["mujoco"]["quasi_static"]
+    return [_row(name, f"in-plane force at dX={r['mujoco']['displacement']:.3g} m", "N",
+                 r["analytic"]["force"], r["mujoco"]["force"], r["barhinge"]["force"],
+                 "analytic: rigid folding with k (1 - cos) fold springs; MuJoCo force read at "
+                 f"the hold after a {case.ramp_time:g} s ramp (KE/work <= "
+                 f"{qs['max_ratio']:.2g}); differences come from face bending and edge "
+                 "compliance, which carry part of the load in the non-rigid models")]
+
+
+def kresling_rows(n: int = 6, radius: float = 1.0, height: float = 1.5,
+                  twist_deg: float = 100.0) -> list:
+    """Kresling bistability: bar-and-hinge vs the truss model; MuJoCo pending (module notes)."""
+    d = kresling_landscape(n, radius, height, twist_deg)
+    hs = np.array(d["height_m"])
+    e_bh, ref = np.array(d["energy_barhinge_J"]), np.array(d["energy_truss_J"])
+    h0, h1 = d["stable_m"]
+    i_bh, i_ref = int(np.argmax(e_bh)), int(np.argmax(ref))
+    top_bh, top_ref = _local_minima(hs, -e_bh), _local_minima(hs, -ref)
+    mins = sorted(_local_minima(hs, e_bh))
+    if len(mins) != 2:
+        raise RuntimeError(f"expected two energy minima on the Kresling path, found {mins}")
+    pending = ("MuJoCo: pending -- the inextensible sheet cannot snap; needs the elastic "
+               "in-plane sheet of issue 11 item 4")
+    name = f"kresling n={n} h0={height:g} phi0={twist_deg:g} deg"
+    why = "polygon bars 1e4 x stiffer than the diagonals (the reference's are rigid)"
+    return [
+        _row(name, "barrier energy", "J", float(ref[i_ref]), None, float(e_bh[i_bh]),
+             f"{why}; {pending}"),
+        _row(name, "barrier height", "m", top_ref[0], None, top_bh[0],
+             f"parabola through the sampled maximum ({len(hs)} heights); {pending}"),
+        _row(name, "stable height 1", "m", float(min(h0, h1)), None, float(mins[0]),
+             f"parabola through the sampled minimum; {pending}"),
+        _row(name, "stable height 2", "m", float(max(h0, h1)), None, float(mins[1]),
+             f"parabola through the sampled minimum; {pending}"),
+    ]
+
+
+def kresling_landscape(n: int = 6, radius: float = 1.0, height: float = 1.5,
+                       twist_deg: float = 100.0, samples: int = 93) -> dict:
+    """Energy and force along the height of the Kresling cell: bar-and-hinge and truss model.
+
+    Returns ``{"height_m", "energy_barhinge_J", "energy_truss_J", "force_barhinge_N",
+    "stable_m"}``.
+    """
+    twist = np.radians(twist_deg)
+    (h0, _), (h1, _) = kresling_states(n, radius, height, twist)
+    x, faces = kresling_vertices(n, radius, height, twist)
+    m = barhinge_model(x, faces, young=1e3, thickness=1e-2, poisson=1 / 3)
+    poly = (m.bars[:, 0] < n) == (m.bars[:, 1] < n)
+    m = dataclasses.replace(m, bar_k=np.where(poly, m.bar_k * 1e4, m.bar_k))
+    lo, hi = min(h0, h1), max(h0, h1)
+    hs = np.linspace(hi + 0.08 * (hi - lo), lo - 0.08 * (hi - lo), samples)
+    p = solve_displacement(m, np.arange(3 * n), 3 * np.arange(n, 2 * n) + 2, 1.0, hs - height)
+    a_bar = ~poly & (m.bars[:, 1] - m.bars[:, 0] == n)
+    b_bar = ~poly & ~a_bar
+    ref, _ = kresling_truss_energy(n, radius, m.bar_rest[a_bar][0], m.bar_rest[b_bar][0],
+                                   m.bar_k[a_bar][0], m.bar_k[b_bar][0], hs)
+    return {"height_m": hs.tolist(), "energy_barhinge_J": p.energy.tolist(),
+            "energy_truss_J": ref.tolist(), "force_barhinge_N": p.force.tolist(),
+            "stable_m": [lo, hi]}
+
+
+def _local_minima(x, y):
+    """Interior local minima of samples ``y(x)``, refined by the parabola through 3 points."""
+    out = []
+    for i in range(1, len(y) - 1):
+        if y[i] < y[i - 1] and y[i] <= y[i + 1]:
+            c = np.polyfit(x[i - 1:i + 2], y[i - 1:i + 2], 2)
+            out.append(float(-c[1] / (2 * c[0])))
+    return out
+
+
+def comparison_rows(cases=(MiuraCase(theta_deg=30.0), MiuraCase(theta_deg=50.0))) -> list:
+    """All rows: the Miura cases (Poisson and stiffness, one MuJoCo run each) and Kresling."""
+    rows: list = []
+    for c in cases:
+        r = run_miura(c)
+        rows += miura_poisson_rows(c, r) + miura_stiffness_rows(c, r)
+    return rows + kresling_rows()
