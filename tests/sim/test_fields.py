@@ -1,0 +1,179 @@
+"""Fields on the sheet: strain of a known homogeneous stretch, bending of a known folded
+shape, crease moments, export read back by meshio, drawing and animation."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from origami.pattern.geometry import fold_angles
+from origami.sim.fields import (
+    animate_field,
+    crease_fields,
+    export_fields,
+    membrane_strain,
+    plot_field,
+    sheet_fields,
+    triangle_bending,
+)
+
+meshio = pytest.importorskip("meshio")
+
+
+def _grid(nx=5, ny=4):
+    xs, ys = np.meshgrid(np.linspace(0, 1, nx), np.linspace(0, 0.7, ny))
+    X = np.column_stack([xs.ravel(), ys.ravel(), np.zeros(xs.size)])
+    tris = []
+    for j in range(ny - 1):
+        for i in range(nx - 1):
+            a, b, c, d = j * nx + i, j * nx + i + 1, (j + 1) * nx + i + 1, (j + 1) * nx + i
+            tris += [[a, b, c], [a, c, d]]
+    return X, np.array(tris)
+
+
+def _edges(tris):
+    e = {tuple(sorted((int(t[i]), int(t[(i + 1) % 3])))) for t in tris for i in range(3)}
+    return np.array(sorted(e))
+
+
+def test_homogeneous_stretch_gives_its_green_strain_everywhere():
+    X, t = _grid()
+    F = np.array([[1.02, 0.01, 0.0], [-0.005, 0.97, 0.0], [0.0, 0.0, 1.0]])
+    rng = np.random.default_rng(0)
+    q, _ = np.linalg.qr(rng.normal(size=(3, 3)))  # and a rotation: strain is invariant
+    x = (X @ F.T) @ q.T + [0.3, 0.1, -2.0]
+    E, w = membrane_strain(X, x, t)
+    expect = 0.5 * (F.T @ F - np.eye(3))
+    expect[2, :] = expect[:, 2] = 0.0
+    np.testing.assert_allclose(E, np.broadcast_to(expect, E.shape), atol=1e-13)
+    np.testing.assert_allclose(w, np.broadcast_to(np.linalg.eigvalsh(expect[:2, :2])[::-1],
+                                                  w.shape), atol=1e-13)
+    E0, _ = membrane_strain(X, X @ q.T, t)
+    assert np.abs(E0).max() < 1e-13
+
+
+@pytest.mark.parametrize("N", [8, 24])
+def test_bending_of_a_strip_wrapped_on_a_cylinder(N):
+    """A strip of N quads (each split into two triangles) wrapped on a prism of radius R:
+    H_T = pi / (2 N R sin(pi / N)) on every triangle, -> 1 / (2R)."""
+    R, Lz = 0.3, 0.5
+    w = 2 * R * np.sin(np.pi / N)
+    nx = N + 1  # open strip around the full circle but not closed
+    flat = np.array([[i * w, j * Lz, 0.0] for j in range(2) for i in range(nx)])
+    ang = np.arange(nx) * 2 * np.pi / N
+    wrapped = np.array([[R * np.sin(a), j * Lz, R * (1 - np.cos(a))] for j in range(2)
+                        for a in ang])
+    tris = []
+    for i in range(N):
+        a, b, c, d = i, i + 1, nx + i + 1, nx + i
+        tris += [[a, b, c], [a, c, d]]
+    tris = np.array(tris)
+    edges = _edges(tris)
+    h = triangle_bending(flat, wrapped, tris, edges)
+    # the two end triangles miss the neighbour across the free end
+    inner = np.ones(len(tris), bool)
+    inner[[0, 1, -2, -1]] = False
+    np.testing.assert_allclose(np.abs(h[inner]), np.pi / (2 * N * R * np.sin(np.pi / N)),
+                               rtol=1e-12)
+    assert len(set(np.sign(h[inner]))) == 1  # one sign: the strip bends one way
+    if N == 24:
+        np.testing.assert_allclose(np.abs(h[inner]), 1 / (2 * R), rtol=3e-3)
+    assert np.abs(triangle_bending(flat, flat, tris, edges)).max() == 0.0
+
+
+def test_crease_moments_and_fields_of_a_sample_series():
+    X, t = _grid(3, 3)
+    e = _edges(t)
+    # fold the grid about the line x = 0.5 (the middle column of vertices)
+    fold = np.flatnonzero(np.isclose(X[e[:, 0], 0], 0.5) & np.isclose(X[e[:, 1], 0], 0.5))
+    frames = []
+    for a in np.radians([0.0, 30.0, 60.0]):
+        x = X.copy()
+        right = X[:, 0] > 0.5 + 1e-12
+        x[right, 0] = 0.5 + (X[right, 0] - 0.5) * np.cos(a)
+        x[right, 2] = (X[right, 0] - 0.5) * np.sin(a)
+        frames.append(x)
+    f = sheet_fields(np.array(frames), t, e, fold, fold_k=np.full(len(fold), 0.2))
+    assert f["strain"].shape == (3, len(t), 3, 3) and np.abs(f["strain"]).max() < 1e-13
+    assert np.abs(f["bending"]).max() < 1e-12  # panels flat: the fold is not bending
+    ang = np.abs(f["fold_angle"][-1])
+    np.testing.assert_allclose(ang, np.radians(60), atol=1e-12)
+    np.testing.assert_allclose(np.abs(f["fold_moment"][-1]), 0.2 * np.sin(np.radians(60)),
+                               rtol=1e-12)
+    ref = fold_angles(frames[1], t, e[fold])
+    np.testing.assert_allclose(f["fold_angle"][1], ref, atol=1e-15)
+    _, m_lin = crease_fields(frames[2], t, e[fold], 0.2, 0.0, law="linear")
+    np.testing.assert_allclose(np.abs(m_lin), 0.2 * np.radians(60), rtol=1e-12)
+
+
+def test_vtu_and_xdmf_export_read_back_by_meshio(tmp_path):
+    X, t = _grid()
+    e = _edges(t)
+    fold = np.arange(3)
+    series = np.array([X, X * [1.01, 1.0, 1.0]])
+    f = sheet_fields(series, t, e, fold)
+    one = {"principal_strain": f["principal_strain"][1], "bending": f["bending"][1],
+           "fold_angle": f["fold_angle"][1]}
+    p = export_fields(tmp_path / "frame.vtu", series[1], t, one, crease_edges=e[fold])
+    m = meshio.read(p)
+    np.testing.assert_allclose(m.points, series[1])
+    blocks = {c.type: c.data for c in m.cells}
+    np.testing.assert_array_equal(blocks["triangle"], t)
+    np.testing.assert_array_equal(blocks["line"], e[fold])
+    np.testing.assert_allclose(m.cell_data["principal_strain"][0], one["principal_strain"])
+    np.testing.assert_allclose(m.cell_data["fold_angle"][1], one["fold_angle"])
+    assert np.isnan(m.cell_data["fold_angle"][0]).all()
+    px = export_fields(tmp_path / "run.xdmf", series, t,
+                       {"bending": f["bending"], "fold_moment": f["fold_moment"]},
+                       crease_edges=e[fold], times=[0.0, 0.5])
+    with meshio.xdmf.TimeSeriesReader(str(px)) as r:
+        pts, cells = r.read_points_cells()
+        steps = [r.read_data(k) for k in range(r.num_steps)]
+    np.testing.assert_allclose(pts, X)
+    assert [s[0] for s in steps] == [0.0, 0.5]
+    np.testing.assert_allclose(steps[1][1]["displacement"], series[1] - X, atol=1e-15)
+    np.testing.assert_allclose(steps[1][2]["bending"][0], f["bending"][1])
+    with meshio.xdmf.TimeSeriesReader(str(tmp_path / "run_creases.xdmf")) as r:
+        _, cells = r.read_points_cells()
+        last = r.read_data(1)
+    np.testing.assert_array_equal(cells[0].data, e[fold])
+    np.testing.assert_allclose(last[2]["fold_moment"][0], f["fold_moment"][1])
+    assert not list(tmp_path.glob(".*"))  # no temporary files left
+    with pytest.raises(ValueError, match="one frame per file"):
+        export_fields(tmp_path / "x.vtu", series, t, {})
+
+
+def test_plot_and_animation(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from PIL import Image
+
+    X, t = _grid()
+    vals = np.linspace(0, 1, len(t))
+    fig, ax, coll = plot_field(X, t, vals, label="strain (-)")
+    fig.savefig(tmp_path / "f.png")
+    assert len(coll.get_paths()) == len(t)
+    fc = coll.get_facecolor()
+    assert len(fc) == len(t) and not np.allclose(fc[0], fc[-1])  # coloured by the values
+    frames = np.array([X + [0, 0, 0.1 * k] for k in range(4)])
+    p = animate_field(tmp_path / "a.gif", frames, t, np.tile(vals, (4, 1)), fps=10,
+                      size=(3.0, 2.0), dpi=50)
+    im = Image.open(p)
+    assert im.n_frames == 4 and im.size == (150, 100)
+    assert im.info.get("duration") == 100  # ms per frame at 10 fps
+    with pytest.raises(ValueError, match=".gif or .mp4"):
+        animate_field(tmp_path / "a.avi", frames, t, np.tile(vals, (4, 1)))
+
+
+def test_fields_of_a_recorded_run():
+    from origami.sim.run import simulate
+    from origami.sim.scene import _SQUARE_FOLD
+
+    res = simulate({"version": 1, "pattern": {"fold": _SQUARE_FOLD},
+                    "joints": [{"vertices": [0, 2], "type": "pinned"}],
+                    "sim": {"duration": 0.1}})
+    f = sheet_fields(res["positions"], res["triangles"], res["edges"], res["fold_edges"])
+    np.testing.assert_allclose(f["fold_angle"], res["fold_angles"], atol=1e-9)
+    # inextensible edges: the membrane strain is at the level of the recorded edge strain
+    assert np.abs(f["principal_strain"]).max() <= 10 * np.abs(res["strain"]).max() + 1e-12
