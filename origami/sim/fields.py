@@ -35,9 +35,9 @@ Export and drawing
 or a time series to ``.xdmf`` (self-contained XML: mesh of the start shape,
 ``displacement`` as point data: ParaView's *Warp By Vector* shows the motion).  In a single
 frame, triangle fields and crease fields are two cell blocks (triangles and lines), each field
-NaN on the other block; a time series puts the crease fields in ``<stem>_creases.xdmf``.  meshio is the
-optional dependency ``origami[fields]``.  :func:`plot_field` draws a triangle field on the
-sheet (matplotlib), :func:`animate_field` writes a GIF (pillow) or MP4 (ffmpeg).
+NaN on the other block; a time series puts the crease fields in ``<stem>_creases.xdmf``.
+meshio is the optional dependency ``origami[fields]``.  :func:`plot_field` draws a triangle
+field on the sheet (matplotlib), :func:`animate_field` writes a GIF (pillow) or MP4 (ffmpeg).
 """
 
 from __future__ import annotations
