@@ -212,12 +212,14 @@ def miura_stiffness_rows(case: MiuraCase = MiuraCase(), result: dict | None = No
     r = result or run_miura(case)
     name = f"miura {case.m}x{case.n} theta={case.theta_deg:g} deg"
     qs = r["mujoco"]["quasi_static"]
-    return [_row(name, f"in-plane force at dX={r['mujoco']['displacement']:.3g} m", "N",
-                 r["analytic"]["force"], r["mujoco"]["force"], r["barhinge"]["force"],
-                 "analytic: rigid folding with k (1 - cos) fold springs; MuJoCo force read at "
-                 f"the hold after a {case.ramp_time:g} s ramp (KE/work <= "
-                 f"{qs['max_ratio']:.2g}); differences come from face bending and edge "
-                 "compliance, which carry part of the load in the non-rigid models")]
+    why = ("analytic: rigid folding with k (1 - cos) fold springs; MuJoCo force read at the "
+           f"hold after a {case.ramp_time:g} s ramp (KE/work <= {qs['max_ratio']:.2g}); "
+           "differences come from face bending and edge compliance, which carry part of the "
+           "load in the non-rigid models")
+    u = r["mujoco"]["displacement"]
+    f = [r["analytic"]["force"], r["mujoco"]["force"], r["barhinge"]["force"]]
+    return [_row(name, f"in-plane force at dX={u:.3g} m", "N", *f, why),
+            _row(name, "in-plane secant stiffness F/dX", "N/m", *(v / u for v in f), why)]
 
 
 def kresling_rows(n: int = 6, radius: float = 1.0, height: float = 1.5,

@@ -37,7 +37,9 @@ def test_miura_poisson_ratio_in_both_models(miura40):
 
 def test_miura_inplane_force_in_both_models(miura40):
     case, r = miura40
-    (row,) = miura_stiffness_rows(case, r)
+    row, stiff = miura_stiffness_rows(case, r)
+    assert stiff["unit"] == "N/m" and stiff["analytic"] > 0  # resists compression
+    np.testing.assert_allclose(abs(stiff["err_mujoco"]), abs(row["err_mujoco"]), rtol=1e-12)
     assert row["unit"] == "N" and row["analytic"] < 0  # compression needs a push
     assert abs(row["err_barhinge"]) < 1e-3  # stiff bars and panels: rigid folding
     assert abs(row["err_mujoco"]) < 0.02
