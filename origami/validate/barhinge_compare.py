@@ -46,8 +46,8 @@ from origami.kinematics.miura import (
     miura_positions,
 )
 
-__all__ = ["MiuraCase", "comparison_rows", "kresling_landscape", "kresling_rows",
-           "miura_poisson_rows", "miura_stiffness_rows", "run_miura"]
+__all__ = ["MiuraCase", "comparison_rows", "format_rows", "kresling_landscape", "kresling_rows",
+           "main", "miura_poisson_rows", "miura_stiffness_rows", "run_miura"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -151,6 +151,9 @@ def run_miura(case: MiuraCase = MiuraCase()) -> dict:
     mj["force"] = float(rec.total_force[-1])
     mj["quasi_static"] = rec.quasi_static
     mj["displacement"] = float(rec.mean_displacement[-1])
+    rest = quasi_static_load(scene, drives, amplitude=0.0, ramp_time=case.ramp_time,
+                             hold_time=0.5)
+    mj["force_unloaded"] = float(rest.total_force[-1])
     mj["curve"] = {"displacement_m": rec.mean_displacement.tolist(),
                    "force_N": rec.total_force.tolist(), "time_s": rec.time.tolist()}
     model, fixed, driven = case.barhinge()
@@ -176,8 +179,13 @@ def run_miura(case: MiuraCase = MiuraCase()) -> dict:
                              k[~zig], law="cosine")
     # the right column's force conjugate to the mean x-displacement of its 2n+1 vertices:
     # F is conjugate to X = 2 m S, and every right vertex moves by dX, so the total is F
-    an = {"nu": float(miura_poisson_ratio(case.alpha, case.theta)), "force": float(F[0]),
-          "theta_end_deg": float(np.degrees(th1))}
+    dims0 = miura_cell_dimensions(case.a, case.a, case.alpha, case.theta)
+    dims1 = miura_cell_dimensions(case.a, case.a, case.alpha, th1)
+    X0 = 2 * case.m * dims0["S"]
+    nu_secant = -((dims1["L"] - dims0["L"]) / dims0["L"]) / ((X_end - X0) / X0)
+    an = {"nu": float(nu_secant), "nu_tangent": float(miura_poisson_ratio(case.alpha,
+                                                                          case.theta)),
+          "force": float(F[0]), "theta_end_deg": float(np.degrees(th1))}
     return {"mujoco": mj, "barhinge": bh, "analytic": an}
 
 
@@ -199,12 +207,18 @@ def miura_poisson_rows(case: MiuraCase = MiuraCase(), result: dict | None = None
     """Poisson's ratio row of a Miura case (module notes)."""
     r = result or run_miura(case)
     name = f"miura {case.m}x{case.n} theta={case.theta_deg:g} deg"
-    return [_row(name, "poisson nu_SL", "-", r["analytic"]["nu"], r["mujoco"]["nu"],
-                 r["barhinge"]["nu"],
-                 "analytic is the tangent at theta; both models give the secant over the "
-                 f"imposed {abs(case.displacement):.2g} m; MuJoCo's edges are soft "
-                 "constraints and its faces bend (face_rigidity x D), the bar-and-hinge's "
-                 "bars stretch (E t) and its panels bend (Filipov x face_rigidity)")]
+    an = r["analytic"]
+    why = ("MuJoCo's edges are soft constraints and its faces bend (face_rigidity x D), the "
+           "bar-and-hinge's bars stretch (E t) and its panels bend (Filipov x "
+           "face_rigidity): both deviate slightly from rigid folding")
+    return [_row(name, "poisson nu_SL (secant)", "-", an["nu"], r["mujoco"]["nu"],
+                 r["barhinge"]["nu"], "analytic: rigid folding over the same displacement; "
+                 + why),
+            _row(name, "poisson nu_SL (tangent formula)", "-", an["nu_tangent"],
+                 r["mujoco"]["nu"], r["barhinge"]["nu"],
+                 "analytic: -tan^2(alpha) cos^2(theta) at the start; the models give the "
+                 f"secant over {abs(r['mujoco']['displacement']):.2g} m, hence most of the "
+                 "error; " + why)]
 
 
 def miura_stiffness_rows(case: MiuraCase = MiuraCase(), result: dict | None = None) -> list:
@@ -218,8 +232,13 @@ def miura_stiffness_rows(case: MiuraCase = MiuraCase(), result: dict | None = No
            "load in the non-rigid models")
     u = r["mujoco"]["displacement"]
     f = [r["analytic"]["force"], r["mujoco"]["force"], r["barhinge"]["force"]]
+    f0 = r["mujoco"]["force_unloaded"]
     return [_row(name, f"in-plane force at dX={u:.3g} m", "N", *f, why),
-            _row(name, "in-plane secant stiffness F/dX", "N/m", *(v / u for v in f), why)]
+            _row(name, "in-plane secant stiffness F/dX", "N/m", *(v / u for v in f), why),
+            _row(name, "servo force at zero displacement", "N", 0.0, f0, 0.0,
+                 "the unloaded MuJoCo sheet is not in equilibrium at its start shape: its "
+                 "fold-spring bending blocks are not force-free at rest (issue 11 item 1); "
+                 f"this offset ({f0:.2g} N) is a candidate for the force disagreement")]
 
 
 def kresling_rows(n: int = 6, radius: float = 1.0, height: float = 1.5,
@@ -292,3 +311,43 @@ def comparison_rows(cases=(MiuraCase(theta_deg=30.0), MiuraCase(theta_deg=50.0))
         r = run_miura(c)
         rows += miura_poisson_rows(c, r) + miura_stiffness_rows(c, r)
     return rows + kresling_rows()
+
+
+def format_rows(rows: list) -> str:
+    """A plain-text table of comparison rows (relative errors in %)."""
+    def num(v):
+        return "-" if v is None else f"{v:.6g}"
+
+    def pct(v):
+        return "-" if v is None else f"{100 * v:+.3f}%"
+
+    head = ("case", "quantity", "unit", "analytic", "mujoco", "barhinge", "err mujoco",
+            "err barhinge", "mujoco vs bh")
+    lines = ["\t".join(head)]
+    for r in rows:
+        lines.append("\t".join([r["case"], r["quantity"], r["unit"], num(r["analytic"]),
+                                num(r["mujoco"]), num(r["barhinge"]), pct(r["err_mujoco"]),
+                                pct(r["err_barhinge"]), pct(r["mujoco_vs_barhinge"])]))
+        lines.append("\t  reason: " + r["reason"])
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    """``python -m origami.validate.barhinge_compare [--json PATH]``: print the rows."""
+    import argparse
+    import json
+
+    from origami.atomic import atomic_write_text
+
+    ap = argparse.ArgumentParser(description="MuJoCo sheet vs bar-and-hinge vs analytic")
+    ap.add_argument("--json", default=None, help="also write the rows to this JSON file")
+    args = ap.parse_args(argv)
+    rows = comparison_rows()
+    print(format_rows(rows))
+    if args.json:
+        atomic_write_text(args.json, json.dumps(rows, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

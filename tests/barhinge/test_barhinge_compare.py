@@ -27,17 +27,20 @@ def miura40():
 
 def test_miura_poisson_ratio_in_both_models(miura40):
     case, r = miura40
-    (row,) = miura_poisson_rows(case, r)
-    # secant over a 0.1 % compression vs the tangent formula: within 1 %
-    assert abs(row["err_mujoco"]) < 0.01 and abs(row["err_barhinge"]) < 0.01
-    assert abs(row["mujoco_vs_barhinge"]) < 0.005
-    assert row["reason"]
+    secant, tangent = miura_poisson_rows(case, r)
+    # against rigid folding over the same displacement: the models' own deviation
+    assert abs(secant["err_mujoco"]) < 2e-3 and abs(secant["err_barhinge"]) < 1e-3
+    # the tangent formula, against a secant over a 0.1 % compression: within 1 %
+    assert abs(tangent["err_mujoco"]) < 0.01 and abs(tangent["err_barhinge"]) < 0.01
+    assert abs(secant["mujoco_vs_barhinge"]) < 0.005
+    assert secant["reason"] and tangent["reason"]
     assert r["mujoco"]["quasi_static"]["ok"]
 
 
 def test_miura_inplane_force_in_both_models(miura40):
     case, r = miura40
-    row, stiff = miura_stiffness_rows(case, r)
+    row, stiff, unloaded = miura_stiffness_rows(case, r)
+    assert abs(unloaded["mujoco"]) < 0.01 * abs(row["mujoco"])
     assert stiff["unit"] == "N/m" and stiff["analytic"] > 0  # resists compression
     np.testing.assert_allclose(abs(stiff["err_mujoco"]), abs(row["err_mujoco"]), rtol=1e-12)
     assert row["unit"] == "N" and row["analytic"] < 0  # compression needs a push
