@@ -218,3 +218,21 @@ def test_arclength_passes_the_kresling_snap_and_stays_on_the_equilibrium_path():
     jumps = np.diff(pf.displacement)
     assert jumps.max() > 20 * np.median(jumps)
     assert pf.displacement[-1] > pa.displacement[peak] + 0.1
+
+
+def test_equilibrium_path_saves_csv_and_json(tmp_path):
+    import json
+
+    m, fixed = _single_fold()
+    F = np.zeros(m.ndof)
+    F[8] = 1.0
+    p = solve_force(m, fixed, F, [0.01, 0.02])
+    csv = p.save(tmp_path / "path.csv")
+    head = csv.read_text().splitlines()[0].split(",")
+    assert head[:2] == ["displacement_m", "force_N"]
+    data = np.loadtxt(csv, delimiter=",", skiprows=1)
+    np.testing.assert_allclose(data[:, 1], p.force, rtol=1e-11)
+    doc = json.loads(p.save(tmp_path / "path.json").read_text())
+    assert doc["units"]["force"] == "N" and doc["method"].startswith("load control")
+    with pytest.raises(Exception, match="csv or .json"):
+        p.save(tmp_path / "path.txt")
