@@ -218,8 +218,9 @@ def test_docs_table_lists_every_declared_key():
               "sim.iterations", "folds.default.rest_angle", "folds.edges", "ground.height",
               "pattern.mesh.max_area", "gravity"):
         assert k in keys, k
-    assert "material.young" in (load_scene.__module__ and __import__("origami.sim.scene")
-                                .sim.scene.__doc__)
+    import origami.sim.scene as scene_package
+
+    assert "``material.young``" in scene_package.__doc__  # the table in the docstring
 
 
 def _validate(schema: dict, x, where="") -> list[str]:
