@@ -80,7 +80,7 @@ from origami.sim.scene.docs import scene_json_schema, schema_table, write_schema
 from origami.sim.scene.dump import _fold_to_dict, dump_scene, scene_to_dict, scene_to_toml
 from origami.sim.scene.fields import Meta, spec
 from origami.sim.scene.load import builtin_scene_path, builtin_scenes, load_scene
-from origami.sim.scene.overrides import apply_overrides
+from origami.sim.scene.overrides import apply_overrides, override_meta
 from origami.sim.scene.schema import (
     DEFAULT_FACE_RIGIDITY,
     MAX_GRAVITY,
@@ -132,6 +132,7 @@ __all__ = [
     "builtin_scenes",
     "dump_scene",
     "load_scene",
+    "override_meta",
     "scene_json_schema",
     "scene_to_dict",
     "scene_to_toml",
