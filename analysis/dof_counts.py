@@ -170,14 +170,15 @@ def dof_row(source: str, label: str, cp, scene_source: dict | None, *, sim: bool
 
 
 def run(*, sim: bool = True, max_sim_vertices: int = 120, shared: bool = True,
-        library_only_small: bool = False, progress: bool = False) -> list[dict]:
+        library_only_small: bool = False, progress: bool = False,
+        shared_dir: str | None = None) -> list[dict]:
     """All rows: library cases, then the shared pattern files."""
     items = [("library", lab, cp, src) for lab, cp, src in library_patterns()]
     if library_only_small:
         items = [it for it in items if isinstance(it[2], BaseException)
                  or it[2].num_vertices <= 40]
     if shared:
-        items += [("shared", lab, cp, src) for lab, cp, src in shared_patterns()]
+        items += [("shared", lab, cp, src) for lab, cp, src in shared_patterns(shared_dir)]
     rows = []
     for kind, lab, cp, src in items:
         rows.append(dof_row(kind, lab, cp, src, sim=sim, max_sim_vertices=max_sim_vertices))
@@ -196,9 +197,11 @@ def main(argv=None) -> int:
     ap.add_argument("--no-sim", action="store_true", help="skip the simulated soft modes")
     ap.add_argument("--no-shared", action="store_true", help="library patterns only")
     ap.add_argument("--max-sim-vertices", type=int, default=120)
+    ap.add_argument("--shared-dir", default=None,
+                    help="the shared patterns directory (default ../shared/patterns)")
     args = ap.parse_args(argv)
     rows = run(sim=not args.no_sim, max_sim_vertices=args.max_sim_vertices,
-               shared=not args.no_shared, progress=True)
+               shared=not args.no_shared, progress=True, shared_dir=args.shared_dir)
     paths = write_table(args.out, "dof_counts", rows, COLUMNS,
                         title="Infinitesimal isometries: computed, predicted, simulated")
     print(f"wrote {paths['csv']}, {paths['md']}, {paths['json']}")
