@@ -14,11 +14,16 @@ The count ``dim ker R = 3V - rank R`` is decided by :mod:`origami.kinematics.ran
 * flat frameworks (all vertices in one plane): the out-of-plane columns of ``R`` vanish, so
   ``dim ker R = V + dim ker R_2D`` with the in-plane block ``R_2D``, certified by a
   pinned, shifted Cholesky factorisation (its kernel is the planar rigid motions);
-* other large frameworks: certified full row rank (shifted Cholesky of ``R R^T``), else a
-  certified kernel equal to the rigid motions, else the dense SVD when the size allows it;
-  otherwise :class:`~origami.errors.KinematicsError` -- never an uncertified count.
+* other large frameworks: certified full row rank (shifted Cholesky of ``R R^T``), else the
+  certified kernel search of :func:`~origami.kinematics.rank.certified_nullity` (states
+  with self-stresses and flexes together: folded sheets with planar faces, folded sheets
+  with flat regions), else the dense SVD when the size allows it (gaps below the
+  squared-system resolution, near-flat states); otherwise
+  :class:`~origami.errors.KinematicsError` -- never an uncertified count.
 
-Results whose spectral gap is too small to decide emit :class:`RankWarning`.
+Results whose spectral gap is too small to decide emit :class:`RankWarning` and carry
+``ambiguous = True``; so do nearly flat states (out-of-plane slope within 1000 rank
+tolerances of the plane but not exactly planar), which get the flat count.
 """
 
 from __future__ import annotations

@@ -337,7 +337,10 @@ def test_closed_octahedron_note_counts_one_closed_component():
 
 def test_nearly_flat_grid_warns_and_is_flagged_ambiguous():
     """Amplitude 1e-15: the flat count (52) is a tolerance decision; the exact rank differs."""
-    x, e, _ = grid_sheet(7, z=1e-15, seed=0)
+    x, e, _ = grid_sheet(7, z=0.0, jitter=0.0, seed=0)
+    # heights k * 2^-50 (|k| <= 4, ~1e-15): exact binary rationals with small denominators,
+    # so the exact rank (sympy) is quick
+    x[:, 2] = np.random.default_rng(0).integers(-4, 5, len(x)) * 2.0**-50
     with pytest.warns(RankWarning, match="nearly flat"):
         r = isometry_count(x, e)
     assert r.ambiguous and r.count == 7 * 7 + 3
