@@ -396,10 +396,14 @@ def _parse_faces(raw: Any, n_vertices: int, source: str | None) -> list[list[int
         lengths = np.fromiter(map(len, raw), dtype=np.int64, count=len(raw))
         types = set(map(type, itertools.chain.from_iterable(raw)))
         if types <= {int} and (not len(raw) or lengths.min() >= 3):
-            flat = np.fromiter(
-                itertools.chain.from_iterable(raw), dtype=np.int64, count=int(lengths.sum())
-            ) if len(raw) else np.zeros(0, dtype=np.int64)
-            if not len(flat) or (flat.min() >= 0 and flat.max() < n_vertices):
+            try:
+                flat = np.fromiter(
+                    itertools.chain.from_iterable(raw), dtype=np.int64, count=int(lengths.sum())
+                ) if len(raw) else np.zeros(0, dtype=np.int64)
+            except OverflowError:  # an index beyond int64: the loop below names the face
+                flat = None
+            if flat is not None and (
+                    not len(flat) or (flat.min() >= 0 and flat.max() < n_vertices)):
                 return list(raw)
     faces = []
     for k, face in enumerate(raw):
