@@ -11,7 +11,8 @@ cluster.  Exit status 0 when every run is stable, 1 when some went unstable or f
 
 ``origami optimize STUDY [same options]`` optimises the study's ``optimize.objective``
 (CMA-ES or scipy.optimize, see :mod:`origami.studies.optimize`) and writes
-``DIR/optimize.csv`` (progress), ``DIR/best.json`` and ``DIR/results.csv``.
+``DIR/optimize.csv`` (progress), ``DIR/best.json`` and ``DIR/results.csv``, and says why
+the search stopped (``xtol``/``ftol``/``ftarget``: converged; ``budget``: not).
 """
 
 from __future__ import annotations
@@ -60,6 +61,9 @@ def _cmd_optimize(args: argparse.Namespace) -> int:
           f"{res.reused} resumed) on {backend.name} in {res.wall_time_s:.1f} s")
     print(f"best: {res.best_params}  {obj} = {res.best_row.get(obj)}  (f = "
           f"{res.best_value:.6g}, run {res.history and res.best_row['run']})")
+    verdict = "converged" if res.converged else \
+        "not converged: raise optimize.budget or loosen optimize.xtol"
+    print(f"stopped: {res.stop_reason} ({verdict}) after {res.generations} generations")
     print(f"progress: {res.out / 'optimize.csv'}  best: {res.out / 'best.json'}")
     return 0
 

@@ -108,6 +108,7 @@ def test_cli_optimize(tmp_path, capsys):
     assert main(["optimize", str(path), "-o", str(tmp_path / "out"), "-q"]) == 0
     out = capsys.readouterr().out
     assert "4 evaluations (4 run now, 0 resumed)" in out and "best:" in out
+    assert "stopped: budget (not converged" in out
 
 
 # ----------------------------------------------------------------------------- known optimum
