@@ -27,9 +27,11 @@ planar through face bending, compared with ``planar_faces_isometries``) and
 ``extra["soft_modes_bars"]`` with the edge constraints alone (compared with
 ``isometries``).
 
-Work per motion case: one triangulation of the unrefined sheet (drive stiffness and the
-calibration of its frequency), two scene parses and one compile for the driven model, one
-parse and one compile for the soft-mode model.
+Work per motion case with ``d`` driven folds: 3 scene parses, 3 triangulations and 2
+compiles (the calibration of the drive's frequency reuses the triangulation made for its
+stiffness; the driven model; the soft-mode model), where the first layout took 3 + d
+parses, 4 + d triangulations and 2 + d compiles (one compile per driven fold only to diff
+its bending block out of the model).
 
 Defaults and why
 ----------------
