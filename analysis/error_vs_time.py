@@ -13,7 +13,7 @@ faster they reach the baseline's error).
 
 Large sheets (:func:`run_large`): the corner-driven Miura-ori of :mod:`origami.validate`
 at 10 x 10 and 20 x 20 cells (spring drive, against ``rigid_fold_path``), a few settings
-each, stepping time from the case's own clock.
+each, CPU time of stepping from the case's own clock.
 
 Run ``python analysis/error_vs_time.py [--quick] [-o DIR]`` (the benchmark
 ``benchmarks/bench_error_vs_time.py`` adds printing and the plot).
@@ -180,9 +180,10 @@ def run_large(quick: bool = False, *, repeats: int | None = None,
               progress: bool = False) -> list[dict]:
     """Rows of the corner-driven large Miura-ori cases (:data:`LARGE_CASES`).
 
-    ``quick``: the 10 x 10 sheet at the defaults only.  Time is the stepping time
-    (``extra["step_time_s"]``, the same clock as the driven rows), median over ``repeats``
-    (default 2; 1 for the 20 x 20 sheet, whose run takes minutes).
+    ``quick``: the 10 x 10 sheet at the defaults only.  Time is the CPU time of stepping
+    (``extra["step_cpu_s"]``: on a loaded machine the wall clock of a minutes-long run
+    measures the load), median over ``repeats`` (default 2; 1 for the 20 x 20 sheet, whose
+    run takes minutes).
     """
     from origami.validate.cases import run_case
 
@@ -195,7 +196,7 @@ def run_large(quick: bool = False, *, repeats: int | None = None,
             walls, res = [], None
             for _ in range(max(1, n_rep)):
                 res = run_case(vcase, settings=st)
-                walls.append(float(res.extra.get("step_time_s", res.wall_time_s)))
+                walls.append(float(res.extra.get("step_cpu_s", res.wall_time_s)))
                 if res.error:
                     break
             stable = res.error is None and res.max_error_deg is not None

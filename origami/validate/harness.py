@@ -398,7 +398,7 @@ def run_motion(mo: Motion, st: Settings, *, tolerance: float | None, kind: str =
     rec, record = _recorder(sim, idx_d, idx_c)
     record()
     done = 0
-    t_step = time.perf_counter()
+    t_step, c_step = time.perf_counter(), time.process_time()
     try:
         while done < nsteps:
             n = min(every, nsteps - done)
@@ -411,6 +411,7 @@ def run_motion(mo: Motion, st: Settings, *, tolerance: float | None, kind: str =
     except SimulationError as exc:
         result.error = str(exc)
     result.extra["step_time_s"] = time.perf_counter() - t_step
+    result.extra["step_cpu_s"] = time.process_time() - c_step
     result.steps = done
     drv = np.array(rec["d"])
     simc = np.array(rec["c"])
