@@ -96,9 +96,10 @@ MI, NJ, A, B, AL = 2, 2, 1.0, 1.0, np.radians(60)
 def _miura(theta0):
     cp = miura_pattern(MI, NJ, A, B, AL)
     x = miura_positions(MI, NJ, A, B, AL, theta0)
-    # rigid folding needs panels much stiffer than folds: Filipov's law for this sheet gives
-    # k_B ~ 5e-3 N m/rad, below the folds' 0.01, so the panels are stiffened 1e4 times here
-    m = model_from_pattern(cp, x, young=1e9, thickness=1e-3, poisson=0.3, fold_stiffness=0.01,
+    # rigid folding needs panels and bars much stiffer than the folds (0.01 N m/rad): panels
+    # 1e4 x Filipov's law, bars E t = 1e7 N/m; the elastic deviation from rigid folding then
+    # scales as 1/E (measured 9e-8 relative in L at E t = 1e6, 10x less here)
+    m = model_from_pattern(cp, x, young=1e10, thickness=1e-3, poisson=0.3, fold_stiffness=0.01,
                            panel_factor=1e4)
     nx = 2 * MI + 1
 
