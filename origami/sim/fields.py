@@ -54,6 +54,7 @@ from origami.pattern.geometry import edge_triangle_pairs, fold_angles
 __all__ = [
     "animate_field",
     "crease_fields",
+    "result_fields",
     "export_fields",
     "membrane_strain",
     "plot_field",
@@ -232,6 +233,22 @@ def sheet_fields(positions: np.ndarray, triangles: np.ndarray, edges: np.ndarray
         out["fold_angle"].append(a)
         out["fold_moment"].append(m)
     return {k: np.asarray(v) for k, v in out.items()}
+
+
+def result_fields(result, built=None) -> dict:
+    """:func:`sheet_fields` of a :class:`~origami.sim.run.SimResult` (recorded with
+    ``positions``), with the fold springs of its :class:`~origami.sim.build.BuiltModel` when
+    given (else moments are zero).
+
+    Returns the :func:`sheet_fields` dict plus ``time`` (S,).
+    """
+    kw = {}
+    if built is not None:
+        kw = {"fold_k": built.fold_k, "fold_rest": built.fold_rest}
+    out = sheet_fields(result["positions"], result["triangles"], result["edges"],
+                       result["fold_edges"], **kw)
+    out["time"] = np.asarray(result["time"])
+    return out
 
 
 # ----------------------------------------------------------------------------- export

@@ -60,6 +60,7 @@ def test_kresling_rows_match_the_truss_model_and_say_mujoco_is_pending():
         assert abs(r["err_barhinge"]) < 1e-4, r
 
 
+@pytest.mark.slow  # four MuJoCo runs and the Kresling path (~20 s on a quiet machine)
 def test_figure_h_is_written(tmp_path):
     sys.path.insert(0, str(ROOT))
     from paper_figs import fig_h_barhinge

@@ -13,6 +13,7 @@ from origami.sim.fields import (
     export_fields,
     membrane_strain,
     plot_field,
+    result_fields,
     sheet_fields,
     triangle_bending,
 )
@@ -167,13 +168,20 @@ def test_plot_and_animation(tmp_path):
 
 
 def test_fields_of_a_recorded_run():
+    from origami.sim.build import build_model
     from origami.sim.run import simulate
-    from origami.sim.scene import _SQUARE_FOLD
+    from origami.sim.scene import _SQUARE_FOLD, load_scene
 
-    res = simulate({"version": 1, "pattern": {"fold": _SQUARE_FOLD},
-                    "joints": [{"vertices": [0, 2], "type": "pinned"}],
-                    "sim": {"duration": 0.1}})
-    f = sheet_fields(res["positions"], res["triangles"], res["edges"], res["fold_edges"])
+    built = build_model(load_scene({
+        "version": 1, "pattern": {"fold": _SQUARE_FOLD},
+        "folds": {"default": {"model": "spring", "stiffness": 0.05}},
+        "joints": [{"vertices": [0, 2], "type": "pinned"}], "sim": {"duration": 0.1}}))
+    res = simulate(built)
+    f = result_fields(res, built)
     np.testing.assert_allclose(f["fold_angle"], res["fold_angles"], atol=1e-9)
+    np.testing.assert_allclose(f["time"], res["time"])
+    # the moment of the MuJoCo spring k sin(theta - theta0)
+    np.testing.assert_allclose(f["fold_moment"], 0.05 * np.sin(res["fold_angles"]
+                                                                 - built.fold_rest), atol=1e-9)
     # inextensible edges: the membrane strain is at the level of the recorded edge strain
     assert np.abs(f["principal_strain"]).max() <= 10 * np.abs(res["strain"]).max() + 1e-12
