@@ -41,6 +41,11 @@ square and skew panels)
 
 with ``d`` the length of that diagonal (:func:`panel_bending_stiffness`).  The ``1/3`` power
 captures that a thin panel bends over a band whose width grows with ``(d/t)^(1/3)``.
+Caution: the paper is not in the project's shared papers and ``C_B = 0.55`` was written from
+its N4B5 model as published; one public implementation of the N5B8 model uses
+``0.441 D (L/t)^(1/3)`` with ``L`` the panel side instead.  Check ``C_B`` against the paper
+before relying on absolute panel stiffness; the validation cases here use stiffened panels
+(``panel_factor``) and do not test it.
 
 Bars -- a truss matched to the plane-stress stiffness of each triangle (derived here)
 ------------------------------------------------------------------------------------
