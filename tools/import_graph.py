@@ -11,11 +11,19 @@ by where it runs:
 ``type``
     inside ``if TYPE_CHECKING:``: never executed, for annotations only;
 ``script``
-    inside ``if __name__ == "__main__":``: only when the file is run as a script.
+    inside ``if __name__ == "__main__":``: only when the file is run as a script (not subject
+    to the stage order or the cycle rule: the file then runs as module ``__main__``, and a
+    script entry is not a dependency of the module);
+``dynamic``
+    ``importlib.import_module(name)`` where ``name`` is resolved from the module's own
+    tuples of string constants (``origami/cli.py``'s ``COMMAND_MODULES``, the validation
+    ``FAMILIES``); by-name imports it cannot resolve are listed, not drawn.
 
-From that it derives the module graph and the stage graph (``core`` = the root modules,
-then the sub-packages ``pattern``, ``kinematics``, ``sim``, ``barhinge``, ``validate``,
-``studies``, ``gui``; ``api`` = the root ``origami/__init__.py`` and ``__main__.py``), the
+From that it derives the module graph and the stage graph (``core`` = the root modules
+errors, atomic, tolerances, documents; then the sub-packages ``pattern``, ``kinematics``,
+``sim``, ``barhinge``, ``validate``, ``studies``, ``gui``; ``api`` = the entry points on top:
+``origami/__init__.py``, ``__main__.py`` and ``cli.py``, which loads every stage's ``cli`` by
+name), the
 cycles between modules (strongly connected components, networkx), the cross-module imports of
 private names, and the function-level imports, each labelled as a justified lazy import (a heavy
 or optional dependency, directly or through the imported module) or not, and whether it is the
@@ -63,7 +71,9 @@ ROOT = Path(__file__).resolve().parents[1]
 #: Stages in dependency order (each may import only the ones listed in :data:`ALLOWED`).
 STAGES = ("core", "pattern", "kinematics", "sim", "barhinge", "validate", "studies", "gui", "api")
 #: Root modules that form the ``core`` stage (everything else at the root is ``api``).
-CORE_MODULES = ("errors", "atomic", "tolerances", "documents", "cli")
+#: ``cli`` is not core: it imports every stage's ``cli`` module (by name), so it is an entry
+#: point on top of the stages, like ``__main__``.
+CORE_MODULES = ("errors", "atomic", "tolerances", "documents")
 
 _BELOW_SIM = {"core", "pattern", "kinematics"}
 #: Which stages each stage may import (itself always allowed).  One-way along
@@ -87,9 +97,12 @@ ALLOWED: dict[str, set[str]] = {
 HEAVY = frozenset({
     "mujoco", "matplotlib", "mpl_toolkits", "PIL", "meshio", "starlette", "uvicorn",
     "websockets", "httpx", "playwright", "dask", "distributed", "cma", "pyarrow", "sksparse",
-    "pyrigi", "sympy", "scipy", "shapely", "svgelements", "nbclient", "nbformat", "tomli_w",
-    "threadpoolctl",
+    "pyrigi", "sympy", "scipy", "shapely", "svgelements", "nbclient", "nbformat",
 })
+#: Levels of imports that run (``type`` never runs).  ``dynamic``: ``importlib.import_module``
+#: with a name the reader could resolve from the module's own string constants.
+RUNTIME = ("module", "function", "script", "dynamic")
+LEVELS = (*RUNTIME, "type")
 #: Stages that must never import mujoco, at any level, directly or through other modules.
 NO_MUJOCO = ("kinematics", "barhinge")
 
@@ -108,7 +121,7 @@ class Import:
     names: tuple[str, ...]
     path: str
     line: int
-    level: str  # module | function | type | script
+    level: str  # module | function | type | script | dynamic
     function: str | None
     internal: bool
 
@@ -129,14 +142,15 @@ class Graph:
     package: str
     modules: dict[str, str]  # dotted name -> path relative to the root
     imports: list[Import]
-    dynamic: list[tuple[str, int, str]] = field(default_factory=list)  # path, line, expression
+    #: (path, line, expression) of imports by name that could not be resolved
+    dynamic: list[tuple[str, int, str]] = field(default_factory=list)
 
-    def internal(self, levels: Iterable[str] = ("module", "function", "script")) -> list[Import]:
+    def internal(self, levels: Iterable[str] = RUNTIME) -> list[Import]:
         levels = set(levels)
         return [i for i in self.imports if i.internal and i.level in levels
                 and i.source != i.target]
 
-    def module_graph(self, levels: Iterable[str] = ("module", "function", "script")) -> nx.DiGraph:
+    def module_graph(self, levels: Iterable[str] = RUNTIME) -> nx.DiGraph:
         """Module -> module edges; each edge's ``imports`` attribute lists its statements."""
         g = nx.DiGraph()
         g.add_nodes_from(self.modules)
@@ -146,25 +160,38 @@ class Graph:
             g.edges[imp.source, imp.target]["imports"].append(imp)
         return g
 
+    def runtime_graph(self, levels: Iterable[str] = RUNTIME) -> nx.DiGraph:
+        """:meth:`module_graph` plus the implicit edge from every module to its parent
+        package: ``import origami.sim.scene`` first runs ``origami/__init__.py`` and
+        ``origami/sim/__init__.py``, and whatever they import."""
+        g = self.module_graph(levels)
+        for m in self.modules:
+            parent = m.rpartition(".")[0]
+            if parent in self.modules and not g.has_edge(m, parent):
+                g.add_edge(m, parent, imports=[])
+        return g
+
     def stage(self, module: str) -> str:
         return stage_of(module, self.package)
 
     def stage_edges(self) -> dict[tuple[str, str], Counter]:
         """(stage, stage) -> Counter of import levels, for imports between different stages."""
         out: dict[tuple[str, str], Counter] = defaultdict(Counter)
-        for imp in self.internal(("module", "function", "script", "type")):
+        for imp in self.internal(LEVELS):
             a, b = self.stage(imp.source), self.stage(imp.target)
             if a != b:
                 out[a, b][imp.level] += 1
         return dict(out)
 
     def external_reach(self) -> dict[str, set[str]]:
-        """Module -> third-party top-level names it loads at module level, transitively."""
+        """Module -> third-party top-level names it loads when imported, transitively
+        (module-level imports, parent packages, and imports by name, which over-approximates
+        when the by-name import sits in a function not called at import time)."""
         direct: dict[str, set[str]] = defaultdict(set)
         for imp in self.imports:
             if not imp.internal and imp.level == "module":
                 direct[imp.source].add(imp.target)
-        g = self.module_graph(("module",))
+        g = self.runtime_graph(("module", "dynamic"))
         out = {}
         for m in self.modules:
             seen = {m} | nx.descendants(g, m)
@@ -175,7 +202,7 @@ class Graph:
 def stage_of(module: str, package: str = "origami") -> str:
     """The stage of a dotted module name of ``package``.
 
-    >>> stage_of("origami.sim.scene.load"), stage_of("origami.errors"), stage_of("origami")
+    >>> stage_of("origami.sim.scene.load"), stage_of("origami.errors"), stage_of("origami.cli")
     ('sim', 'core', 'api')
     """
     parts = module.split(".")
@@ -216,7 +243,8 @@ class _Reader(ast.NodeVisitor):
         self.module = module
         self.package = module if is_package else module.rpartition(".")[0]
         self.found: list[tuple[ast.AST, str, str | None]] = []
-        self.dynamic: list[tuple[int, str]] = []
+        self.dynamic: list[tuple[int, str, str | None]] = []  # line, expression, prefix
+        self.strings: list[str] = []  # module-level tuples/lists of string constants
         self._level = "module"
         self._func: list[str] = []
 
@@ -266,8 +294,32 @@ class _Reader(ast.NodeVisitor):
         f = node.func
         name = f.attr if isinstance(f, ast.Attribute) else getattr(f, "id", None)
         if name in ("import_module", "__import__") and node.args:
-            self.dynamic.append((node.lineno, ast.unparse(node.args[0])))
+            arg, prefix = node.args[0], None
+            if isinstance(arg, ast.Name):
+                prefix = ""
+            elif (isinstance(arg, ast.JoinedStr) and len(arg.values) == 2
+                  and isinstance(arg.values[0], ast.Constant)):
+                prefix = arg.values[0].value
+            elif isinstance(arg, ast.Constant) and isinstance(arg.value, str):
+                self.strings.append(arg.value)
+                prefix = ""
+            self.dynamic.append((node.lineno, ast.unparse(arg), prefix))
         self.generic_visit(node)
+
+    def visit_Assign(self, node):
+        if self._level == "module" and not self._func and isinstance(node.value,
+                                                                     (ast.Tuple, ast.List)):
+            elts = node.value.elts
+            if elts and all(isinstance(e, ast.Constant) and isinstance(e.value, str)
+                            for e in elts):
+                self.strings += [e.value for e in elts]
+        self.generic_visit(node)
+
+    def visit_AnnAssign(self, node):
+        if node.value is not None:
+            self.visit_Assign(node)
+        else:
+            self.generic_visit(node)
 
     def resolve(self, node: ast.ImportFrom) -> str:
         if not node.level:
@@ -307,7 +359,13 @@ def read_package(package_dir: Path | str = ROOT / "origami", root: Path | str | 
         rel = modules[mod]
         reader = _Reader(mod, p.name == "__init__.py")
         reader.visit(ast.parse(p.read_text(encoding="utf-8"), filename=rel))
-        dynamic += [(rel, line, expr) for line, expr in reader.dynamic]
+        for line, expr, prefix in reader.dynamic:
+            names = sorted({prefix + x for x in reader.strings} & set(modules)
+                           ) if prefix is not None else []
+            if not names:
+                dynamic.append((rel, line, expr))
+            imports += [Import(source=mod, target=t, names=(), path=rel, line=line,
+                               level="dynamic", function=None, internal=True) for t in names]
         for node, level, func in reader.found:
             common = dict(source=mod, path=rel, line=node.lineno, level=level, function=func)
             if isinstance(node, ast.Import):
@@ -359,7 +417,7 @@ def private_imports(graph: Graph) -> list[tuple[str, Import]]:
     """(``module.name`` imported, import) for private names taken across modules, and private
     modules (``pkg._m``) imported from outside their parent package."""
     out = []
-    for imp in graph.internal(("module", "function", "script", "type")):
+    for imp in graph.internal(LEVELS):
         for name in imp.names:
             if _private(name):
                 out.append((f"{imp.target}.{name}", imp))
@@ -375,7 +433,7 @@ def check(graph: Graph) -> list[Violation]:
     out: list[Violation] = []
     # stage order, at every level (a type-only import is still a dependency of the design)
     per_edge: dict[tuple[str, str], list[Import]] = defaultdict(list)
-    for imp in graph.internal(("module", "function", "script", "type")):
+    for imp in graph.internal(("module", "function", "dynamic", "type")):
         a, b = graph.stage(imp.source), graph.stage(imp.target)
         if a != b and b not in ALLOWED[a]:
             per_edge[imp.source, imp.target].append(imp)
@@ -385,7 +443,8 @@ def check(graph: Graph) -> list[Violation]:
         out.append(Violation("stage", f"{s} -> {t}", tuple(i.where for i in imps),
                              f"{a} may not import {b} ({levels})"))
     # cycles between modules, through every import that runs
-    g = graph.module_graph(("module", "function", "script"))
+    # (a ``__main__`` block runs as module ``__main__``, so it cannot close a cycle)
+    g = graph.module_graph(("module", "function", "dynamic"))
     for comp in nx.strongly_connected_components(g):
         if len(comp) > 1:
             members = sorted(comp)
@@ -410,7 +469,7 @@ def check(graph: Graph) -> list[Violation]:
                              f"private name {key.split(' -> ')[1]} imported by "
                              f"{imps[0].source} ({levels})"))
     # no mujoco in kinematics/barhinge, at any level, directly or through package modules
-    gall = graph.module_graph(("module", "function", "script", "type"))
+    gall = graph.runtime_graph(LEVELS)
     muj = {i.source: i for i in graph.imports if not i.internal and i.target == "mujoco"}
     for m in sorted(graph.modules):
         if graph.stage(m) not in NO_MUJOCO:
@@ -456,7 +515,7 @@ def function_imports(graph: Graph) -> list[dict]:
 
 
 def _fmt_counts(c: Counter) -> str:
-    parts = [f"{c[k]} {k}" for k in ("module", "function", "script", "type") if c[k]]
+    parts = [f"{c[k]} {k}" for k in LEVELS if c[k]]
     return ", ".join(parts)
 
 
@@ -468,7 +527,8 @@ def markdown(graph: Graph, functions: bool = False) -> str:
     L = ["## Import graph (generated by `python tools/import_graph.py`; do not edit by hand)",
          "",
          "Counts are import statements from the row stage into the column stage: `m` at module "
-         "level, `f` inside functions (lazy), `t` type-only, `s` under `__main__`; "
+         "level, `f` inside functions (lazy), `t` type-only, `s` under `__main__`, `d` by name "
+         "(`importlib.import_module`); "
          "**bold**: the edge exists only through function-level imports (hidden). "
          "`x`: forbidden edge present.",
          "",
@@ -483,17 +543,17 @@ def markdown(graph: Graph, functions: bool = False) -> str:
             elif not c:
                 cells.append("")
             else:
-                txt = " ".join(f"{c[k]}{k[0]}" for k in ("module", "function", "script", "type")
-                               if c[k])
+                txt = " ".join(f"{c[k]}{k[0]}" for k in LEVELS if c[k])
                 if not c["module"]:
                     txt = f"**{txt}**"
-                if b not in ALLOWED[a]:
+                if b not in ALLOWED[a] and sum(c.values()) > c["script"]:
                     txt = f"x {txt}"
                 cells.append(txt)
         L.append(f"| {a} | " + " | ".join(cells) + " |")
     L += ["", "### Cross-stage module edges", "",
-          "`a -> b (f)`: only inside functions; `(t)`: type-only; `(s)`: under `__main__`.", ""]
-    g = graph.module_graph(("module", "function", "script", "type"))
+          "`a -> b (f)`: only inside functions; `(t)`: type-only; `(s)`: under `__main__`; "
+          "`(d)`: by name.", ""]
+    g = graph.module_graph(LEVELS)
     by_src: dict[str, list[str]] = defaultdict(list)
     for s, t, d in sorted(g.edges(data=True)):
         if graph.stage(s) == graph.stage(t):
@@ -544,7 +604,7 @@ def markdown(graph: Graph, functions: bool = False) -> str:
             L.append(f"| {imp.where} | `{imp.function}` | `{imp.target}` | {edge} | "
                      f"{r['reason'] or '-'} |")
     if graph.dynamic:
-        L += ["", "Imports by name (`importlib.import_module`), not in the graph: " + ", ".join(
+        L += ["", "Imports by name that could not be resolved (not in the graph): " + ", ".join(
             f"{p}:{n} `{e}`" for p, n, e in graph.dynamic)]
     return "\n".join(L) + "\n"
 
