@@ -18,6 +18,7 @@ list only shrinks); a violation not listed fails the test.
 
 from __future__ import annotations
 
+import doctest
 import importlib.util
 import sys
 import textwrap
@@ -121,6 +122,12 @@ def test_graph_reads_the_whole_package(graph):
     rows = ig.function_imports(graph)
     assert any(r["stage_edge"] == "sim -> kinematics" for r in rows)
     assert "| sim |" in ig.markdown(graph)
+    tree = ig.layout(graph)
+    assert len(tree.splitlines()) == len(files) + len({Path(f).parent for f in files})
+
+
+def test_tool_doctests():
+    assert doctest.testmod(ig).failed == 0
 
 
 # --- the checker itself, on a package small enough to know every answer --------------------

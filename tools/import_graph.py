@@ -34,6 +34,7 @@ Usage::
     python tools/import_graph.py              # Markdown section for ARCHITECTURE.md
     python tools/import_graph.py --functions  # ... plus every function-level import
     python tools/import_graph.py --check      # list rule violations; exit status 1 if any
+    python tools/import_graph.py --tree       # the package layout, one line per module
 
 ``--check`` applies the rules with no exceptions; ``tests/test_architecture.py`` applies the
 same rules with its commented allow-list and list of known violations.
@@ -144,6 +145,8 @@ class Graph:
     imports: list[Import]
     #: (path, line, expression) of imports by name that could not be resolved
     dynamic: list[tuple[str, int, str]] = field(default_factory=list)
+    #: module -> (line count, docstring)
+    info: dict[str, tuple[int, str]] = field(default_factory=dict)
 
     def internal(self, levels: Iterable[str] = RUNTIME) -> list[Import]:
         levels = set(levels)
@@ -354,11 +357,15 @@ def read_package(package_dir: Path | str = ROOT / "origami", root: Path | str | 
     package = package_dir.name
     imports: list[Import] = []
     dynamic: list[tuple[str, int, str]] = []
+    info: dict[str, tuple[int, str]] = {}
     for p in files:
         mod = _module_name(p, root)
         rel = modules[mod]
         reader = _Reader(mod, p.name == "__init__.py")
-        reader.visit(ast.parse(p.read_text(encoding="utf-8"), filename=rel))
+        text = p.read_text(encoding="utf-8")
+        tree = ast.parse(text, filename=rel)
+        info[mod] = (text.count("\n"), ast.get_docstring(tree) or "")
+        reader.visit(tree)
         for line, expr, prefix in reader.dynamic:
             names = sorted({prefix + x for x in reader.strings} & set(modules)
                            ) if prefix is not None else []
@@ -391,7 +398,7 @@ def read_package(package_dir: Path | str = ROOT / "origami", root: Path | str | 
             for target, names in by_target.items():
                 imports.append(Import(target=target, names=tuple(n for n in names if n),
                                       internal=target in modules, **common))
-    return Graph(package=package, modules=modules, imports=imports, dynamic=dynamic)
+    return Graph(package=package, modules=modules, imports=imports, dynamic=dynamic, info=info)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -609,6 +616,31 @@ def markdown(graph: Graph, functions: bool = False) -> str:
     return "\n".join(L) + "\n"
 
 
+def _summary(doc: str, width: int) -> str:
+    first = " ".join(doc.split("\n\n")[0].split())
+    first = first.split(". ")[0].rstrip(".")
+    return first if len(first) <= width else first[: width - 3].rstrip() + "..."
+
+
+def layout(graph: Graph, width: int = 64) -> str:
+    """The package tree, one line per module: its line count and the first sentence of its
+    docstring (a draft for ARCHITECTURE.md's layout block)."""
+    by_path = {rel: mod for mod, rel in graph.modules.items()}
+    lines = [f"{graph.package}/"]
+    seen_dirs: set[tuple[str, ...]] = set()
+    for rel in sorted(graph.modules.values(), key=lambda r: r.split("/")):
+        parts = rel.split("/")[1:]
+        for k in range(1, len(parts)):
+            d = tuple(parts[:k])
+            if d not in seen_dirs:
+                seen_dirs.add(d)
+                lines.append("  " * k + d[-1] + "/")
+        n, doc = graph.info[by_path[rel]]
+        name = "  " * len(parts) + parts[-1]
+        lines.append(f"{name:<28} {n:>5}  {_summary(doc, width)}")
+    return "\n".join(lines) + "\n"
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("package", nargs="?", default=str(ROOT / "origami"),
@@ -617,8 +649,13 @@ def main(argv: list[str] | None = None) -> int:
                     help="list rule violations; exit status 1 if there is any")
     ap.add_argument("--functions", action="store_true",
                     help="also list every import inside a function")
+    ap.add_argument("--tree", action="store_true",
+                    help="print the package layout (line counts, docstring summaries)")
     args = ap.parse_args(argv)
     graph = read_package(args.package)
+    if args.tree:
+        sys.stdout.write(layout(graph))
+        return 0
     if args.check:
         bad = check(graph)
         for v in bad:
