@@ -126,6 +126,30 @@ def test_graph_reads_the_whole_package(graph):
     assert len(tree.splitlines()) == len(files) + len({Path(f).parent for f in files})
 
 
+def test_architecture_md_shows_the_current_graph(graph):
+    """Once ARCHITECTURE.md embeds the generated section, it must match the code (up to line
+    numbers, which move with every edit)."""
+    doc = ROOT / "ARCHITECTURE.md"
+    old = ig.embedded(doc.read_text(encoding="utf-8")) if doc.exists() else None
+    if old is None:
+        pytest.skip("ARCHITECTURE.md has no generated import-graph section yet")
+
+    def stable(md):
+        return [line for line in md.splitlines() if ".py:" not in line]
+
+    assert stable(old) == stable(ig.markdown(graph)), \
+        "imports changed: run  python tools/import_graph.py --update ARCHITECTURE.md"
+
+
+def test_update_rewrites_only_the_section(tiny, tmp_path):
+    doc = tmp_path / "A.md"
+    doc.write_text(f"# Title\n\n{ig.BEGIN}\nold\n{ig.END}\n\ntail\n")
+    assert ig.update(doc, tiny) and not ig.update(doc, tiny)
+    text = doc.read_text()
+    assert text.startswith("# Title\n") and text.endswith(f"{ig.END}\n\ntail\n")
+    assert ig.embedded(text) == ig.markdown(tiny)
+
+
 def test_tool_doctests():
     assert doctest.testmod(ig).failed == 0
 

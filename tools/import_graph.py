@@ -35,6 +35,7 @@ Usage::
     python tools/import_graph.py --functions  # ... plus every function-level import
     python tools/import_graph.py --check      # list rule violations; exit status 1 if any
     python tools/import_graph.py --tree       # the package layout, one line per module
+    python tools/import_graph.py --update ARCHITECTURE.md   # rewrite its generated section
 
 ``--check`` applies the rules with no exceptions; ``tests/test_architecture.py`` applies the
 same rules with its commented allow-list and list of known violations.
@@ -526,6 +527,25 @@ def _fmt_counts(c: Counter) -> str:
     return ", ".join(parts)
 
 
+def _edge_list(graph: Graph, g: nx.DiGraph, stages, cross: bool) -> list[str]:
+    by_src: dict[str, list[str]] = defaultdict(list)
+    short = len(graph.package) + 1
+    for s, t, d in sorted(g.edges(data=True)):
+        if (graph.stage(s) != graph.stage(t)) != cross:
+            continue
+        levels = {i.level for i in d["imports"]}
+        mark = "" if "module" in levels else " (" + ",".join(
+            sorted(lv[0] for lv in levels)) + ")"
+        by_src[s].append(f"`{t[short:]}`{mark}")
+    L = []
+    for a in stages:
+        mods = [m for m in sorted(by_src) if graph.stage(m) == a]
+        if mods:
+            L.append(f"- **{a}**")
+            L += [f"  - `{m[short:] or m}` -> " + ", ".join(by_src[m]) for m in mods]
+    return L
+
+
 def markdown(graph: Graph, functions: bool = False) -> str:
     """The generated Markdown section: stage table, every cross-stage module edge, cycles,
     private imports, function-level imports."""
@@ -557,25 +577,14 @@ def markdown(graph: Graph, functions: bool = False) -> str:
                     txt = f"x {txt}"
                 cells.append(txt)
         L.append(f"| {a} | " + " | ".join(cells) + " |")
+    g = graph.module_graph(LEVELS)
     L += ["", "### Cross-stage module edges", "",
           "`a -> b (f)`: only inside functions; `(t)`: type-only; `(s)`: under `__main__`; "
           "`(d)`: by name.", ""]
-    g = graph.module_graph(LEVELS)
-    by_src: dict[str, list[str]] = defaultdict(list)
-    for s, t, d in sorted(g.edges(data=True)):
-        if graph.stage(s) == graph.stage(t):
-            continue
-        levels = {i.level for i in d["imports"]}
-        mark = "" if "module" in levels else " (" + ",".join(
-            sorted(lv[0] for lv in levels)) + ")"
-        by_src[s].append(f"`{t.removeprefix(graph.package + '.')}`{mark}")
-    for a in stages:
-        mods = [m for m in sorted(by_src) if graph.stage(m) == a]
-        if not mods:
-            continue
-        L.append(f"- **{a}**")
-        for m in mods:
-            L.append(f"  - `{m.removeprefix(graph.package + '.')}` -> " + ", ".join(by_src[m]))
+    L += _edge_list(graph, g, stages, cross=True)
+    L += ["", "<details><summary>Module edges inside each stage</summary>", ""]
+    L += _edge_list(graph, g, stages, cross=False)
+    L += ["", "</details>"]
     # cycles
     L += ["", "### Cycles between modules", ""]
     cyc = [v for v in check(graph) if v.rule == "cycle"]
@@ -641,6 +650,31 @@ def layout(graph: Graph, width: int = 64) -> str:
     return "\n".join(lines) + "\n"
 
 
+BEGIN, END = "<!-- import-graph:begin -->", "<!-- import-graph:end -->"
+
+
+def embedded(text: str) -> str | None:
+    """The generated section between the markers of a Markdown file (``None``: no markers)."""
+    if BEGIN not in text or END not in text:
+        return None
+    return text.split(BEGIN, 1)[1].split(END, 1)[0].strip("\n") + "\n"
+
+
+def update(path: Path | str, graph: Graph) -> bool:
+    """Replace the generated section of a Markdown file in place; ``True`` if it changed."""
+    path = Path(path)
+    text = path.read_text(encoding="utf-8")
+    old = embedded(text)
+    if old is None:
+        raise SystemExit(f"{path}: no {BEGIN} ... {END} markers")
+    new = markdown(graph)
+    if old == new:
+        return False
+    head, rest = text.split(BEGIN, 1)
+    path.write_text(head + BEGIN + "\n" + new + END + rest.split(END, 1)[1], encoding="utf-8")
+    return True
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("package", nargs="?", default=str(ROOT / "origami"),
@@ -649,10 +683,15 @@ def main(argv: list[str] | None = None) -> int:
                     help="list rule violations; exit status 1 if there is any")
     ap.add_argument("--functions", action="store_true",
                     help="also list every import inside a function")
+    ap.add_argument("--update", metavar="MARKDOWN",
+                    help=f"rewrite the section between {BEGIN} and {END} of this file")
     ap.add_argument("--tree", action="store_true",
                     help="print the package layout (line counts, docstring summaries)")
     args = ap.parse_args(argv)
     graph = read_package(args.package)
+    if args.update:
+        print(f"{args.update}: " + ("updated" if update(args.update, graph) else "up to date"))
+        return 0
     if args.tree:
         sys.stdout.write(layout(graph))
         return 0
