@@ -556,7 +556,8 @@ def markdown(graph: Graph, functions: bool = False) -> str:
          "Counts are import statements from the row stage into the column stage: `m` at module "
          "level, `f` inside functions (lazy), `t` type-only, `s` under `__main__`, `d` by name "
          "(`importlib.import_module`); "
-         "**bold**: the edge exists only through function-level imports (hidden). "
+         "**bold**: no module-level import makes the edge (it is hidden from a reader of the "
+         "module headers). "
          "`x`: forbidden edge present.",
          "",
          "| imports -> | " + " | ".join(stages) + " |",
