@@ -204,6 +204,8 @@ _TINY = {
             from pkg.gui.g import Thing       # type-only, still a forbidden stage edge
         """),
     "sim/_private_mod.py": "",
+    "barhinge/__init__.py": "from pkg.barhinge import h\nimport pkg.sim.e\n",
+    "barhinge/h.py": "X = 1  # imports nothing, but its package's __init__ loads mujoco\n",
     "gui/__init__.py": "",
     "gui/g.py": textwrap.dedent("""\
         from pkg.sim import _private_mod     # private module from outside its package
@@ -234,6 +236,9 @@ def test_checker_finds_each_kind_of_violation(tiny):
         ("private", "pkg.gui.g -> pkg.sim._private_mod"),
         ("mujoco", "pkg.kinematics.c -> mujoco"),
         ("mujoco", "pkg.kinematics.d -> mujoco"),
+        ("stage", "pkg.barhinge -> pkg.sim.e"),
+        ("mujoco", "pkg.barhinge -> mujoco"),
+        ("mujoco", "pkg.barhinge.h -> mujoco"),  # through the parent package
     }
     (cyc,) = [v for v in ig.check(tiny) if v.rule == "cycle"]
     assert "pkg/pattern/a.py:10" in cyc.message  # the function-level import closing it
