@@ -37,7 +37,7 @@ from typing import Any
 
 from origami.errors import OrigamiError, SceneError
 
-__all__ = ["MAX_BYTES", "MAX_DEPTH", "document_format", "read_document"]
+__all__ = ["MAX_BYTES", "MAX_DEPTH", "check_depth", "document_format", "read_document"]
 
 #: Largest document read, in bytes (a scene with an inline 10^5-vertex FOLD is ~10 MB).
 MAX_BYTES: int = 64 * 2**20
@@ -81,6 +81,29 @@ def _max_depth_of_text(text: str, limit: int) -> bool:
         elif ch in "]}":
             depth -= 1
     return False
+
+
+def check_depth(doc: Any, *, max_depth: int = MAX_DEPTH,
+                error: type[OrigamiError] = SceneError, label: str | None = None) -> None:
+    """Refuse a parsed document (or a caller's dict) nested deeper than ``max_depth``.
+
+    Iterative, so a 10^5-deep list cannot exhaust Python's stack; documents read by
+    :func:`read_document` are already checked, this is for mappings given directly.
+
+    >>> check_depth({"a": [[1, 2], {"b": []}]})
+    >>> check_depth({"a": [[[]]]}, max_depth=2)
+    Traceback (most recent call last):
+    ...
+    origami.errors.SceneError: nested deeper than 2 levels
+    """
+    stack = [(doc, 1)]
+    while stack:
+        obj, depth = stack.pop()
+        if isinstance(obj, dict | list | tuple):
+            if depth > max_depth:
+                raise error(f"nested deeper than {max_depth} levels", source=label)
+            items = obj.values() if isinstance(obj, dict) else obj
+            stack.extend((v, depth + 1) for v in items if isinstance(v, dict | list | tuple))
 
 
 def _reject_constant(name: str):

@@ -142,13 +142,25 @@ class Parameter:
         for path, scale, offset in self.targets:
             v = value
             if (scale, offset) != (1.0, 0.0):
+                if isinstance(value, bool) or not isinstance(value, int | float) \
+                        or not _finite(value):
+                    raise StudyError(f"a scaled parameter takes finite numbers, got "
+                                     f"{str(value)[:40]}", key=f"parameters.{self.name}")
                 v = scale * float(value) + offset
             doc = apply_path(doc, path, v)
         return doc
 
 
+def _finite(x) -> bool:
+    """A finite number that converts to float (a huge int does not)."""
+    try:
+        return math.isfinite(float(x))
+    except OverflowError:
+        return False
+
+
 def _number(x, key, src, *, positive=False):
-    if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
+    if isinstance(x, bool) or not isinstance(x, (int, float)) or not _finite(x):
         raise _err(key, f"must be a finite number, got {x!r}", src)
     if positive and x <= 0:
         raise _err(key, f"must be > 0, got {x!r}", src)

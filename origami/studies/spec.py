@@ -77,7 +77,7 @@ from typing import Any
 
 import numpy as np
 
-from origami.documents import read_document
+from origami.documents import check_depth, read_document
 from origami.errors import OrigamiError
 from origami.studies.errors import StudyError
 from origami.studies.metrics import check_metrics
@@ -349,7 +349,11 @@ def load_study(study: str | os.PathLike | Mapping | Study) -> Study:
     src = None
     here = None
     if isinstance(study, Mapping):
+        check_depth(study, error=StudyError)
         doc = dict(study)
+    elif not isinstance(study, str | os.PathLike):
+        raise StudyError(f"a study is a table (mapping) or a file path, got "
+                         f"{type(study).__name__}")
     else:
         path = Path(study)
         src = str(path)
