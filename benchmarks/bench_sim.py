@@ -38,11 +38,18 @@ import sys
 import time
 
 import mujoco
+import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
 from origami.errors import SimulationError  # noqa: E402
-from origami.sim.build import BuiltModel, build_model, build_spec  # noqa: E402
+from origami.sim.build import (  # noqa: E402
+    BuiltModel,
+    build_model,
+    build_spec,
+    derive_options,
+    triangulate_sheet,
+)
 from origami.sim.run import Simulation  # noqa: E402
 from origami.sim.scene import load_scene  # noqa: E402
 
@@ -240,7 +247,6 @@ def face_rigidity_cost(m_: int, steps: int, factors=(1, 10, 100, 1000, 10000)) -
     ``analysis.driving`` (a servo pushing a corner vertex, the load that bends faces).
     """
     from analysis.driving import Settings, run_driving
-    from origami.sim.build import derive_options
 
     rows = []
     for f in factors:
@@ -271,11 +277,130 @@ def face_rigidity_cost(m_: int, steps: int, factors=(1, 10, 100, 1000, 10000)) -
     return rows
 
 
+# ----------------------------------------------------------------------------- raw baseline
+def raw_flat_sheet(built: BuiltModel, flat: "object") -> mujoco.MjModel:
+    """A raw MuJoCo 4 flex sheet of the same mesh, flat, built without the package.
+
+    The same triangles and vertex masses as ``built``; one body per vertex with three slide
+    joints; one ``dim=2`` flex with MuJoCo's own compile-time bending (``elastic2d`` bend, the
+    package's face Young's modulus, Poisson ratio and thickness); an ``<equality><flex>`` with
+    the package's edge solref; the same integrator, solver, iterations, step and gravity; no
+    contact.  Flat (``flat``: the :class:`~origami.sim.build.SheetMesh` of the same pattern
+    unfolded, with the same triangles), because MuJoCo's compile-time bending of a folded
+    sheet has negative stiffness past 90 degree dihedrals (see
+    ``/work/shared/notes/sim-performance.md``).
+    """
+    mesh, sc = built.mesh, built.scene
+    if not np.array_equal(flat.triangles, mesh.triangles):
+        raise ValueError("the flat mesh does not have the package model's triangles")
+    ref = flat.pattern.vertices_coords
+    spec = mujoco.MjSpec()
+    o = spec.option
+    src = built.model.opt
+    o.timestep, o.integrator, o.solver = src.timestep, src.integrator, src.solver
+    o.iterations, o.tolerance = src.iterations, src.tolerance
+    o.gravity = list(src.gravity)
+    o.disableflags = int(mujoco.mjtDisableBit.mjDSBL_CONTACT | mujoco.mjtDisableBit.mjDSBL_REFSAFE)
+    names = []
+    for v in range(len(ref)):
+        b = spec.worldbody.add_body(name=f"r{v}", pos=ref[v].tolist(),
+                                    mass=float(built.masses[v]), ipos=[0, 0, 0],
+                                    inertia=[1e-9, 1e-9, 1e-9])
+        for ax in ((1, 0, 0), (0, 1, 0), (0, 0, 1)):
+            b.add_joint(type=mujoco.mjtJoint.mjJNT_SLIDE, axis=list(ax))
+        names.append(f"r{v}")
+    mat = sc.material
+    fl = spec.add_flex(name="raw", dim=2, radius=0.001, vertbody=names, vert=[0.0] * 3 * len(ref),
+                       elem=mesh.triangles.ravel().tolist(), young=mat.young * mat.face_rigidity,
+                       poisson=mat.poisson, thickness=mat.thickness, damping=mat.damping,
+                       elastic2d=1)
+    fl.contype = fl.conaffinity = 0
+    spec.add_equality(type=mujoco.mjtEq.mjEQ_FLEX, name1="raw",
+                      solref=list(built.options["edge_solref"]))
+    return spec.compile()
+
+
+def _cg_iterations(m, d, n: int) -> float:
+    """Mean solver iterations per step over ``n`` steps (stepped one by one, not timed)."""
+    total = 0
+    for _ in range(n):
+        mujoco.mj_step(m, d)
+        total += int(d.solver_niter[0])
+    return total / n
+
+
+def baseline_table(sizes, steps_for, rounds: int = 5) -> list[dict]:
+    """Package vs raw flat flex sheet of the same mesh, in the same run, interleaved.
+
+    For each size: whole package build time (CPU), the package's derived timestep for the
+    scene, steps/s of ``mj_step(m, d, n)`` from CPU time for both models at dt = 1 ms
+    (``rounds`` interleaved rounds, the order swapped every round, medians), the ratio, and
+    the mean CG iterations per step of each.
+    """
+    import statistics
+
+    rows = []
+    for m_ in sizes:
+        doc = miura_scene(m_, contact=False, layout="single", solver="CG", dt=1e-3)
+        scene = load_scene(doc)
+        c0 = time.process_time()
+        built = build_model(scene)
+        build_s = time.process_time() - c0
+        dt_derived = derive_options(load_scene({**doc, "sim": {
+            k: v for k, v in doc["sim"].items() if k != "timestep"}}))["timestep"]
+        flat_doc = miura_scene(m_, contact=False, layout="single", solver="CG", dt=1e-3)
+        flat_doc["pattern"]["params"]["fold_angle"] = 0.0
+        raw = raw_flat_sheet(built, triangulate_sheet(load_scene(flat_doc).pattern))
+        n = steps_for((m_ + 1) ** 2)
+        models = {"package": built.model, "raw": raw}
+        datas, states = {}, {}
+        for key, mm in models.items():
+            d = mujoco.MjData(mm)
+            mujoco.mj_step(mm, d, max(5, n // 10))
+            datas[key] = d
+            states[key] = mujoco.MjData(mm)
+            mujoco.mj_copyData(states[key], mm, d)
+        rates: dict[str, list[float]] = {"package": [], "raw": []}
+        for r in range(rounds):
+            order = ("package", "raw") if r % 2 == 0 else ("raw", "package")
+            for key in order:
+                mm, d = models[key], datas[key]
+                mujoco.mj_copyData(d, mm, states[key])
+                c0 = time.process_time()
+                mujoco.mj_step(mm, d, n)
+                rates[key].append(n / max(time.process_time() - c0, 1e-9))
+        iters = {}
+        for key, mm in models.items():
+            d = datas[key]
+            mujoco.mj_copyData(d, mm, states[key])
+            iters[key] = _cg_iterations(mm, d, min(n, 50))
+        pkg, rw = statistics.median(rates["package"]), statistics.median(rates["raw"])
+        row = {"vertices": (m_ + 1) ** 2, "package_steps_per_s": round(pkg, 1),
+               "raw_steps_per_s": round(rw, 1), "ratio": round(pkg / rw, 3),
+               "package_cg_iterations": round(iters["package"], 2),
+               "raw_cg_iterations": round(iters["raw"], 2), "build_s": round(build_s, 3),
+               "dt_derived": dt_derived, "steps": n, "rounds": rounds}
+        rows.append(row)
+        print(f"{row['vertices']:5d} package {pkg:9.1f}  raw {rw:9.1f}  ratio {pkg / rw:5.2f}  "
+              f"CG it {iters['package']:5.1f} / {iters['raw']:4.1f}  build {build_s:6.2f} s  "
+              f"derived dt {dt_derived:.0e} s", flush=True)
+    return rows
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="small sizes, fewer steps")
-    ap.add_argument("--json", help="write all rows to this JSON file")
+    ap.add_argument("--sections", default="baseline,sizes,lean,folds,faces",
+                    help="comma-separated subset of baseline,sizes,lean,folds,faces")
+    ap.add_argument("--baseline-sizes", default=None,
+                    help="Miura cells per side for the baseline table (default 9,20,31 "
+                         "or 9,20 with --quick; 50,70 add 2601 and 5041 vertices)")
+    ap.add_argument("--json", default=os.path.join(os.path.dirname(__file__), "out",
+                                                   "bench_sim.json"),
+                    help="write all rows to this JSON file (default benchmarks/out/)")
     args = ap.parse_args(argv)
+    sections = set(args.sections.split(","))
+    out: dict = {"load": os.getloadavg(), "mujoco": mujoco.__version__}
     if args.quick:
         sizes = [2, 9, 31]
 
@@ -285,23 +410,36 @@ def main(argv=None) -> int:
         sizes = [2, 9, 20, 31, 50, 70]
         def steps_for(nv):
             return 2000 if nv < 200 else (400 if nv < 1100 else 60)
-    print("vertices layout   solver  contact   speed            real-time   step")
-    rows = size_table(sizes, ("single", "per_face"), ("CG", "Newton"), (False, True),
-                      steps_for)
-    g = growth(rows)
-    print("growth exponents (time per step ~ vertices^k between consecutive sizes):")
-    for k, v in g.items():
-        print(f"  {k:28s} {v}")
-    print("lean model vs leaving unused elements in (Miura 10x10, first row pinned):")
-    lean = lean_vs_bloated(9, 400 if args.quick else 2000)
-    print("fold springs resting at the folded start vs free folds (Miura 21x21):")
-    folds = fold_model_cost(20, 40 if args.quick else 200)
-    print("face rigidity: cost and accuracy (Miura 10x10 falling; 3x3 Miura servo-driven):")
-    faces = face_rigidity_cost(9, 200 if args.quick else 1000)
+    if "baseline" in sections:
+        bsizes = ([int(x) for x in args.baseline_sizes.split(",")] if args.baseline_sizes
+                  else ([9, 20] if args.quick else [9, 20, 31]))
+        print("package vs raw flat MuJoCo flex sheet (same mesh, dt 1 ms, no contact, CPU "
+              "time, interleaved medians):")
+        out["baseline"] = baseline_table(
+            bsizes, lambda nv: 1000 if nv < 200 else (200 if nv < 1100 else 40),
+            rounds=3 if args.quick else 5)
+    if "sizes" in sections:
+        print("vertices layout   solver  contact   speed            real-time   step")
+        rows = size_table(sizes, ("single", "per_face"), ("CG", "Newton"), (False, True),
+                          steps_for)
+        g = growth(rows)
+        print("growth exponents (time per step ~ vertices^k between consecutive sizes):")
+        for k, v in g.items():
+            print(f"  {k:28s} {v}")
+        out["sizes"], out["growth"] = rows, g
+    if "lean" in sections:
+        print("lean model vs leaving unused elements in (Miura 10x10, first row pinned):")
+        out["lean"] = lean_vs_bloated(9, 400 if args.quick else 2000)
+    if "folds" in sections:
+        print("fold springs resting at the folded start vs free folds (Miura 21x21):")
+        out["fold_models"] = fold_model_cost(20, 40 if args.quick else 200)
+    if "faces" in sections:
+        print("face rigidity: cost and accuracy (Miura 10x10 falling; 3x3 Miura servo-driven):")
+        out["face_rigidity"] = face_rigidity_cost(9, 200 if args.quick else 1000)
     if args.json:
+        os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)
         with open(args.json, "w", encoding="utf-8") as fh:
-            json.dump({"sizes": rows, "growth": g, "lean": lean, "fold_models": folds,
-                       "face_rigidity": faces}, fh, indent=2)
+            json.dump(out, fh, indent=2)
     return 0
 
 

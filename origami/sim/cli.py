@@ -8,9 +8,10 @@ angles, object positions, strain, run time), writes ``results.npz``, ``summary.j
 ``--animate`` ``animation.gif``) into ``DIR`` (default ``./out``).  ``SCENE`` is a
 JSON/TOML file or a built-in scene name.
 
-``origami mjcf [SCENE] -o model.xml [--layout L]`` exports the scene's MuJoCo model
-(``MjSpec.to_xml``).  Fold stiffness edits of the ``single`` layout cannot be written in MJCF,
-so such scenes are exported with the equivalent ``per_face`` layout (said on stderr).
+``origami mjcf [SCENE] -o model.xml [--layout L]`` exports the scene's MuJoCo model as MJCF
+(``MjSpec.to_xml``) and, beside it, the exact compiled model ``model.mjb``
+(``mujoco.mj_saveModel``: it keeps the bending coefficients written after compiling, which
+MJCF cannot hold).  The output says which file is exact.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ import numpy as np
 # importing origami.sim (this package) chose the offscreen GL backend before mujoco
 from origami.atomic import atomic_write_text
 
-__all__ = ["register", "resolve_scene"]
+__all__ = ["exact_model_path", "register", "resolve_scene"]
 
 
 def resolve_scene(arg: str | None):
@@ -101,28 +102,45 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def exact_model_path(xml_path: str | Path) -> Path:
+    """Where ``origami mjcf -o X.xml`` writes the exact compiled model: ``X.mjb``."""
+    return Path(xml_path).with_suffix(".mjb")
+
+
 def _cmd_mjcf(args: argparse.Namespace) -> int:
+    import tempfile
+
     import mujoco
 
+    from origami.atomic import atomic_write_bytes
     from origami.sim.build import build_model, mjcf_exact
 
     scene = resolve_scene(args.scene)
-    layout = args.layout or scene.sim.layout
-    built = build_model(scene, layout=layout)
-    if not mjcf_exact(built) and layout == "single":
-        built = build_model(scene, layout="per_face")
-        print("origami mjcf: fold stiffness of the single-flex layout is set after compiling "
-              "and cannot be written in MJCF; exporting the equivalent per_face layout",
-              file=sys.stderr)
-    if not mjcf_exact(built):
-        print("origami mjcf: warning: fold rest angles other than the start shape's cannot be "
-              "written in MJCF; the exported springs rest at the start shape", file=sys.stderr)
-    xml = built.spec.to_xml()
+    built = build_model(scene, layout=args.layout or scene.sim.layout)
     out = Path(args.output)
-    atomic_write_text(out, xml)
+    exact_path = exact_model_path(out)
+    if exact_path == out:
+        from origami.errors import SceneError
+
+        raise SceneError("the MJCF file must not end in .mjb (the exact model goes there)",
+                         key="--output")
+    atomic_write_text(out, built.spec.to_xml())
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp_mjb = Path(tmp) / "model.mjb"
+        mujoco.mj_saveModel(built.model, str(tmp_mjb), None)
+        atomic_write_bytes(exact_path, tmp_mjb.read_bytes())
     m = mujoco.MjModel.from_xml_path(str(out))
+    mujoco.MjModel.from_binary_path(str(exact_path))
     print(f"wrote {out} ({m.nbody} bodies, {m.njnt} joints, {m.nu} actuators, {m.nflex} "
-          f"flexes, {m.ngeom} geoms; layout {built.layout})")
+          f"flexes, {m.ngeom} geoms; layout {built.layout}) and {exact_path}")
+    if mjcf_exact(built):
+        print(f"both are exact: {out} compiles to the model in {exact_path}")
+    else:
+        print(f"exact: {exact_path} (the compiled model, with the {len(built.edit_adr)} "
+              "force-free bending blocks written after compiling; load it with "
+              "mujoco.MjModel.from_binary_path).  Not exact: " + str(out) + " (MJCF cannot "
+              "hold those blocks; compiled, its bending is MuJoCo's own, resting at the "
+              "start shape)")
     return 0
 
 
@@ -140,7 +158,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--animate", action="store_true",
                    help="also write animation.gif (Pillow; else PNG frames)")
     p.set_defaults(func=_cmd_simulate)
-    q = sub.add_parser("mjcf", help="export a scene's MuJoCo model as MJCF XML")
+    q = sub.add_parser("mjcf", help="export a scene's MuJoCo model (MJCF XML + exact .mjb)")
     q.add_argument("scene", nargs="?", help="scene file or built-in name (default main scene)")
     q.add_argument("-o", "--output", required=True, help="XML file to write")
     q.add_argument("--layout", choices=("single", "per_face"), help="flex layout")

@@ -9,16 +9,13 @@ import pytest
 from origami.errors import SceneError
 from origami.pattern.geometry import fold_angles
 from origami.sim.build import (
-    _flap_sign,
-    _stencils,
     build_model,
     derive_options,
-    fold_bending_block,
     mjcf_exact,
     start_positions,
     triangulate_sheet,
 )
-from origami.sim.scene import builtin_scene_path, load_scene
+from origami.sim.scene import FoldSpec, builtin_scene_path, load_scene
 
 SQUARE = {
     "vertices_coords": [[0, 0], [1, 0], [1, 1], [0, 1]],
@@ -78,48 +75,6 @@ def test_pinned_all_and_per_face_layout():
         build_model(scene(contact={"self_collision": "auto"}, sim={"layout": "per_face"}))
 
 
-@pytest.mark.parametrize("seed", range(4))
-def test_fold_block_matches_mujoco_folded_compile(seed):
-    """Our spring coefficients equal MuJoCo's own for a stencil compiled at theta0."""
-    rng = np.random.default_rng(seed)
-    young, nu, t = 1e9, 0.3, 1e-3
-    d_rig = young * t**3 / (12 * (1 - nu**2))
-    length = rng.uniform(0.05, 0.2)
-    a2, h2, a3, h3 = rng.uniform(-0.05, 0.25), rng.uniform(0.03, 0.1), rng.uniform(
-        -0.05, 0.25), rng.uniform(0.03, 0.1)
-    ref = np.array([[0, 0, 0], [length, 0, 0], [a2, h2, 0], [a3, -h3, 0.0]])
-    theta = rng.uniform(-2.8, 2.8)
-    tris = [np.array([[0, 1, 2], [1, 0, 3]]), np.array([[1, 0, 3], [0, 1, 2]]),
-            np.array([[1, 2, 0], [3, 1, 0]]), np.array([[2, 0, 1], [0, 3, 1]])][seed]
-    for sgn in (1, -1):
-        x = ref.copy()
-        x[2] = [a2, h2 * np.cos(sgn * theta), h2 * np.sin(sgn * theta)]
-        if abs(fold_angles(x, tris, np.array([[0, 1]]))[0] - theta) < 1e-9:
-            break
-    spec = mujoco.MjSpec()
-    spec.option.integrator = mujoco.mjtIntegrator.mjINT_DISCRETE
-    for i, p in enumerate(x):
-        body = spec.worldbody.add_body(name=f"v{i}", pos=p.tolist(), mass=1e-3, ipos=[0, 0, 0],
-                                       inertia=[1e-9] * 3)
-        body.add_joint(type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, 1])
-    spec.add_flex(name="F", dim=2, radius=1e-3, vertbody=[f"v{i}" for i in range(4)],
-                  vert=[0.0] * 12, elem=tris.ravel().tolist(), young=young, poisson=nu,
-                  thickness=t, elastic2d=1)
-    m = spec.compile()
-    edges, flaps, adr = _stencils(m, 0)
-    checked = 0
-    for k, ((a, b), (f0, f1)) in enumerate(zip(edges, flaps, strict=True)):
-        if f1 < 0:
-            continue
-        sign = _flap_sign(m.flex_elem.reshape(-1, 3), a, b, f0)
-        k_e = d_rig * length**2 / (length * (h2 + h3) / 2)
-        block = fold_bending_block(ref, [a, b, f0, f1], k_e, theta, sign)
-        np.testing.assert_allclose(block, m.flex_bending[17 * k: 17 * k + 17], rtol=1e-10,
-                                   atol=1e-12 * np.abs(block).max())
-        checked += 1
-    assert checked == 1
-
-
 def test_single_layout_free_fold_is_zeroed_and_panels_kept():
     s = load_scene({"version": 1, "pattern": {"library": "single_crease",
                                               "params": {"width": 0.2, "height": 0.1}}})
@@ -127,11 +82,14 @@ def test_single_layout_free_fold_is_zeroed_and_panels_kept():
     mesh = b.mesh
     assert len(mesh.fold_edges) == 1 and len(mesh.panel_edges) == 2
     blocks = b.model.flex_bending.reshape(-1, 17)
-    assert len(b.edits) == 1
-    adr, block = b.edits[0]
-    assert np.all(blocks[adr] == 0.0) and np.all(block == 0.0)
+    assert len(b.edits) == 3  # every interior edge: the fold and the two face diagonals
     nonzero = [k for k in range(len(blocks)) if np.abs(blocks[k]).max() > 0]
     assert len(nonzero) == 2  # the two face diagonals keep their bending
+    m = b.model
+    fold = [int(a) for a in b.edit_adr
+            if sorted(b.mesh.pattern.edges_vertices[b.mesh.fold_edges[0]].tolist())
+            == sorted(m.flex_edge[a].tolist())]
+    assert len(fold) == 1 and np.all(blocks[fold[0]] == 0.0)  # a free hinge
 
 
 def test_start_shape_from_fold_angles_and_transform():
@@ -156,7 +114,10 @@ def test_derived_timestep_follows_the_stiffest_resolved_element():
 
 
 def test_mjcf_round_trip(tmp_path):
+    """Free folds, per-face layout: no post-compile edits, so the MJCF is the model."""
     s = load_scene(builtin_scene_path())
+    assert not mjcf_exact(build_model(s, layout="per_face"))  # spring folds: edited blocks
+    s = s.replace(folds=FoldSpec(), fold_overrides={})
     b = build_model(s, layout="per_face")
     assert mjcf_exact(b)
     path = tmp_path / "model.xml"
@@ -173,3 +134,27 @@ def test_mjcf_round_trip(tmp_path):
         mujoco.mj_step(m1, d1)
         mujoco.mj_step(m2, d2)
     np.testing.assert_allclose(d2.qpos, d1.qpos, rtol=0, atol=1e-6)
+
+
+def test_self_collision_single_layout():
+    sc = load_scene({"version": 1, "pattern": {"fold": SQUARE, "scale": 0.1},
+                     "contact": {"self_collision": "auto"}, "gravity": [0, 0, 0]})
+    m = build_model(sc).model
+    assert m.flex_selfcollide[0] == mujoco.mjtFlexSelf.mjFLEXSELF_AUTO
+    assert not m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONTACT
+
+
+def test_per_edge_overrides_and_continuum_stiffness():
+    sc = load_scene({"version": 1, "pattern": {"library": "degree4_vertex",
+                                              "params": {"radius": 0.1}},
+                     "material": {"young": 4e9, "thickness": 5e-4, "poisson": 0.25},
+                     "folds": {"default": {"model": "continuum", "width": 1e-3},
+                               "edges": {"1": {"model": "free"},
+                                         "2": {"model": "spring", "stiffness": 0.3,
+                                               "rest_angle": -20}}}})
+    b = build_model(sc)
+    d_rig = 4e9 * 5e-4**3 / (12 * (1 - 0.25**2))
+    expect_k = d_rig * 0.1 / (4 * 1e-3)
+    np.testing.assert_allclose(b.fold_k, [expect_k, 0.0, 0.3, expect_k], rtol=1e-12)
+    assert b.fold_rest[2] == pytest.approx(np.radians(-20))
+    assert b.fold_rest[0] == 0.0  # "initial": the flat start

@@ -13,18 +13,28 @@ from origami.sim.render import rendering_available, write_png
 from origami.sim.run import Simulation
 
 
-def test_mjcf_export_loads_unchanged(tmp_path, capsys):
+def test_mjcf_export_writes_xml_and_the_exact_model(tmp_path, capsys):
+    """The .mjb steps identically to the package's own model; the XML loads."""
     out = tmp_path / "model.xml"
     assert main(["mjcf", "-o", str(out)]) == 0
-    err = capsys.readouterr().err
-    assert "per_face" in err  # the main scene's spring folds need the MJCF-exact layout
-    m = mujoco.MjModel.from_xml_path(str(out))
+    said = capsys.readouterr().out
+    assert f"exact: {tmp_path / 'model.mjb'}" in said and "Not exact" in said
     from origami.sim.build import build_model
     from origami.sim.scene import builtin_scene_path, load_scene
 
-    b = build_model(load_scene(builtin_scene_path()), layout="per_face")
+    b = build_model(load_scene(builtin_scene_path()))
+    m = mujoco.MjModel.from_xml_path(str(out))
     assert (m.nbody, m.njnt, m.nu, m.nflex, m.ngeom, m.neq) == (
         b.model.nbody, b.model.njnt, b.model.nu, b.model.nflex, b.model.ngeom, b.model.neq)
+    exact = mujoco.MjModel.from_binary_path(str(tmp_path / "model.mjb"))
+    np.testing.assert_array_equal(exact.flex_bending, b.model.flex_bending)
+    d1, d2 = mujoco.MjData(b.model), mujoco.MjData(exact)
+    for _ in range(300):
+        d1.ctrl[:] = d2.ctrl[:] = 0.001
+        mujoco.mj_step(b.model, d1)
+        mujoco.mj_step(exact, d2)
+    np.testing.assert_array_equal(d2.qpos, d1.qpos)
+    np.testing.assert_array_equal(d2.qvel, d1.qvel)
 
 
 def test_simulate_cli_json(tmp_path, capsys):

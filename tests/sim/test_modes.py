@@ -101,15 +101,14 @@ def test_springs_remove_the_mechanisms():
     assert free.count == 8 and sprung.count == 6  # only rigid motions remain
 
 
-def test_folded_rest_shape_is_prestressed():
-    """MuJoCo's bending is not force-free at a folded rest shape: zero torque about the fold
-    but self-equilibrated in-plane forces of order k (1 - cos theta0) / h, which the edge
-    constraints carry (strain), so the raw stiffness there is not rotation-invariant."""
+def test_folded_rest_shape_is_force_free():
+    """The package's bending blocks are force-free at a folded rest shape
+    (origami.sim.bending): no torque about the fold and no in-plane force either (MuJoCo's
+    own folded compile had forces of order k (1 - cos theta0) / h there)."""
     import mujoco
 
     from origami.sim.scene import _SQUARE_FOLD
 
-    mags = []
     for ang in (0.0, 30.0, 150.0):
         doc = {"version": 1, "gravity": [0, 0, 0], "pattern": {"fold": _SQUARE_FOLD},
                "shape": {"fold_angles": {"4": ang}},
@@ -118,12 +117,7 @@ def test_folded_rest_shape_is_prestressed():
         b = build_model(load_scene(doc))
         d = mujoco.MjData(b.model)
         mujoco.mj_forward(b.model, d)
-        f = d.qfrc_spring.reshape(-1, 3)
-        assert np.abs(f.sum(axis=0)).max() < 1e-12  # no net force
-        mags.append(np.abs(f).max())
-    assert mags[0] == 0.0
-    assert mags[1] == pytest.approx(1 - np.cos(np.radians(30.0)), rel=1e-6)
-    assert mags[2] == pytest.approx(1 - np.cos(np.radians(150.0)), rel=1e-6)
+        assert np.abs(d.qfrc_spring).max() < 1e-12
 
 
 def test_pinned_vertices_remove_rigid_modes():
