@@ -3,6 +3,11 @@
 Each stage of the package contributes its own sub-commands through a ``register(sub)``
 function in its ``cli`` module; this file only wires them together and turns the
 package's errors into a one-line message and exit status 2 (no traceback).
+
+Only the module of the sub-command being run is imported (:data:`COMMANDS` says which
+module registers which command): ``origami simulate`` does not import the GUI server,
+the studies or the validation cases.  ``origami --help`` (or an unknown command) imports
+them all, to list every command with its own help text.
 """
 
 from __future__ import annotations
@@ -26,14 +31,46 @@ COMMAND_MODULES = (
 )
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser with every available sub-command."""
+#: Sub-command -> the module whose ``register`` adds it.
+COMMANDS = {
+    "info": "origami.pattern.cli",
+    "convert": "origami.pattern.cli",
+    "dof": "origami.kinematics.cli",
+    "branches": "origami.kinematics.cli",
+    "simulate": "origami.sim.cli",
+    "mjcf": "origami.sim.cli",
+    "validate": "origami.validate.cli",
+    "study": "origami.studies.cli",
+    "optimize": "origami.studies.cli",
+    "gui": "origami.gui.cli",
+}
+
+
+def _command_of(argv: list[str]) -> str | None:
+    """The sub-command named in ``argv`` (the first word that is not an option)."""
+    for a in argv:
+        if not a.startswith("-"):
+            return a
+    return None
+
+
+def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
+    """The argument parser: with ``argv`` naming a known command only that command's module
+    is imported; otherwise every available sub-command is added.
+
+    >>> import sys
+    >>> p = build_parser(["info", "miura_ori"])
+    >>> p.parse_args(["info", "miura_ori"]).command, "origami.gui.server" in sys.modules
+    ('info', False)
+    """
     parser = argparse.ArgumentParser(
         prog="origami",
         description="Origami mechanisms: crease patterns, ideal-origami theory, MuJoCo dynamics.",
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for name in COMMAND_MODULES:
+    command = _command_of(argv) if argv is not None else None
+    modules = (COMMANDS[command],) if command in COMMANDS else COMMAND_MODULES
+    for name in modules:
         try:
             module = importlib.import_module(name)
         except ModuleNotFoundError as exc:
@@ -46,7 +83,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Run the CLI; return the exit status (0 ok, 2 bad input or failed run)."""
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(argv)
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help()

@@ -277,6 +277,10 @@ def build_spec(scene: Scene, *, layout: str | None = None):
              "bvh": mujoco.mjtFlexSelf.mjFLEXSELF_BVH,
              "sap": mujoco.mjtFlexSelf.mjFLEXSELF_SAP}[scene.contact.self_collision]
     young_face = mat.young * mat.face_rigidity
+    elastic = mat.in_plane == "elastic"
+    if elastic and layout != "single":
+        raise SceneError("an elastic sheet needs layout 'single' (its face bending is set "
+                         "per edge after compiling)", key="material.in_plane")
     flexes, hinges = [], []
     groups = ([np.arange(len(mesh.triangles))] if layout == "single" else
               [np.flatnonzero(mesh.triangle_face == f)
@@ -285,6 +289,16 @@ def build_spec(scene: Scene, *, layout: str | None = None):
         if len(tids) == 0:
             continue
         name = "sheet" if layout == "single" else f"face{gi}"
+        if elastic:
+            # stretch elasticity instead of edge constraints (MuJoCo rejects both together);
+            # the bending blocks are replaced after compiling, so young/poisson here are the
+            # membrane's (mujoco_stretch_parameters)
+            e_mj, nu_mj = mujoco_stretch_parameters(mat.young, mat.poisson)
+            flexes.append(_add_flex(spec, name, mesh.triangles[tids], names_by_vertex, x0,
+                                    radius, e_mj, mat, sheet_bits, selfc,
+                                    scene.contact.self_collision != "none", csolref, None,
+                                    poisson=nu_mj, elastic2d=3))
+            continue
         flexes.append(_add_flex(spec, name, mesh.triangles[tids], names_by_vertex, x0, radius,
                                 young_face, mat, sheet_bits, selfc,
                                 scene.contact.self_collision != "none", csolref,
@@ -359,6 +373,16 @@ def build_spec(scene: Scene, *, layout: str | None = None):
     return spec, plan
 
 
+def mujoco_stretch_parameters(young: float, poisson: float) -> tuple[float, float]:
+    """MuJoCo flex ``(young, poisson)`` that give a membrane of plane-stress ``(E, nu)``.
+
+    The identity: MuJoCo 4.1.0's flex stretch (``elastic2d`` stretch/both) was measured to
+    be plane stress (a uniaxially stretched strip gives ``E`` and ``nu`` to 1.5e-4 and 6.5e-5,
+    :func:`origami.validate.continuum.strip_stretch`), so nothing needs converting.
+    """
+    return float(young), float(poisson)
+
+
 def _fr(f) -> list:
     f = list(f) + list(DEFAULT_FRICTION[1:])[len(f) - 1:]
     return f[:3]
@@ -371,7 +395,7 @@ def _quat(euler_deg) -> np.ndarray:
 
 
 def _add_flex(spec, name, tris, names_by_vertex, x0, radius, young, mat, bits, selfc, selfon,
-              csolref, edge_solref):
+              csolref, edge_solref, *, poisson=None, elastic2d=1):
     verts = sorted(set(tris.ravel().tolist()))
     local = {v: i for i, v in enumerate(verts)}
     vertbody = [names_by_vertex[v] for v in verts]
@@ -380,8 +404,8 @@ def _add_flex(spec, name, tris, names_by_vertex, x0, radius, young, mat, bits, s
         vert.extend(x0[v].tolist() if body == "world" else [0.0, 0.0, 0.0])
     elem = [local[v] for v in tris.ravel().tolist()]
     fl = spec.add_flex(name=name, dim=2, radius=radius, vertbody=vertbody, vert=vert, elem=elem,
-                       young=young, poisson=mat.poisson, thickness=mat.thickness,
-                       damping=mat.damping, elastic2d=1)
+                       young=young, poisson=mat.poisson if poisson is None else poisson,
+                       thickness=mat.thickness, damping=mat.damping, elastic2d=elastic2d)
     fl.contype, fl.conaffinity = bits
     fl.rgba = [0.93, 0.88, 0.74, 1.0]
     fl.selfcollide = selfc
@@ -481,10 +505,10 @@ def _bending_edits(m: mujoco.MjModel, plan: BuildPlan, flex_ids, hinge_ids, d_fa
         is_fold = fp >= 0
         length2 = np.sum((x0[st[:, 1]] - x0[st[:, 0]]) ** 2, axis=1)
         pr = mesh.pairs[edge]
-        k = np.where(is_fold, plan.fold_k[np.maximum(fp, 0)],
+        k = np.where(is_fold, np.append(plan.fold_k, 0.0)[fp],
                      d_face * length2 / (area[pr[:, 0]] + area[pr[:, 1]]))
         start = fold_angles(x0, t, mesh.pattern.edges_vertices[edge], pr)
-        rest = np.where(is_fold, plan.fold_rest[np.maximum(fp, 0)], start)
+        rest = np.where(is_fold, np.append(plan.fold_rest, 0.0)[fp], start)
         all_adr.append(adr + inner)
         all_st.append(st)
         all_k.append(k)

@@ -40,6 +40,9 @@ key                            meaning (default)
 ``material.face_rigidity``     factor on the face bending stiffness, >= 1 (100: near-rigid
                                faces at no cost with the ``discrete`` integrator, see
                                :data:`DEFAULT_FACE_RIGIDITY`)
+``material.in_plane``          ``inextensible`` (edge-length constraints, default) or
+                               ``elastic`` (MuJoCo flex stretch elasticity from young,
+                               poisson, thickness; see :mod:`origami.sim.build`)
 ``folds.default``              fold model of every fold edge (``{"model": "free"}``)
 ``folds.edges``                ``{"edge": {fold model}}`` per-edge overrides
 fold ``model``                 ``free`` hinge, ``spring`` (E = k (theta - theta0)^2 / 2) or
@@ -267,6 +270,7 @@ class MaterialSpec:
     density: float = 800.0
     damping: float = 0.0
     face_rigidity: float = DEFAULT_FACE_RIGIDITY
+    in_plane: str = "inextensible"
 
     @property
     def bending_rigidity(self) -> float:
@@ -770,7 +774,7 @@ def _index_key(v: _V, k: Any, key: str) -> int:
 
 def _parse_material(v: _V, m: Any) -> MaterialSpec:
     m = v.mapping(m, "material", ("young", "poisson", "thickness", "density", "damping",
-                                  "face_rigidity"))
+                                  "face_rigidity", "in_plane"))
     d = MaterialSpec()
     return MaterialSpec(
         young=v.number(m.get("young", d.young), "material.young", 0.0, 1e13, lo_open=True),
@@ -783,6 +787,8 @@ def _parse_material(v: _V, m: Any) -> MaterialSpec:
         damping=v.number(m.get("damping", d.damping), "material.damping", 0.0),
         face_rigidity=v.number(m.get("face_rigidity", d.face_rigidity),
                                "material.face_rigidity", 1.0, 1e6),
+        in_plane=v.choice(m.get("in_plane", d.in_plane), "material.in_plane",
+                          ("inextensible", "elastic")),
     )
 
 

@@ -16,10 +16,11 @@
 
   ``dt = min(cap, 0.25 / omega_servo, FOLD_RAD_PER_STEP / omega_fold, duration / 50)``,
   rounded down to 1, 2 or 5 x 10^n.  The servos are critically damped, so resolving their
-  time scale is enough.  Fold springs: the ``discrete`` integrator takes the bending blocks
-  (:mod:`origami.sim.bending`) implicitly, so they limit accuracy, not stability; an
-  oscillating fold spring is damped numerically by about ``pi omega dt`` of its amplitude per
-  period, hence :data:`FOLD_RAD_PER_STEP`.  With ``discrete`` face bending is not resolved
+  time scale is enough.  Fold springs: the ``discrete`` integrator takes the force-free
+  bending blocks (:mod:`origami.sim.bending`) implicitly and was measured stable far past
+  ``omega dt = 1`` (:data:`FOLD_RAD_PER_STEP`); a freely oscillating spring is then damped
+  numerically (about ``pi omega dt`` of its amplitude per period at small ``omega dt``), so
+  set ``sim.timestep`` to resolve free oscillations.  With ``discrete`` face bending is not resolved
   (it is stable for it).  The explicit integrators must resolve it: ``dt <= 0.5 c /
   omega_max`` with ``c`` the integrator's stability limit for an undamped oscillator
   (semi-implicit Euler 2, RK4 2 sqrt(2)) and ``omega_max`` a Gershgorin bound on the
@@ -78,8 +79,13 @@ EDGE_TIMECONST = {"discrete": 0.5, "euler": 2.0, "rk4": 2.0}
 _EXPLICIT_LIMIT = {"euler": 2.0, "rk4": 2.0 * math.sqrt(2.0)}
 #: Upper bound on the derived step, s.
 ACCURACY_CAP = 2e-3
-#: omega * dt of the fastest fold spring (accuracy: numerical damping ~ pi omega dt / period).
-FOLD_RAD_PER_STEP = 0.05
+#: omega * dt of the fastest fold spring, per integrator.  ``discrete``: 1, from the measured
+#: stability limit (``benchmarks/bench_sim.py`` stable-dt table: folded Miura sheets of 100
+#: and 441 vertices, falling and landing on the ground, stable at every step up to 50 ms,
+#: i.e. omega dt up to 15, with the force-free blocks; fold angles within 0.06 degree of the
+#: rigid Miura at omega dt ~ 1-3).  The explicit integrators: 0.05 (an oscillating spring is
+#: damped numerically by ~ pi omega dt per period, and their stability needs resolution).
+FOLD_RAD_PER_STEP = {"discrete": 1.0, "euler": 0.05, "rk4": 0.05}
 #: omega * dt of the fastest servo (critically damped: resolving its time scale suffices).
 SERVO_RAD_PER_STEP = 0.25
 #: Most steps a derived (or given) timestep may need for ``sim.duration``.
@@ -275,9 +281,9 @@ def derive_options(scene: Scene, mesh: SheetMesh | None = None,
     if w_fold > 0:
         omegas["fold springs"] = w_fold
         keys["fold springs"] = "folds"
-    limits = {r: (FOLD_RAD_PER_STEP if r == "fold springs" else SERVO_RAD_PER_STEP) / w
-              for r, w in omegas.items() if w > 0}
     integ = scene.sim.integrator
+    limits = {r: (FOLD_RAD_PER_STEP[integ] if r == "fold springs" else SERVO_RAD_PER_STEP) / w
+              for r, w in omegas.items() if w > 0}
     if integ in _EXPLICIT_LIMIT:
         w_stiff = stiffness_omega(scene, mesh, masses, moving, k_edges)
         if w_stiff > 0:

@@ -158,3 +158,18 @@ def test_per_edge_overrides_and_continuum_stiffness():
     np.testing.assert_allclose(b.fold_k, [expect_k, 0.0, 0.3, expect_k], rtol=1e-12)
     assert b.fold_rest[2] == pytest.approx(np.radians(-20))
     assert b.fold_rest[0] == 0.0  # "initial": the flat start
+
+
+def test_elastic_sheet_uses_flex_stretch_instead_of_edge_constraints():
+    el = scene(material={"in_plane": "elastic", "young": 1e7},
+               folds={"default": {"model": "spring", "stiffness": 1e-3}})
+    b = build_model(el)
+    m = b.model
+    assert m.neq == 0  # no <equality><flex>: MuJoCo refuses it together with stretch
+    assert m.flex_stiffness.size and np.abs(m.flex_stiffness).max() > 0
+    assert np.abs(m.flex_bending).max() > 0  # the fold spring: the package's block
+    assert build_model(scene()).model.neq == 1
+    with pytest.raises(SceneError, match="material.in_plane: an elastic sheet needs layout"):
+        build_model(scene(material={"in_plane": "elastic"}, sim={"layout": "per_face"}))
+    with pytest.raises(SceneError, match="material.in_plane: must be one of"):
+        scene(material={"in_plane": "rubber"})

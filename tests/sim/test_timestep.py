@@ -3,6 +3,7 @@ the refused implicit integrators, refined meshes, face rigidity, the step-count 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import mujoco
@@ -145,3 +146,53 @@ def test_default_face_rigidity_is_near_rigid():
         derive_options(soft)["timestep"])
     res = simulate(miura(face_rigidity=DEFAULT_FACE_RIGIDITY, duration=0.1))
     assert res.summary["max_face_flatness_deg"] < 0.5
+
+
+def _landing_miura(m=4, dt=None):
+    a = 0.2 / m
+    doc = {"version": 1, "pattern": {"library": "miura_ori", "params": {
+        "m": m, "n": m, "a": a, "b": a, "sector_angle": 60.0, "fold_angle": 60.0}},
+        "shape": {"offset": [0, 0, 0.05]},
+        "material": {"young": 3e9, "thickness": 3e-4, "density": 800, "face_rigidity": 10},
+        "folds": {"default": {"model": "spring", "stiffness": 1e-4 * a / 0.02}},
+        "ground": {"height": 0.0}, "sim": {"duration": 0.3, "record": ["fold_angles"]}}
+    if dt is not None:
+        doc["sim"]["timestep"] = dt
+    return load_scene(doc)
+
+
+def test_derived_fold_spring_step_has_the_measured_stability_margin():
+    """The discrete rule omega dt <= 1 (FOLD_RAD_PER_STEP) rests on the stable-dt table: a
+    folded Miura with springs landing on the ground runs stable at 10x the derived step,
+    and at the derived step its fold angles stay on the rigid Miura."""
+    from origami.kinematics.miura import miura_edge_fold_angles
+    from origami.pattern import library
+
+    sc = _landing_miura()
+    o = derive_options(sc)
+    assert o.reason in ("fold springs", "accuracy cap 2 ms")
+    assert o.omega * o.timestep <= 1.0 + 1e-12
+    for dt in (o.timestep, 10 * o.timestep):
+        res = simulate(sc.replace(sim={"timestep": dt}))  # raises when unstable
+        assert np.isfinite(res["fold_angles"]).all()
+    res = simulate(sc)
+    b = build_model(sc)
+    flat = library.miura_ori(4, 4, a=0.05, b=0.05, sector_angle=60.0, folded=False)
+    src = b.mesh.source_edge[b.fold_edges]
+    got = res["fold_angles"][-1]
+    ths = np.linspace(0.3, 1.3, 2001)
+    errs = [np.abs(miura_edge_fold_angles(flat, math.radians(60), t)[src] - got).max()
+            for t in ths]
+    assert math.degrees(min(errs)) < 0.05
+
+
+def test_a_step_needing_more_than_1e8_steps_is_refused_naming_the_parameter():
+    sc = degree4(duration=1.0)
+    stiff = sc.replace(actuators=(dataclasses.replace(sc.actuators[0], kp=1e15),))
+    with pytest.raises(SceneError, match=r"actuators\[0\]\.kp: the step .* needs .* steps "
+                                         r"for sim.duration 1 s, more than 1e\+08; lower "
+                                         r"actuators\[0\]\.kp"):
+        derive_options(stiff)
+    with pytest.raises(SceneError, match=r"sim.timestep: .*raise sim.timestep"):
+        derive_options(sc.replace(sim={"timestep": 1e-9}))
+    assert derive_options(sc.replace(sim={"timestep": 1e-8})).timestep == 1e-8  # 1e8 steps
