@@ -143,7 +143,8 @@ def triangulate_sheet(cp: CreasePattern, *, max_area: float | None = None,
     # triangles sharing an edge across different faces count as a fold even when unassigned
     cross_face = interior & (parent[np.maximum(pairs[:, 0], 0)] != parent[np.maximum(
         pairs[:, 1], 0)])
-    fold |= cross_face & ~np.isin(tcp.edges_assignment, ("B", "C"))
+    # ... except J ("join", FOLD: an edge between faces that is not a crease): a panel edge
+    fold |= cross_face & ~np.isin(tcp.edges_assignment, ("B", "C", "J"))
     panel = interior & ~fold
     # source edges of the original pattern (by vertex pair)
     if "origami:edges_parent" in tcp.metadata:

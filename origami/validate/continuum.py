@@ -35,6 +35,9 @@ import numpy as np
 
 __all__ = [
     "convergence_table",
+    "cylinder_energy_ratio",
+    "navier_deflection",
+    "plate_navier",
     "plate_strip",
     "static_equilibrium",
     "strip_fold",
@@ -44,7 +47,8 @@ __all__ = [
 
 def strip_fold(length: float, width: float, nx: int, ny: int) -> dict:
     """A structured triangulated strip as an inline FOLD (``nx x ny`` cells, two triangles
-    each, diagonals alternating so the mesh has no preferred shear direction).
+    each, diagonals alternating so the mesh has no preferred shear direction); interior
+    edges are ``J`` (joins between faces, not creases: they bend with the sheet's ``D``).
 
     >>> f = strip_fold(1.0, 0.5, 2, 1)
     >>> len(f["vertices_coords"]), len(f["faces_vertices"])
@@ -71,7 +75,7 @@ def strip_fold(length: float, width: float, nx: int, ny: int) -> dict:
             edges[e] = edges.get(e, 0) + 1
     ev = sorted(edges)
     return {"vertices_coords": verts, "edges_vertices": [list(e) for e in ev],
-            "edges_assignment": ["B" if edges[e] == 1 else "F" for e in ev],
+            "edges_assignment": ["B" if edges[e] == 1 else "J" for e in ev],
             "faces_vertices": faces}
 
 
@@ -235,8 +239,101 @@ def plate_strip(n: int, *, length: float = 0.1, width: float = 0.02, young: floa
             "error": amp - 1.0}
 
 
+def cylinder_energy_ratio(nx: int, ny: int, axis: int = 0, *, length: float = 0.1,
+                          width: float = 0.02) -> float:
+    """Bending energy of the strip mesh wrapped on a cylinder, over ``D kappa^2 A / 2``.
+
+    The package's panel blocks at flat rest are MuJoCo's cotangent blocks (hinge stiffness
+    ``D |e|^2 / (A1 + A2)``, energy ``k (1 - cos theta)``), so this is their energy for a
+    uniform curvature along ``axis`` (0: about y, 1: about x), with ``D = kappa = 1``.
+    Boundary edges carry no bending, so the ratio is below 1 by the half cells along the
+    two boundary lines the curvature crosses: ``1 - 1/nx`` (``1 - 1/ny`` for axis 1).
+
+    >>> round(cylinder_energy_ratio(20, 4), 4)
+    0.95
+    """
+    from origami.pattern.geometry import edge_triangle_pairs, fold_angles
+
+    f = strip_fold(length, width, nx, ny)
+    x2 = np.array(f["vertices_coords"])
+    tri = np.array(f["faces_vertices"])
+    ev = np.array(f["edges_vertices"])
+    e1, e2 = x2[tri[:, 1]] - x2[tri[:, 0]], x2[tri[:, 2]] - x2[tri[:, 0]]
+    cross = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+    tri[cross < 0] = tri[cross < 0][:, [0, 2, 1]]
+    area = 0.5 * np.abs(cross)
+    x = np.column_stack([x2, np.zeros(len(x2))])
+    s = x2[:, axis]
+    x[:, axis], x[:, 2] = np.sin(s), 1.0 - np.cos(s)  # radius 1: kappa = 1
+    pairs = edge_triangle_pairs(tri, ev)
+    inner = (pairs >= 0).all(axis=1)
+    theta = fold_angles(x, tri, ev[inner], pairs[inner])
+    l2 = np.sum((x2[ev[inner, 1]] - x2[ev[inner, 0]]) ** 2, axis=1)
+    k = l2 / (area[pairs[inner, 0]] + area[pairs[inner, 1]])
+    return float(np.sum(k * (1 - np.cos(theta))) / (0.5 * length * width))
+
+
+def navier_deflection(x: np.ndarray, y: np.ndarray, a: float, b: float, q: float,
+                      d_plate: float, terms: int = 99) -> np.ndarray:
+    """Navier series of a plate ``a x b`` simply supported on all edges, uniform load ``q``.
+
+    ``w = sum_{m,n odd} 16 q / (pi^6 D m n (m^2/a^2 + n^2/b^2)^2) sin(m pi x/a) sin(n pi y/b)``
+
+    >>> w = navier_deflection(np.array([0.5]), np.array([0.5]), 1.0, 1.0, 1.0, 1.0)
+    >>> round(float(w[0]), 5)  # Timoshenko: 0.00406 q a^4 / D for the square
+    0.00406
+    """
+    w = np.zeros(np.broadcast(x, y).shape)
+    for m in range(1, terms + 1, 2):
+        for n in range(1, terms + 1, 2):
+            c = 16 * q / (np.pi**6 * d_plate * m * n * (m**2 / a**2 + n**2 / b**2) ** 2)
+            w = w + c * np.sin(m * np.pi * x / a) * np.sin(n * np.pi * y / b)
+    return w
+
+
+def plate_navier(n: int, *, side: float = 0.1, young: float = 1e10, poisson: float = 0.3,
+                 thickness: float = 5e-4, density: float = 1000.0,
+                 gravity: float = 9.81) -> dict:
+    """A square plate simply supported on all four edges under its own weight, on an
+    ``n x n``-cell structured mesh, against the Navier series with ``D``.
+
+    With ``w = 0`` on the whole boundary the Gaussian-curvature term of the plate energy
+    integrates to zero, so this case measures ``D`` alone (unlike :func:`plate_strip`,
+    whose free edges also test that term).
+    """
+    from origami.sim.build import build_model
+    from origami.sim.scene import load_scene
+
+    fold = strip_fold(side, side, n, n)
+    x = np.array(fold["vertices_coords"])
+    edge = np.flatnonzero(np.isclose(x[:, 0], 0.0) | np.isclose(x[:, 0], side)
+                          | np.isclose(x[:, 1], 0.0) | np.isclose(x[:, 1], side))
+    anchor, other = 0, n  # (0, 0) and (side, 0)
+    joints = [{"vertices": [int(v) for v in edge if v not in (anchor, other)], "type": "slide",
+               "axes": "xy"},
+              {"vertex": anchor, "type": "pinned"},
+              {"vertex": other, "type": "slide", "axes": "x"}]
+    doc = _scene(fold, young, poisson, thickness, joints)
+    doc["material"]["density"] = density
+    built = build_model(load_scene(doc))
+    load = np.zeros(built.model.nv)
+    for v, dofs in enumerate(built.vertex_qpos):
+        for adr, ax in dofs:
+            load[adr] -= built.masses[v] * gravity * ax[2]
+    q = static_equilibrium(built, load)
+    p = _positions(built, q)
+    got = -(p[:, 2] - built.start[:, 2])
+    d_plate = young * thickness**3 / (12 * (1 - poisson**2))
+    theory = navier_deflection(built.start[:, 0], built.start[:, 1], side, side,
+                               density * gravity * thickness, d_plate)
+    centre = int(np.argmin(np.hypot(x[:, 0] - side / 2, x[:, 1] - side / 2)))
+    return {"case": "plate_navier", "n": n, "vertices": len(x),
+            "centre_deflection": float(got[centre]), "theory_centre": float(theory[centre]),
+            "error": float(got[centre] / theory[centre]) - 1.0}
+
+
 def convergence_table(ns=(2, 4, 8)) -> list[dict]:
     """Both cases at increasing refinement (rows of :func:`strip_stretch`/:func:`plate_strip`)."""
     rows = [strip_stretch(n) for n in ns]
-    rows += [plate_strip(n) for n in ns]
+    rows += [plate_navier(2 * n) for n in ns]
     return rows
