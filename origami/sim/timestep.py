@@ -18,9 +18,8 @@
   rounded down to 1, 2 or 5 x 10^n.  The servos are critically damped, so resolving their
   time scale is enough.  Fold springs: the ``discrete`` integrator takes the force-free
   bending blocks (:mod:`origami.sim.bending`) implicitly and was measured stable far past
-  ``omega dt = 1`` (:data:`FOLD_RAD_PER_STEP`); a freely oscillating spring is then damped
-  numerically (about ``pi omega dt`` of its amplitude per period at small ``omega dt``), so
-  set ``sim.timestep`` to resolve free oscillations.  With ``discrete`` face bending is not resolved
+  ``omega dt = 1``; the rule :data:`FOLD_RAD_PER_STEP` is an accuracy rule (see there for
+  the evidence).  With ``discrete`` face bending is not resolved
   (it is stable for it).  The explicit integrators must resolve it: ``dt <= 0.5 c /
   omega_max`` with ``c`` the integrator's stability limit for an undamped oscillator
   (semi-implicit Euler 2, RK4 2 sqrt(2)) and ``omega_max`` a Gershgorin bound on the
@@ -79,13 +78,16 @@ EDGE_TIMECONST = {"discrete": 0.5, "euler": 2.0, "rk4": 2.0}
 _EXPLICIT_LIMIT = {"euler": 2.0, "rk4": 2.0 * math.sqrt(2.0)}
 #: Upper bound on the derived step, s.
 ACCURACY_CAP = 2e-3
-#: omega * dt of the fastest fold spring, per integrator.  ``discrete``: 1, from the measured
-#: stability limit (``benchmarks/bench_sim.py`` stable-dt table: folded Miura sheets of 100
-#: and 441 vertices, falling and landing on the ground, stable at every step up to 50 ms,
-#: i.e. omega dt up to 15, with the force-free blocks; fold angles within 0.06 degree of the
-#: rigid Miura at omega dt ~ 1-3).  The explicit integrators: 0.05 (an oscillating spring is
-#: damped numerically by ~ pi omega dt per period, and their stability needs resolution).
-FOLD_RAD_PER_STEP = {"discrete": 1.0, "euler": 0.05, "rk4": 0.05}
+#: omega * dt of the fastest fold spring, per integrator: 0.05, an accuracy rule, not a
+#: stability limit.  With the force-free blocks the ``discrete`` integrator was measured
+#: stable at every step tried up to 50 ms on folded Miura sheets of 100, 441 and 1024
+#: vertices, falling and landing on the ground (omega dt up to 15-30, stable-dt table of
+#: ``benchmarks/bench_sim.py``), so stability does not bound it.  But at omega dt = 1 the
+#: servo-driven validation cases lose accuracy (``degree4_flat_b0``: 0.76 degree against
+#: the 0.5 degree tolerance), and a freely oscillating spring is damped numerically by
+#: ~ pi omega dt per period; hence 0.05 (~15 % per period).  Set ``sim.timestep`` for speed:
+#: the stable-dt table shows the error that buys.
+FOLD_RAD_PER_STEP = {"discrete": 0.05, "euler": 0.05, "rk4": 0.05}
 #: omega * dt of the fastest servo (critically damped: resolving its time scale suffices).
 SERVO_RAD_PER_STEP = 0.25
 #: Most steps a derived (or given) timestep may need for ``sim.duration``.

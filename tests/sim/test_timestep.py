@@ -162,17 +162,18 @@ def _landing_miura(m=4, dt=None):
 
 
 def test_derived_fold_spring_step_has_the_measured_stability_margin():
-    """The discrete rule omega dt <= 1 (FOLD_RAD_PER_STEP) rests on the stable-dt table: a
-    folded Miura with springs landing on the ground runs stable at 10x the derived step,
-    and at the derived step its fold angles stay on the rigid Miura."""
+    """The stable-dt table's evidence: the fold-spring rule (omega dt = 0.05) is accuracy,
+    not stability -- a folded Miura with springs landing on the ground runs stable at 100x
+    the derived step (omega dt = 5), and at the derived step its fold angles stay on the
+    rigid Miura."""
     from origami.kinematics.miura import miura_edge_fold_angles
     from origami.pattern import library
 
     sc = _landing_miura()
     o = derive_options(sc)
     assert o.reason in ("fold springs", "accuracy cap 2 ms")
-    assert o.omega * o.timestep <= 1.0 + 1e-12
-    for dt in (o.timestep, 10 * o.timestep):
+    assert o.omega * o.timestep <= 0.05 + 1e-12
+    for dt in (o.timestep, 100 * o.timestep):
         res = simulate(sc.replace(sim={"timestep": dt}))  # raises when unstable
         assert np.isfinite(res["fold_angles"]).all()
     res = simulate(sc)
