@@ -106,6 +106,7 @@ __all__ = [
     "build_spec",
     "derive_options",
     "fold_bending_block",
+    "fold_drive",
     "mjcf_exact",
     "rest_force",
     "start_positions",
@@ -457,7 +458,9 @@ def build_model(scene: Scene, *, layout: str | None = None) -> BuiltModel:
     flex_ids = np.array([f.id for f in plan.flexes], dtype=np.int64)
     hinge_ids = np.array([f.id for f in plan.hinges], dtype=np.int64)
     d_face = scene.material.bending_rigidity * scene.material.face_rigidity
-    adr, blocks = _bending_edits(m, plan, flex_ids, hinge_ids, d_face)
+    # an elastic sheet's flex carries the membrane's E: its panel blocks are replaced too
+    ed = _bending_edits(m, plan, flex_ids, hinge_ids, d_face,
+                        panels=scene.material.in_plane == "elastic")
     x0 = plan.start
     ev = mesh.pattern.edges_vertices
     built = BuiltModel(
@@ -470,19 +473,24 @@ def build_model(scene: Scene, *, layout: str | None = None) -> BuiltModel:
         object_body={k: b.id for k, b in plan.object_bodies.items()},
         object_geom={k: g.id for k, g in plan.object_geoms.items()},
         ground_geom=-1 if plan.ground is None else plan.ground.id,
-        options=plan.options, edit_adr=adr, edit_blocks=blocks, layout=plan.layout,
+        options=plan.options, edit_adr=ed.adr, edit_blocks=ed.blocks, edit_edge=ed.edge,
+        edit_stencil=ed.stencil, edit_side=ed.side, edit_k=ed.k, layout=plan.layout,
     )
     built.apply_edits()
     return built
 
 
-def _bending_edits(m: mujoco.MjModel, plan: BuildPlan, flex_ids, hinge_ids, d_face: float):
+def _bending_edits(m: mujoco.MjModel, plan: BuildPlan, flex_ids, hinge_ids, d_face: float,
+                   panels: bool = False):
     """Force-free bending blocks (flex edge addresses, (n, 17)) to write after compiling.
 
-    Single layout: every interior edge of the sheet flex (fold edges: the fold's stiffness
-    and rest angle; panel edges: the face's bending stiffness at the start dihedral).
-    Per-face layout: the hinge flexes of spring folds (the face flexes are planar at the
-    start, where MuJoCo's own blocks are already force-free).
+    Single layout: every fold edge of the sheet flex (its stiffness and rest angle).  Panel
+    edges keep MuJoCo's own blocks, compiled at the start shape, where the faces are planar
+    and those blocks are force-free already (MuJoCo's flat cotangent block; replacing them
+    by the SVD construction lost accuracy on sliver faces: the extreme case ``sliver_5``
+    went from 1.34 to 3.61 degrees); ``panels=True`` replaces them too (the face's
+    stiffness ``D_face |e|^2 / (A1 + A2)`` at its start dihedral).  Per-face layout: the
+    hinge flexes of spring folds.
     """
     mesh, x0 = plan.mesh, plan.start
     fold_pos = np.full(len(mesh.pattern.edges_vertices), -1, dtype=np.int64)
@@ -495,7 +503,7 @@ def _bending_edits(m: mujoco.MjModel, plan: BuildPlan, flex_ids, hinge_ids, d_fa
     t = mesh.triangles
     area = 0.5 * np.linalg.norm(np.cross(x0[t[:, 1]] - x0[t[:, 0]], x0[t[:, 2]] - x0[t[:, 0]]),
                                 axis=1)
-    all_adr, all_st, all_k, all_rest, all_side = [], [], [], [], []
+    all_adr, all_st, all_k, all_rest, all_side, all_edge = [], [], [], [], [], []
     for f, tris in targets:
         adr, num = int(m.flex_edgeadr[f]), int(m.flex_edgenum[f])
         local = np.unique(tris.ravel())  # a flex's local vertices: its sorted list (_add_flex)
@@ -503,6 +511,11 @@ def _bending_edits(m: mujoco.MjModel, plan: BuildPlan, flex_ids, hinge_ids, d_fa
                                                m.flex_edgeflap[adr: adr + num], local)
         fp = fold_pos[edge]
         is_fold = fp >= 0
+        if not panels:
+            keep = is_fold
+            inner, st, edge, side, fp = (inner[keep], st[keep], edge[keep], side[keep],
+                                         fp[keep])
+            is_fold = fp >= 0
         length2 = np.sum((x0[st[:, 1]] - x0[st[:, 0]]) ** 2, axis=1)
         pr = mesh.pairs[edge]
         k = np.where(is_fold, np.append(plan.fold_k, 0.0)[fp],
@@ -514,11 +527,73 @@ def _bending_edits(m: mujoco.MjModel, plan: BuildPlan, flex_ids, hinge_ids, d_fa
         all_k.append(k)
         all_rest.append(rest)
         all_side.append(side)
+        all_edge.append(edge)
     if not all_adr:
-        return np.zeros(0, dtype=np.int64), np.zeros((0, 17))
-    st = np.concatenate(all_st)
-    rest_x = rest_stencils(x0[st], np.concatenate(all_side), np.concatenate(all_rest))
-    return np.concatenate(all_adr), force_free_blocks(rest_x, np.concatenate(all_k))
+        return _Edits(np.zeros(0, dtype=np.int64), np.zeros((0, 17)),
+                      np.zeros(0, dtype=np.int64), np.zeros((0, 4, 3)), np.zeros(0, bool),
+                      np.zeros(0))
+    st = x0[np.concatenate(all_st)]
+    side, k = np.concatenate(all_side), np.concatenate(all_k)
+    rest_x = rest_stencils(st, side, np.concatenate(all_rest))
+    return _Edits(np.concatenate(all_adr), force_free_blocks(rest_x, k),
+                  np.concatenate(all_edge), st, side, k)
+
+
+@dataclasses.dataclass(frozen=True)
+class _Edits:
+    adr: np.ndarray
+    blocks: np.ndarray
+    edge: np.ndarray
+    stencil: np.ndarray
+    side: np.ndarray
+    k: np.ndarray
+
+
+def fold_drive(built: BuiltModel, pattern_edges):
+    """A function ``set_rest(model, rest)`` that moves the rest angles of fold springs.
+
+    Parameters
+    ----------
+    built : BuiltModel
+    pattern_edges : sequence of int
+        Pattern edges whose springs are driven (every mesh piece of each).
+
+    Returns
+    -------
+    callable
+        ``set_rest(model, rest)`` writes, for each driven edge, the force-free block
+        (:func:`origami.sim.bending.force_free_blocks`) of its spring at rest angle
+        ``rest[i]`` (radians) into ``model.flex_bending`` (a drive that moves the rest
+        angle leaves no in-plane force at the moving rest, unlike a cos/sin blend of two
+        blocks, which is force-free only at its two ends).
+
+    Examples
+    --------
+    >>> from origami.sim.scene import load_scene, _SQUARE_FOLD
+    >>> b = build_model(load_scene({"version": 1, "pattern": {"fold": _SQUARE_FOLD},
+    ...     "folds": {"default": {"model": "spring", "stiffness": 1.0}}}))
+    >>> set_rest = fold_drive(b, [4])
+    >>> set_rest(b.model, [0.5]); rest_force(b) > 0
+    True
+    """
+    src = built.mesh.source_edge[built.edit_edge]
+    groups = []
+    for e in pattern_edges:
+        sel = np.flatnonzero(src == int(e))
+        if not len(sel):
+            raise SceneError(f"edge {int(e)} has no fold spring to drive (a spring fold "
+                             "between two triangles is needed)", key="folds")
+        groups.append(sel)
+
+    def set_rest(model: mujoco.MjModel, rest) -> None:
+        sel = np.concatenate(groups)
+        r = np.concatenate([np.full(len(g), float(a)) for g, a in zip(groups, rest,
+                                                                      strict=True)])
+        x = rest_stencils(built.edit_stencil[sel], built.edit_side[sel], r)
+        bend = model.flex_bending.reshape(-1, 17)
+        bend[built.edit_adr[sel]] = force_free_blocks(x, built.edit_k[sel])
+
+    return set_rest
 
 
 # ----------------------------------------------------------------------------- built model
@@ -559,6 +634,14 @@ class BuiltModel:
         Flex edge addresses whose bending coefficients are written after compiling.
     edit_blocks : (n, 17) float
         The coefficients (not expressible in MJCF).
+    edit_edge : (n,) int
+        Mesh edge of each edited block.
+    edit_stencil : (n, 4, 3) float
+        Start positions of each edited stencil (MuJoCo's vertex order).
+    edit_side : (n,) bool
+        Orientation of each stencil (:func:`origami.sim.bending.rest_stencils`).
+    edit_k : (n,) float
+        Hinge stiffness of each edited block.
     layout : str
     """
 
@@ -584,6 +667,10 @@ class BuiltModel:
     options: DerivedOptions
     edit_adr: np.ndarray
     edit_blocks: np.ndarray
+    edit_edge: np.ndarray
+    edit_stencil: np.ndarray
+    edit_side: np.ndarray
+    edit_k: np.ndarray
     layout: str
 
     @property

@@ -94,7 +94,13 @@ import numpy as np
 from origami.errors import KinematicsError, OrigamiError, SceneError, SimulationError
 from origami.kinematics.counting import dof_report
 from origami.pattern import library
-from origami.sim.build import build_model, derive_options, triangulate_sheet, vertex_masses
+from origami.sim.build import (
+    build_model,
+    derive_options,
+    fold_drive,
+    triangulate_sheet,
+    vertex_masses,
+)
 from origami.sim.modes import soft_modes
 from origami.sim.run import Simulation
 from origami.sim.scene import load_scene
@@ -506,7 +512,7 @@ def _run_motion(mo: _Motion, st: Settings, *, tolerance: float | None, kind: str
                         tolerance_deg=tolerance, settings=st.to_dict(), theory=theory)
     built = build_model(load_scene(doc_for({})))
     _tune_model(built.model, st)
-    blocks = _bending_blocks(doc_for, mo.driven, built.model)
+    drive = fold_drive(built, mo.driven)  # force-free at every rest angle
     sim = Simulation(built)
     m = sim.model
     lookup = _edge_lookup(built)
@@ -517,9 +523,7 @@ def _run_motion(mo: _Motion, st: Settings, *, tolerance: float | None, kind: str
         raise SimulationError(f"edge {exc.args[0]} is not a fold of the built sheet") from None
 
     def set_drive(s: float) -> None:
-        rest = mo.schedule(_smooth(s))
-        for (adr, bc, bs), r in zip(blocks, rest, strict=True):
-            m.flex_bending[adr] = math.cos(r) * bc + math.sin(r) * bs
+        drive(m, mo.schedule(_smooth(s)))
 
     set_drive(0.0)
     dt = sim.timestep

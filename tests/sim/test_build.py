@@ -82,7 +82,7 @@ def test_single_layout_free_fold_is_zeroed_and_panels_kept():
     mesh = b.mesh
     assert len(mesh.fold_edges) == 1 and len(mesh.panel_edges) == 2
     blocks = b.model.flex_bending.reshape(-1, 17)
-    assert len(b.edits) == 3  # every interior edge: the fold and the two face diagonals
+    assert len(b.edits) == 1  # the fold; the face diagonals keep MuJoCo's (flat) blocks
     nonzero = [k for k in range(len(blocks)) if np.abs(blocks[k]).max() > 0]
     assert len(nonzero) == 2  # the two face diagonals keep their bending
     m = b.model
