@@ -58,17 +58,16 @@ import numpy as np
 
 from origami.errors import SimulationError
 from origami.kinematics.counting import dof_report
-from origami.sim.build import build_model, derive_options, fold_bending_block, triangulate_sheet
+from origami.sim.build import build_model, derive_options, fold_drive, triangulate_sheet
 from origami.sim.build import vertex_masses as _vertex_masses
 from origami.sim.modes import soft_modes
 from origami.sim.run import Simulation
 from origami.sim.scene import MaterialSpec, load_scene
-from origami.tolerances import GEOMETRY_RTOL
 from origami.validate.compare import angle_errors
 from origami.validate.result import CaseResult
 from origami.validate.settings import Settings, apply_scene_overrides
 
-__all__ = ["Motion", "drive_blocks", "modes_for", "run_motion", "scene_doc", "sheet_scale",
+__all__ = ["Motion", "modes_for", "run_motion", "scene_doc", "sheet_scale",
            "smooth", "tune_model"]
 
 
@@ -217,95 +216,6 @@ def calibrate(k: float, doc_for_k: Callable, omega: float, mesh=None) -> float:
     return float(k * (omega / got) ** 2)
 
 
-def _flex_stencils(built) -> dict:
-    """``{(v0, v1) sorted: (flex edge address, [v0, v1, flap0, flap1], sign)}`` of the
-    interior edges of the sheet's flexes (global vertex ids; ``sign`` +1 when flap0's
-    triangle lists v0 -> v1 counter-clockwise).  A flex's local vertex order is its sorted
-    vertex list (as the builder writes it)."""
-    m = built.model
-    out = {}
-    for f in [*map(int, built.flex_ids), *map(int, built.hinge_flex_ids)]:
-        vnum = int(m.flex_vertnum[f])
-        dadr, nel = int(m.flex_elemdataadr[f]), int(m.flex_elemnum[f])
-        elem = np.asarray(m.flex_elem[dadr: dadr + 3 * nel]).reshape(-1, 3)
-        eadr, enum_ = int(m.flex_edgeadr[f]), int(m.flex_edgenum[f])
-        edges = np.asarray(m.flex_edge[eadr: eadr + enum_])
-        flaps = np.asarray(m.flex_edgeflap[eadr: eadr + enum_])
-        glob = _flex_vertices(built, f, vnum)
-        for k, ((a, b), (f0, f1)) in enumerate(zip(edges.tolist(), flaps.tolist(),
-                                                   strict=True)):
-            if f1 < 0:
-                continue
-            row = elem[(elem == a).any(axis=1) & (elem == b).any(axis=1)
-                       & (elem == f0).any(axis=1)]
-            if len(row) != 1:
-                raise SimulationError(f"internal: flex {f} edge {k}: no unique triangle "
-                                      f"({a}, {b}, {f0})")
-            t = row[0].tolist()
-            sign = 1 if t[(t.index(a) + 1) % 3] == b else -1
-            st = [int(glob[q]) for q in (a, b, f0, f1)]
-            out[(min(st[:2]), max(st[:2]))] = (eadr + k, st, sign)
-    return out
-
-
-def _flex_vertices(built, f: int, n: int) -> list:
-    """Global vertex id of each local vertex of flex ``f`` (its sorted vertex list)."""
-    tris = built.mesh.triangles
-    if int(f) in set(map(int, built.flex_ids)) and len(built.flex_ids) == 1:
-        verts = sorted(set(tris.ravel().tolist()))
-    else:
-        name = mujoco.mj_id2name(built.model, mujoco.mjtObj.mjOBJ_FLEX, int(f)) or ""
-        digits = "".join(ch for ch in name if ch.isdigit())
-        if int(f) in set(map(int, built.hinge_flex_ids)):
-            e = int(digits)
-            verts = sorted(set(tris[built.mesh.pairs[e]].ravel().tolist()))
-        else:  # per-face sheet flex: the triangles of one face
-            face = int(digits)
-            verts = sorted(set(tris[built.mesh.triangle_face == face].ravel().tolist()))
-    if len(verts) != n:
-        raise SimulationError(f"internal: flex {f} has {n} vertices, expected {len(verts)}")
-    return verts
-
-
-def drive_blocks(built, edges) -> list:
-    """For each fold edge of ``edges`` (mesh edge ids): ``(addresses, B_c, B_s)`` with its
-    bending block at rest angle ``theta0`` equal to ``cos(theta0) B_c + sin(theta0) B_s``.
-
-    Computed from :func:`origami.sim.build.fold_bending_block` with the stiffness the model
-    was built with; the block at the built rest angle is checked against the compiled
-    model's coefficients (so a wrong address or stencil cannot pass silently).
-    """
-    m = built.model
-    ev = built.mesh.pattern.edges_vertices
-    ref = built.mesh.pattern.vertices_coords
-    index = {int(e): i for i, e in enumerate(built.fold_edges)}
-    sten = _flex_stencils(built)
-    edited = {int(a) for a, _ in built.edits}
-    out = []
-    for e in edges:
-        i = index.get(int(e))
-        a, b = sorted(ev[int(e)].tolist())
-        if i is None or (a, b) not in sten:
-            raise SimulationError(f"edge {e}: its fold spring has no bending coefficients to "
-                                  "drive (is it a fold between two triangles?)")
-        adr, st, sign = sten[(a, b)]
-        k = float(built.fold_k[i])
-        b0 = fold_bending_block(ref, st, k, 0.0, sign)
-        b90 = fold_bending_block(ref, st, k, math.radians(90.0), sign)
-        bs = (b90 - math.cos(math.pi / 2) * b0) / math.sin(math.pi / 2)
-        addr = 17 * adr + np.arange(17)
-        built_rest = float(built.fold_rest[i])
-        want = math.cos(built_rest) * b0 + math.sin(built_rest) * bs
-        have = np.asarray(m.flex_bending[addr])
-        # (a per-face hinge resting at its start angle keeps MuJoCo's own coefficients)
-        if adr in edited and not np.allclose(have, want, rtol=GEOMETRY_RTOL,
-                                             atol=GEOMETRY_RTOL * np.abs(want).max()):
-            raise SimulationError(f"internal: edge {e}: the compiled bending coefficients "
-                                  "are not the fold spring's block")
-        out.append((addr, b0, bs))
-    return out
-
-
 def edge_lookup(built) -> dict:
     """``{pattern edge: index into built.fold_edges}``."""
     src = built.mesh.source_edge[built.fold_edges]
@@ -382,14 +292,12 @@ def run_motion(mo: Motion, st: Settings, *, tolerance: float | None, kind: str =
         idx_c = [lookup[int(e)] for e in mo.compared]
     except KeyError as exc:
         raise SimulationError(f"edge {exc.args[0]} is not a fold of the built sheet") from None
-    blocks = drive_blocks(built, [int(built.fold_edges[i]) for i in idx_d])
+    drive = fold_drive(built, mo.driven)  # force-free blocks at every rest angle
     sim = Simulation(built)
     m = sim.model
 
     def set_drive(s: float) -> None:
-        rest = mo.schedule(smooth(s))
-        for (adr, bc, bs), r in zip(blocks, rest, strict=True):
-            m.flex_bending[adr] = math.cos(r) * bc + math.sin(r) * bs
+        drive(m, mo.schedule(smooth(s)))
 
     set_drive(0.0)
     dt = sim.timestep

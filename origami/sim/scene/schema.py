@@ -158,6 +158,11 @@ class MaterialSpec:
                                 doc="factor on the face bending stiffness (100: near-rigid "
                                     "faces at no cost with the discrete integrator, see "
                                     "DEFAULT_FACE_RIGIDITY)")
+    in_plane: str = spec("inextensible", kind="choice", choices=("inextensible", "elastic"),
+                         label="in-plane behaviour",
+                         doc="inextensible: edge-length constraints; elastic: MuJoCo flex "
+                             "stretch elasticity from young, poisson and thickness (needs "
+                             "sim.layout single)")
 
     @property
     def bending_rigidity(self) -> float:
