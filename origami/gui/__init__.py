@@ -4,7 +4,8 @@ The design logic lives in :mod:`origami.gui.state` (importable without the web s
 server (:func:`create_app`) needs the ``gui`` extra.
 """
 
-from origami.gui.server import GuiSession, create_app
+from origami.gui.server import create_app
+from origami.gui.session import GuiSession
 from origami.gui.state import Design, DesignError
 
 __all__ = ["Design", "DesignError", "GuiSession", "create_app"]

@@ -1,4 +1,4 @@
-"""``origami gui [PATTERN_OR_SCENE] [--port N] [--no-browser]``: the browser design tool.
+"""``origami gui [PATTERN_OR_SCENE] [-p NAME=VALUE ...] [--port N] [--no-browser]``: the GUI.
 
 Starts a local web server (uvicorn) bound to 127.0.0.1 and opens the page in the default
 browser.  Files can be opened and saved only inside the folder the command was started in.
@@ -14,18 +14,51 @@ from pathlib import Path
 
 from origami.errors import OrigamiError
 
-__all__ = ["GuiError", "load_initial", "register", "run_server"]
+__all__ = ["GuiError", "load_initial", "parse_param", "register", "run_server"]
 
 HOST = "127.0.0.1"
 DEFAULT_PORT = 8765
 
 
 class GuiError(OrigamiError):
-    """The GUI cannot start (missing extra, port in use, bad start file)."""
+    """The GUI cannot start (missing extra, port in use, bad start file); names the element.
+
+    Examples
+    --------
+    >>> str(GuiError("in use", element="port 8765"))
+    'port 8765: in use'
+    """
+
+    def __init__(self, message: str, *, element: str | None = None, key: str | None = None):
+        self.element = element
+        self.key = key
+        super().__init__(f"{element}: {message}" if element else message)
 
 
-def load_initial(target: str | None):
+def parse_param(item: str) -> tuple[str, object]:
+    """``NAME=VALUE`` of a library pattern parameter (VALUE is JSON, else a string).
+
+    Examples
+    --------
+    >>> parse_param("m=8"), parse_param("name=abc")
+    (('m', 8), ('name', 'abc'))
+    """
+    import json
+
+    key, sep, raw = item.partition("=")
+    if not sep or not key.isidentifier():
+        raise argparse.ArgumentTypeError(f"a parameter looks like name=value, got {item!r}")
+    try:
+        value = json.loads(raw)
+    except ValueError:
+        value = raw
+    return key, value
+
+
+def load_initial(target: str | None, params: dict | None = None):
     """The design to start with: a pattern or scene file, a built-in scene or a library pattern.
+
+    ``params`` are keyword parameters of a library pattern (``-p m=8``).
 
     Examples
     --------
@@ -33,21 +66,32 @@ def load_initial(target: str | None):
     4
     >>> load_initial("single_crease").can_undo
     False
+    >>> len(load_initial("miura_ori", {"m": 3, "n": 2}).to_json()["faces"])
+    6
+    >>> load_initial("Sequence")
+    Traceback (most recent call last):
+    ...
+    origami.gui.cli.GuiError: Sequence: no such file, built-in scene (main_scene) or library \
+pattern (degree4_vertex, kresling, miura_ori, random_triangulated_disk, single_crease, \
+square_twist, triangulated_grid, waterbomb_vertex, yoshimura)
     """
     from origami.gui.state import Design
 
     design = Design()
+    if params and (not target or Path(target).is_file()):
+        raise GuiError(f"-p {', '.join(params)}: parameters are for a library pattern name")
     if not target:
         return design
     path = Path(target)
     if path.is_file():
-        from origami.gui.server import GuiSession, _looks_like_scene, file_kind
+        from origami.gui.files import file_kind, looks_like_scene
+        from origami.gui.session import GuiSession
 
         tmp = GuiSession(path.resolve().parent, design)
         kind = file_kind(path.name)
 
         if kind == "scene" or (kind == "pattern" and path.suffix.lower() == ".json"
-                               and _looks_like_scene(path)):
+                               and looks_like_scene(path)):
             tmp.open_scene(path.resolve())
         elif kind == "pattern":
             from origami.pattern import io as pio
@@ -62,16 +106,26 @@ def load_initial(target: str | None):
     if target in builtin_scenes():
         from origami.sim.scene import builtin_scene_path, load_scene
 
+        if params:
+            raise GuiError(f"-p: {target} is a built-in scene; parameters are for a library "
+                           "pattern")
         design.load_scene(load_scene(builtin_scene_path(target)), name=target)
         design.clear_history()
         return design
     from origami.pattern import library
 
-    func = getattr(library, target, None)
-    if func is None or not callable(func) or target.startswith("_"):
+    if target not in library.LIBRARY:  # only the pattern generators, by their registry
         raise GuiError(f"{target}: no such file, built-in scene ({', '.join(builtin_scenes())}) "
-                       "or library pattern")
-    design.load_pattern(func(), name=target)
+                       f"or library pattern ({', '.join(sorted(library.LIBRARY))})")
+    if params and builtin_scenes() and target in builtin_scenes():
+        raise GuiError(f"-p: {target} is a scene; parameters are for a library pattern")
+    try:
+        cp = library.get(target, **(params or {}))
+    except (TypeError, ValueError, OverflowError) as exc:
+        if isinstance(exc, OrigamiError):
+            raise
+        raise GuiError(f"{target} -p {params}: {exc}") from None
+    design.load_pattern(cp, name=target)
     design.clear_history()
     return design
 
@@ -79,6 +133,9 @@ def load_initial(target: str | None):
 def _free_port(port: int, tries: int) -> int:
     for p in range(port, port + tries):
         with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+            # as the server itself binds (uvicorn/asyncio): a port whose last connections
+            # are in TIME_WAIT after a restart is free
+            s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
             try:
                 s.bind((HOST, p))
             except OSError as exc:
@@ -115,7 +172,7 @@ def _cmd_gui(args: argparse.Namespace) -> int:
     except ImportError as exc:
         raise GuiError(f"the GUI needs the gui extra (pip install 'origami[gui]'): {exc}") from None
     root = Path.cwd()
-    design = load_initial(args.target)
+    design = load_initial(args.target, dict(args.param or []))
     if args.port is not None and not 1 <= args.port <= 65535:
         raise GuiError(f"--port must be in 1..65535, got {args.port}")
     port = _free_port(DEFAULT_PORT, 20) if args.port is None else _free_port(args.port, 1)
@@ -130,6 +187,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("target", nargs="?", metavar="PATTERN_OR_SCENE",
                    help="pattern (.fold/.svg), scene (.scene.json/.toml), built-in scene "
                    "(main_scene: the seed paper's Fig. 1) or library pattern name")
+    p.add_argument("-p", "--param", action="append", type=parse_param, metavar="NAME=VALUE",
+                   help="parameter of a library pattern (repeatable; VALUE is JSON, e.g. -p m=8)")
     p.add_argument("--port", type=int, help=f"port on {HOST} (default {DEFAULT_PORT} or the "
                    "next free one)")
     p.add_argument("--no-browser", action="store_true", help="do not open a browser")

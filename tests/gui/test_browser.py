@@ -171,7 +171,7 @@ def test_draw_faces_actuate_simulate(server, browser_page):
     for a in "xyz":
         page.click(f"#ins-joint-{a}")
         settle(page)
-    zj = [j["id"] for j in session.design.to_json()["joints"] if j["label"] == "z"][0]
+    zj = [j["id"] for j in session.design.to_json()["joints"] if j["axes"] == "z"][0]
     page.fill(f"#act-newgain-{zj}", "200")
     page.click(f"button.add-actuator[data-joint='{zj}']")
     settle(page)

@@ -41,7 +41,7 @@ def test_draw_faces_mesh_and_scene_through_the_api(client, session):
     # server state and the design agree
     assert s["revision"] == session.design.revision
     j = edit(client, op="add_joint", vertices=[ids[3]], axis="z")["result"]["ids"][0]
-    edit(client, op="add_actuator", joint=j, gain=20.0)
+    edit(client, op="add_actuator", joint=j, kp=20.0)
     doc = client.get("/api/scene").json()
     assert doc["actuators"][0]["joint"] == "v3_z" and doc["actuators"][0]["kp"] == 20.0
 
@@ -137,9 +137,9 @@ def test_scene_file_round_trip(client, tmp_path):
     for ax in "xyz":
         edit(client, op="add_joint", vertices=[ids[3]], axis=ax)
     j = client.get("/api/state").json()["joints"][2]["id"]
-    edit(client, op="add_actuator", joint=j, gain=50.0, name="lift", ctrlrange=[-0.5, 0.5])
+    edit(client, op="add_actuator", joint=j, kp=50.0, name="lift", ctrlrange=[-0.5, 0.5])
     edit(client, op="pin", ids=ids[:3])
-    edit(client, op="set_ground", enabled=True, z=-0.01)
+    edit(client, op="set_ground", enabled=True, height=-0.01)
     f0 = client.get("/api/state").json()["faces"][0]["id"]
     edit(client, op="add_object", type="sphere", size=[0.05], mass=0.01, face=f0)
     edit(client, op="set_position", id=ids[3], z=0.1)
@@ -208,7 +208,7 @@ def test_simulation_streams_frames_and_follows_the_slider(client):
     for ax in "xyz":
         edit(client, op="add_joint", vertices=[ids[3]], axis=ax)
     jz = client.get("/api/state").json()["joints"][2]["id"]
-    edit(client, op="add_actuator", joint=jz, gain=200.0, name="lift")
+    edit(client, op="add_actuator", joint=jz, kp=200.0, name="lift")
     edit(client, op="set_scene", key="gravity", value=[0, 0, 0])
     assert client.post("/api/ctrl", json={"name": "lift", "value": 0.1}).status_code == 400
     with client.websocket_connect(WS) as ws:
@@ -272,7 +272,7 @@ def test_the_papers_fig1_scene_round_trips_through_the_design():
     assert not design.can_undo
     s = design.to_json()
     assert len(s["faces"]) == 4 and len(s["actuators"]) == len(original.actuators)
-    assert [o["type"] for o in s["objects"]] == [o.shape for o in original.objects]
+    assert [o["shape"] for o in s["objects"]] == [o.shape for o in original.objects]
     again = load_scene(design.to_scene_dict())
     a, b = build_model(original), build_model(again)
     assert (a.model.nq, a.model.nu, a.model.ngeom, a.model.nflex) == (

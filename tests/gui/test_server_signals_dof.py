@@ -9,7 +9,7 @@ import tomllib
 import numpy as np
 import pytest
 from gui_helpers import BASE, draw_folded_square, edit
-from test_design_3d_folds import _scene_with_mesh
+from test_model_ops import _scene_with_mesh
 
 from origami.gui.simulation import decode_frame
 from origami.sim.scene import load_scene, scene_to_dict
@@ -25,7 +25,7 @@ def _full_design(client):
     for ax in "xyz":
         edit(client, op="add_joint", vertices=[ids[3]], axis=ax)
     j = client.get("/api/state").json()["joints"][2]["id"]
-    edit(client, op="add_actuator", joint=j, gain=50.0, name="lift", ctrlrange=[-0.5, 0.5])
+    edit(client, op="add_actuator", joint=j, kp=50.0, name="lift", ctrlrange=[-0.5, 0.5])
     edit(client, op="pin", ids=ids[:3])
     edit(client, op="set_position", id=ids[3], z=0.1)
     e = next(x["id"] for x in client.get("/api/state").json()["edges"] if x["kind"] == "V")
@@ -38,8 +38,7 @@ def _full_design(client):
 def test_scene_saves_as_toml_and_opens_again(client, session, tmp_path):
     _full_design(client)
     before = client.get("/api/scene").json()
-    assert before["folds"]["edges"] == {"4": {"model": "spring", "stiffness": 0.01,
-                                              "rest_angle": "initial"}}
+    assert before["folds"]["edges"] == {"4": {"model": "spring", "stiffness": 0.01}}
     r = client.post("/api/save", json={"path": "demo.toml"})
     assert r.status_code == 200, r.text
     assert r.json()["result"]["kind"] == "scene"
@@ -53,8 +52,12 @@ def test_scene_saves_as_toml_and_opens_again(client, session, tmp_path):
         r = client.post("/api/open", json={"path": name})
         assert r.status_code == 200, r.text
         opened[name] = after = session.design.to_json()
-        for key in ("vertices", "edges", "joints", "pins"):
+        for key in ("vertices", "joints", "pins"):
             assert after[key] == design_before[key], (name, key)
+        # fold models come back in the scene's normal form (rest_angle "initial" spelled out)
+        strip = [{k: x for k, x in e.items() if k != "fold"} for e in after["edges"]]
+        assert strip == [{k: x for k, x in e.items() if k != "fold"}
+                         for e in design_before["edges"]], name
         assert [f["cycle"] for f in after["faces"]] == [
             f["cycle"] for f in design_before["faces"]]
         assert (scene_to_dict(load_scene(client.get("/api/scene").json()))
@@ -73,7 +76,7 @@ def test_mesh_objects_are_kept_through_the_page_api(client, session, tmp_path):
     assert r.status_code == 200, r.text
     assert any("mesh" in n for n in r.json()["result"]["notices"])
     objs = r.json()["state"]["objects"]
-    assert objs[0]["type"] == "mesh" and len(objs[0]["extra"]["mesh"]["faces"]) == 4
+    assert objs[0]["shape"] == "mesh" and len(objs[0]["mesh"]["faces"]) == 4
     assert client.post("/api/save", json={"path": "again.scene.json"}).status_code == 200
     again = load_scene(json.loads((tmp_path / "again.scene.json").read_text()))
     assert again.objects == load_scene(_scene_with_mesh()).objects
@@ -174,7 +177,7 @@ def test_frames_and_ctrl_messages_interleave(client):
     edit(client, op="pin", ids=ids[:3])
     edit(client, op="add_joint", vertices=[ids[3]], axis="z")
     j = client.get("/api/state").json()["joints"][0]["id"]
-    edit(client, op="add_actuator", joint=j, gain=100.0, name="up")
+    edit(client, op="add_actuator", joint=j, kp=100.0, name="up")
     with client.websocket_connect(WS) as ws:
         client.post("/api/sim", json={"action": "start"})
         kinds = []

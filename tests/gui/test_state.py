@@ -48,13 +48,13 @@ def test_add_vertex_snaps_and_refuses_duplicates():
         ({"op": "add_vertex", "y": 0}, "missing number 'x'"),
         ({"op": "add_edge", "a": 0, "b": 99}, "vertex 99: no such vertex"),
         ({"op": "add_edge", "a": 0, "b": 0}, "two different vertices"),
-        ({"op": "add_edge", "a": 0, "b": 1, "kind": "Q"}, "expected one of B, M, V, F, C, U"),
+        ({"op": "add_edge", "a": 0, "b": 1, "kind": "Q"}, "expected one of B, M, V, F, U, C"),
         ({"op": "set_edges", "ids": [0], "kind": "J"}, "expected one of"),
         ({"op": "delete_vertices", "ids": []}, "non-empty list"),
-        ({"op": "add_joint", "vertices": [0], "axis": "w"}, "'axis' must be x, y, z"),
+        ({"op": "add_joint", "vertices": [0], "axis": "w"}, "'axes' must be one of x, y, z"),
         ({"op": "add_joint", "vertices": [0], "axis": [0, 0, 0]}, "zero vector"),
         ({"op": "add_actuator", "joint": 5}, "joint 5: no such joint"),
-        ({"op": "add_object", "type": "sphere"}, "needs a 'face'"),
+        ({"op": "add_object", "shape": "sphere"}, "needs a 'face'"),
         ({"op": "undo"}, "nothing to undo"),
         ({"op": "redo"}, "nothing to redo"),
         ({"op": "set_settings", "grid": 0}, "outside"),
@@ -164,7 +164,7 @@ def test_delete_vertex_removes_edges_joints_actuators_and_pins():
     d = Design()
     ids = square(d)
     j = d.apply({"op": "add_joint", "vertices": [ids[2]], "axis": "z"})["ids"][0]
-    d.apply({"op": "add_actuator", "joint": j, "gain": 10})
+    d.apply({"op": "add_actuator", "joint": j, "kp": 10})
     d.apply({"op": "pin", "ids": [ids[0]]})
     d.apply({"op": "delete_vertices", "ids": [ids[2], ids[0]]})
     s = d.to_json()
@@ -185,16 +185,20 @@ def test_joints_actuators_and_pins():
     assert d.doc["joints"][jc]["axis"] == pytest.approx([0, 0.6, 0.8], abs=1e-15)
     with pytest.raises(DesignError, match="not both"):
         d.apply({"op": "add_joint", "vertices": [ids[2]], "axis": "z"})
-    a = d.apply({"op": "add_actuator", "joint": jx, "type": "velocity", "gain": 5,
+    a = d.apply({"op": "add_actuator", "joint": jx, "type": "velocity", "kv": 5,
                  "ctrlrange": [-1, 1]})
     with pytest.raises(DesignError, match="already driven"):
         d.apply({"op": "add_actuator", "joint": jx})
     with pytest.raises(DesignError, match="taken"):
         d.apply({"op": "add_actuator", "joint": jy, "name": a["name"]})
-    d.apply({"op": "set_actuator", "id": a["id"], "gain": 7.5, "name": "lift"})
+    d.apply({"op": "set_actuator", "id": a["id"], "kv": 7.5, "name": "lift"})
     act = d.to_json()["actuators"][0]
-    assert (act["name"], act["gain"], act["type"], act["ctrlrange"]) == ("lift", 7.5,
-                                                                       "velocity", [-1, 1])
+    assert (act["name"], act["kv"], act["type"], act["ctrlrange"]) == ("lift", 7.5,
+                                                                     "velocity", [-1, 1])
+    # a type change drops the old type's gain and gives the new one its default
+    d.apply({"op": "set_actuator", "id": a["id"], "type": "motor"})
+    act = d.to_json()["actuators"][0]
+    assert "kv" not in act and act["gear"] == 1.0
     with pytest.raises(DesignError, match="has slide joints"):
         d.apply({"op": "pin", "ids": [ids[1]]})
     d.apply({"op": "pin", "ids": [ids[0], ids[3]]})
@@ -277,12 +281,12 @@ def test_sheet_needs_faces_and_sphere_rests_on_its_face():
                               "BBBB", faces_vertices=[[0, 1, 2, 3]]))
     for v in range(4):
         d2.apply({"op": "set_position", "id": v, "z": 1.0})
-    o = d2.apply({"op": "add_object", "type": "sphere", "size": [0.25], "mass": 0.1,
+    o = d2.apply({"op": "add_object", "shape": "sphere", "size": [0.25], "mass": 0.1,
                   "face": 0})["id"]
     np.testing.assert_allclose(d2.object_positions()[o], [1, 1, 1 + 0.25 * 1.001],
                                rtol=0, atol=1e-12)
     with pytest.raises(DesignError, match="needs 'size' with 3"):
-        d2.apply({"op": "add_object", "type": "box", "size": [1], "face": 0})
+        d2.apply({"op": "add_object", "shape": "box", "size": [1], "face": 0})
     d2.apply({"op": "delete_faces", "ids": [0]})
     assert d2.doc["objects"] == {}
 
@@ -298,10 +302,10 @@ def test_warnings_name_loose_and_misassigned_edges():
 
 def test_ground_settings_and_clear():
     d = Design()
-    d.apply({"op": "set_ground", "enabled": True, "z": -0.1})
+    d.apply({"op": "set_ground", "enabled": True, "height": -0.1})
     d.apply({"op": "set_settings", "grid": 0.5, "snap": False, "name": "demo"})
     s = d.to_json()
-    assert s["ground"] == {"enabled": True, "z": -0.1}
+    assert s["ground"] == {"enabled": True, "height": -0.1}
     assert s["settings"] == {"grid": 0.5, "snap": False, "others": "free"}
     assert s["name"] == "demo"
     square(d)

@@ -105,7 +105,7 @@ function setState(s) {
   $('snap').checked = s.settings.snap;
   if (document.activeElement !== $('grid')) $('grid').value = s.settings.grid;
   $('ground').checked = s.ground.enabled;
-  if (document.activeElement !== $('ground-z')) $('ground-z').value = s.ground.z;
+  if (document.activeElement !== $('ground-z')) $('ground-z').value = s.ground.height;
   $('others').value = s.settings.others;
   draw2d();
   updateInspector();
@@ -553,16 +553,18 @@ function updateInspector() {
       h('button', { id: 'ins-delete', text: 'Delete', onclick: deleteSelection })));
     for (const j of s.joints.filter((jj) => vids.includes(jj.vertex))) {
       const act = s.actuators.find((a) => a.joint === j.id);
-      const label = j.label === 'custom' ? `[${j.axis.map((c) => c.toFixed(3)).join(', ')}]` : j.label;
+      const label = j.axes === null ? `[${j.axis.map((c) => c.toFixed(3)).join(', ')}]` : j.axes;
       const row = h('div', { class: 'row joint', 'data-joint': j.id },
         `joint ${j.id}: v${j.vertex} ${label} `,
         h('button', { text: '\u00d7', title: 'delete joint', onclick: () => edit({
           op: 'delete_joints', ids: [j.id] }) }));
       if (act) {
+        // the page says "gain"; the scene's field is kp, kv or gear by the actuator type
+        const gk = GAIN_KEY[act.type];
         row.append(h('div', {},
-          `actuator ${act.name} (${act.type}) gain `, num(`act-gain-${act.id}`, act.gain),
+          `actuator ${act.name} (${act.type}) ${gk} `, num(`act-gain-${act.id}`, act[gk]),
           h('button', { text: 'Set', onclick: () => edit({ op: 'set_actuator', id: act.id,
-            gain: val(`act-gain-${act.id}`) }) }),
+            [gk]: val(`act-gain-${act.id}`) }) }),
           h('button', { text: '\u00d7', title: 'delete actuator', onclick: () => edit({
             op: 'delete_actuators', ids: [act.id] }) })));
       } else {
@@ -573,7 +575,7 @@ function updateInspector() {
         row.append(h('div', {}, typeSel, ' gain ', num(`act-newgain-${j.id}`, 100),
           h('button', { class: 'add-actuator', 'data-joint': j.id, text: '+actuator',
             onclick: () => edit({ op: 'add_actuator', joint: j.id, type: typeSel.value,
-              gain: val(`act-newgain-${j.id}`) }) })));
+              [GAIN_KEY[typeSel.value]]: val(`act-newgain-${j.id}`) }) })));
       }
       box.append(row);
     }
@@ -600,7 +602,7 @@ function updateInspector() {
       h('div', { class: 'row' }, 'sphere radius ', num('ins-radius', defaultRadius()), ' mass ',
         num('ins-mass', 0.01),
         h('button', { id: 'ins-add-sphere', text: 'Add sphere', onclick: () => edit({
-          op: 'add_object', type: 'sphere', size: [val('ins-radius')], mass: val('ins-mass'),
+          op: 'add_object', shape: 'sphere', size: [val('ins-radius')], mass: val('ins-mass'),
           face: f.id }) })),
       h('div', { class: 'row' }, h('button', { text: 'Delete face', onclick: deleteSelection })));
   } else {
@@ -672,10 +674,10 @@ function updateScenePanel() {
   const box = $('objects');
   box.replaceChildren();
   for (const o of app.state.objects) {
-    const name = (o.extra && o.extra.name) || `object${o.id}`;
-    const what = o.type === 'mesh'
-      ? `mesh ${name} (${o.extra.mesh.faces.length} triangles, not editable) m=${o.mass}`
-      : `${o.type} ${name} size=${o.size.join('/')} m=${o.mass}`;
+    const name = o.name || `object${o.id}`;
+    const what = o.shape === 'mesh'
+      ? `mesh ${name} (${o.mesh.faces.length} triangles, not editable) m=${o.mass}`
+      : `${o.shape} ${name} size=${o.size.join('/')} m=${o.mass}`;
     box.append(h('div', { class: 'row object', 'data-object': o.id },
       what + (o.face !== null ? ` on face ${o.face}` : ''),
       h('button', { text: '\u00d7', onclick: () => edit({ op: 'delete_objects', ids: [o.id] }) })));
@@ -875,7 +877,7 @@ function show3dDesign() {
   if (!mesh) { sheetGroup.clear(); sheet = null; updateObjects([]); updateGround(false); needsRender = true; return; }
   buildSheet(mesh.coords, mesh.triangles, mesh.edges, mesh.kinds);
   const { size } = sheetSize(mesh.coords);
-  updateGround(app.state.ground.enabled, app.state.ground.z, size);
+  updateGround(app.state.ground.enabled, app.state.ground.height, size);
   updateObjects(app.state.objects);
   if (!fitted3d) fit3d(mesh.coords);
   updateSelection3d();
@@ -1250,12 +1252,29 @@ $('grid').addEventListener('change', () => {
   if (g !== null) edit({ op: 'set_settings', grid: g });
 });
 $('ground').addEventListener('change', () => edit({ op: 'set_ground', enabled: $('ground').checked,
-  z: val('ground-z') ?? 0 }));
-$('ground-z').addEventListener('change', () => edit({ op: 'set_ground', z: val('ground-z') ?? 0 }));
+  height: val('ground-z') ?? 0 }));
+$('ground-z').addEventListener('change', () => edit({ op: 'set_ground', height: val('ground-z') ?? 0 }));
 $('others').addEventListener('change', () => edit({ op: 'set_settings', others: $('others').value }));
 $('gravity').addEventListener('change', () => edit({ op: 'set_scene', key: 'gravity',
   value: [0, 0, val('gravity') ?? -9.81] }));
-const MATERIAL_KEYS = ['young', 'poisson', 'thickness', 'density', 'damping', 'face_rigidity'];
+// The material fields come from the scene schema (GET /api/schema); these are labels only.
+let MATERIAL_KEYS = [];
+let GAIN_KEY = {};   // actuator type -> its gain field (kp, kv, gear), from the server
+const MATERIAL_LABELS = { young: ['E', 'Pa', "Young's modulus"], poisson: ['\u03bd', '', 'Poisson ratio'],
+  thickness: ['t', 'm', 'thickness'], density: ['\u03c1', 'kg/m\u00b3', 'density'],
+  damping: ['damping', '', 'flex damping'], face_rigidity: ['face rigidity', '', 'face stiffening factor'] };
+async function loadSchema() {
+  const r = await api('/api/schema');
+  app.schema = r;
+  MATERIAL_KEYS = r.material.map((f) => f.key);
+  GAIN_KEY = r.gain_keys;
+  $('material-fields').replaceChildren(...r.material.flatMap((f, i) => {
+    const [lab, unit, title] = MATERIAL_LABELS[f.key] || [f.key, '', f.key];
+    const inp = h('input', { id: `mat-${f.key}`, type: 'number', step: 'any',
+      placeholder: String(f.default), title: `${title} (${f.key})` });
+    return [`${lab} `, inp, unit ? ` ${unit} ` : ' ', ...(i % 2 ? [h('br')] : [])];
+  }));
+}
 $('btn-material').addEventListener('click', () => {
   const m = {};
   for (const k of MATERIAL_KEYS) {
@@ -1315,6 +1334,7 @@ async function main() {
   resize3d();
   resize2d();
   setTool('select');
+  await loadSchema();
   await refresh();
   fitView();
   loadFileList();

@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from origami.gui.state import Design, DesignError
-from origami.gui.toml_writer import dumps_toml
 from origami.pattern.model import CreasePattern
 from origami.sim.scene import load_scene, scene_to_dict
 
@@ -144,8 +143,7 @@ def test_fold_model_survives_splitting_and_goes_with_a_kind_change():
     v = d.apply({"op": "add_vertex", "x": 0.5, "y": 0.5})["id"]
     halves = [e for e in d.to_json()["edges"] if v in (e["a"], e["b"])]
     assert len(halves) == 2
-    assert all(e["fold"] == {"model": "spring", "stiffness": 0.5, "rest_angle": "initial"}
-               for e in halves)
+    assert all(e["fold"] == {"model": "spring", "stiffness": 0.5} for e in halves)
     d.apply({"op": "set_edges", "ids": [halves[0]["id"]], "kind": "B"})
     kinds = {e["id"]: (e["kind"], e["fold"]) for e in d.to_json()["edges"]}
     assert kinds[halves[0]["id"]] == ("B", None)
@@ -185,7 +183,7 @@ def test_mesh_objects_survive_a_scene_round_trip():
     d.load_scene(scene)
     assert any("mesh" in n and "not editable" in n for n in d.notices)
     objs = d.to_json()["objects"]
-    assert [o["type"] for o in objs] == ["mesh", "sphere"]
+    assert [o["shape"] for o in objs] == ["mesh", "sphere"]
     again = load_scene(d.to_scene_dict())
     assert again.objects == scene.objects
     # edits elsewhere keep it; deleting it works like any object
@@ -205,20 +203,14 @@ def test_mesh_object_simulates():
 
 
 # ------------------------------------------------------------------ TOML
-def test_toml_writer_round_trips_scene_documents():
+def test_toml_scene_text_round_trips_scene_documents():
     from origami.gui.cli import load_initial
+    from origami.gui.files import scene_text
 
     doc = load_initial("main_scene").to_scene_dict()
-    doc["pattern"]["fold"].pop("edges_foldAngle")  # TOML has no null (see scene_text)
     mesh = scene_to_dict(load_scene(_scene_with_mesh()))
-    mesh["pattern"]["fold"].pop("edges_foldAngle", None)
-    for d in (doc, mesh, {"k": "quote \" back\\slash \n tab\t é", "a b": {"1": []},
-                          "x": [{"y": [{"z": 1.5e-300}]}, {"y": []}], "i": [1, 2.0, -0.0],
-                          "f": [math.inf, -math.inf], "e": {}}):
-        assert tomllib.loads(dumps_toml(d)) == d
-    nan = tomllib.loads(dumps_toml({"n": math.nan}))["n"]
-    assert math.isnan(nan)
-    with pytest.raises(ValueError, match=r"a\[1\].b: TOML has no null"):
-        dumps_toml({"a": [{"b": 1}, {"b": None}]})
-    with pytest.raises(ValueError, match="keys are strings"):
-        dumps_toml({"a": {1: 2}})
+    for d in (doc, mesh):
+        back = tomllib.loads(scene_text(d, toml=True))
+        d["pattern"]["fold"].pop("edges_foldAngle", None)  # TOML has no null (see scene_text)
+        assert back == d
+        assert scene_to_dict(load_scene(back)) == scene_to_dict(load_scene(d))
