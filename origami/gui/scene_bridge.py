@@ -46,6 +46,18 @@ PASS_THROUGH = ("description", "pattern.mesh", "shape.offset", "shape.euler")
 _JOINT_NAME = re.compile(r"^v(\d+)_([xyza])$")
 
 
+def sheet_key(doc: dict) -> str:
+    """A digest of the drawing and its start shape (vertices, edges, faces), nothing else."""
+    import hashlib
+    import json
+
+    parts = [sorted((k, v["x"], v["y"], v["pos"]) for k, v in doc["vertices"].items()),
+             sorted((k, e["a"], e["b"], e["kind"], e["angle"]) for k, e in doc["edges"].items()),
+             sorted((k, f["cycle"]) for k, f in doc["faces"].items()),
+             doc["scene"].get("shape.offset"), doc["scene"].get("shape.euler")]
+    return hashlib.sha256(json.dumps(parts, default=str).encode()).hexdigest()
+
+
 def joint_name(vertex: int, axes: str | None) -> str:
     """The scene's name of a slide joint: ``v<vertex>_<axis>`` (``a`` for an arbitrary axis).
 
@@ -225,6 +237,15 @@ class SceneBridge:
         pattern: dict[str, Any] = {"fold": pattern_to_fold(cp)}
         if "pattern.mesh" in sc:
             pattern["mesh"] = dict(sc["pattern.mesh"])
+        src = doc.get("source")
+        if (src is not None and src["key"] == sheet_key(doc) and vids == list(range(len(vids)))
+                and eids == list(range(len(eids)))):
+            # the sheet is as it was opened, numbered as in the file: keep its source (a
+            # library name and parameters, a scale) and its start shape as written
+            pattern = {k: x for k, x in src["pattern"].items() if k != "mesh"}
+            if "pattern.mesh" in sc:
+                pattern["mesh"] = dict(sc["pattern.mesh"])
+            shape = dict(src["shape"])
         out: dict[str, Any] = {"version": 1, "name": doc["name"]}
         if "description" in sc:
             out["description"] = sc["description"]
@@ -249,14 +270,21 @@ class SceneBridge:
         by_vertex: dict[int, list[dict]] = {}
         for _, j in sorted(doc["joints"].items()):
             by_vertex.setdefault(j["vertex"], []).append(j)
+        groups: dict[str, dict[str, Any]] = {}  # vertices with the same axes share an entry
         for vid, js in sorted(by_vertex.items()):
             i = sheet_vertex(vid, "a joint")
             if js[0]["axes"] is None:
                 joints.append({"vertices": [i], "type": "slide", "axis": list(js[0]["axis"])})
-            else:
-                have = {j["axes"] for j in js}
-                joints.append({"vertices": [i], "type": "slide",
-                               "axes": "".join(a for a in AXES if a in have)})
+                continue
+            have = {j["axes"] for j in js}
+            if (doc["settings"]["others"] == "free" and have == set(AXES)
+                    and all(j.get("implicit") for j in js)):
+                continue  # free by the scene's default: the scene did not list it
+            axes = "".join(a for a in AXES if a in have)
+            if axes not in groups:
+                groups[axes] = {"vertices": [], "type": "slide", "axes": axes}
+                joints.append(groups[axes])
+            groups[axes]["vertices"].append(i)
         jname = {jid: joint_name(vindex[j["vertex"]], j["axes"])
                  for jid, j in doc["joints"].items() if j["vertex"] in vindex}
         acts = []
@@ -317,9 +345,11 @@ class SceneBridge:
         doc["settings"]["others"] = scene.default_joint
         names: dict[str, int] = {}
 
-        def add_joint(vid: int, axes: str | None, axis) -> None:
+        def add_joint(vid: int, axes: str | None, axis, implicit: bool = False) -> None:
             jid = self._new_id(doc, "j")
             doc["joints"][jid] = {"vertex": vid, "axes": axes, "axis": [float(c) for c in axis]}
+            if implicit:  # made for an actuator on a vertex free by the scene's default
+                doc["joints"][jid]["implicit"] = True
             names[joint_name(vid, axes)] = jid
 
         for j in scene.joints:
@@ -342,7 +372,7 @@ class SceneBridge:
                     raise DesignError(f"actuator {a['name']!r} drives {jn!r}, which the scene "
                                       "does not define", key="actuators")
                 for ax in AXES:
-                    add_joint(vid, ax, AXES[ax])
+                    add_joint(vid, ax, AXES[ax], implicit=True)
                 listed.add(vid)
             aid = self._new_id(doc, "a")
             rec = {k: x for k, x in a.items() if k != "joint"}
@@ -372,6 +402,10 @@ class SceneBridge:
             if any(shape.get(k, (0.0, 0.0, 0.0))):
                 sc[f"shape.{k}"] = list(shape[k])
         doc["scene"] = sc
+        doc["source"] = {"pattern": {k: x for k, x in d["pattern"].items() if k != "mesh"},
+                         "shape": {k: x for k, x in shape.items()
+                                   if x not in ({}, [0.0, 0.0, 0.0])},
+                         "key": sheet_key(doc)}
         self._commit(doc)
 
 

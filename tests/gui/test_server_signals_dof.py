@@ -60,8 +60,11 @@ def test_scene_saves_as_toml_and_opens_again(client, session, tmp_path):
                          for e in design_before["edges"]], name
         assert [f["cycle"] for f in after["faces"]] == [
             f["cycle"] for f in design_before["faces"]]
-        assert (scene_to_dict(load_scene(client.get("/api/scene").json()))
-                == scene_to_dict(load_scene(before))), name
+        a = scene_to_dict(load_scene(client.get("/api/scene").json()))
+        b = scene_to_dict(load_scene(before))
+        for x in (a, b):  # TOML has no null: the pattern's edges_foldAngle is left out
+            x["pattern"]["fold"].pop("edges_foldAngle", None)
+        assert a == b, name
     # the TOML and the JSON scene open as the same design
     toml_d, json_d = opened["demo.toml"], opened["demo.scene.json"]
     for key in ("vertices", "edges", "faces", "joints", "actuators", "pins", "scene", "objects"):
