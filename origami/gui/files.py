@@ -20,8 +20,9 @@ from origami.errors import OrigamiError
 __all__ = ["MAX_FILE", "PATTERN_SUFFIXES", "SCENE_SUFFIXES", "HttpError", "PathError", "file_kind",
            "looks_like_scene", "read_scene_document", "scene_text"]
 
-#: Largest file the page may open (bytes).
-MAX_FILE = 64 * 1024 * 1024
+#: Largest file the page may open (bytes): a pretty-printed FOLD of the design limit
+#: (50,000 vertices, 150,000 edges) is about 10 MB; larger files are refused unparsed.
+MAX_FILE = 16 * 1024 * 1024
 PATTERN_SUFFIXES = (".fold", ".svg", ".json")
 SCENE_SUFFIXES = (".toml", ".scene.json")
 

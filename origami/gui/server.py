@@ -157,6 +157,48 @@ def _host_allowed(host: str | None, allowed: tuple[str, ...]) -> bool:
     return h in allowed
 
 
+class LocalOnly:
+    """ASGI middleware: only this machine, and only this page, may use the server.
+
+    Every request (the page, ``/static``, the API, the WebSocket) must name this machine in
+    ``Host`` (a DNS-rebinding page names another host); API and WebSocket requests that
+    carry an ``Origin`` must come from this very server (same scheme, host and port):
+    ``Origin: null`` (a sandboxed frame, a file) and other local ports are refused.
+    """
+
+    def __init__(self, app, allowed_hosts: tuple[str, ...] = LOCAL_HOSTS):
+        self.app = app
+        self.allowed_hosts = allowed_hosts
+
+    def refusal(self, scope) -> str | None:
+        """Why the request is refused, or None."""
+        headers = {k.decode("latin-1").lower(): v.decode("latin-1")
+                   for k, v in scope.get("headers", ())}
+        host = headers.get("host")
+        if not _host_allowed(host, self.allowed_hosts):
+            return "this server only answers requests to this machine (127.0.0.1)"
+        origin = headers.get("origin")
+        path = scope.get("path", "")
+        if origin is not None and (path.startswith("/api/") or scope["type"] == "websocket"):
+            same = {f"http://{host.strip().lower()}", f"ws://{host.strip().lower()}"}
+            if origin.strip().lower() not in same:
+                return f"cross-origin request from {origin} refused"
+        return None
+
+    async def __call__(self, scope, receive, send) -> None:
+        if scope["type"] in ("http", "websocket"):
+            why = self.refusal(scope)
+            if why is not None:
+                if scope["type"] == "websocket":
+                    await send({"type": "websocket.close", "code": 1008, "reason": why})
+                    return
+                from starlette.responses import JSONResponse
+
+                await JSONResponse({"error": why}, status_code=403)(scope, receive, send)
+                return
+        await self.app(scope, receive, send)
+
+
 def create_app(session: GuiSession, *, allowed_hosts: tuple[str, ...] = LOCAL_HOSTS) -> Starlette:
     """The Starlette application serving the page, the API and the WebSocket.
 
@@ -181,15 +223,6 @@ def create_app(session: GuiSession, *, allowed_hosts: tuple[str, ...] = LOCAL_HO
 
     def guarded(handler):
         async def endpoint(request: Request) -> Response:
-            if not _host_allowed(request.headers.get("host"), allowed_hosts):
-                return JSONResponse({"error": "this server only answers requests to this "
-                                     "machine (127.0.0.1)"}, status_code=403)
-            origin = request.headers.get("origin")
-            if origin and origin != "null":
-                ohost = origin.split("://", 1)[-1]
-                if not _host_allowed(ohost, allowed_hosts):
-                    return JSONResponse({"error": f"cross-origin request from {origin} refused"},
-                                        status_code=403)
             try:
                 return await handler(request)
             except Exception as exc:  # noqa: BLE001 - turned into an error response
@@ -212,6 +245,8 @@ def create_app(session: GuiSession, *, allowed_hosts: tuple[str, ...] = LOCAL_HO
         def run():
             with session.lock:
                 result = session.design.apply(body)
+                if body.get("op") == "clear":  # New: the old run is not this design's
+                    session.sim.stop(forget=True)
                 return {"result": result, "state": session.state()}
 
         try:
@@ -292,13 +327,6 @@ def create_app(session: GuiSession, *, allowed_hosts: tuple[str, ...] = LOCAL_HO
                              "version": session.sim.ctrl_version(name)})
 
     async def ws_endpoint(ws: WebSocket) -> None:
-        if not _host_allowed(ws.headers.get("host"), allowed_hosts):
-            await ws.close(code=1008)
-            return
-        origin = ws.headers.get("origin")
-        if origin and not _host_allowed(origin.split("://", 1)[-1], allowed_hosts):
-            await ws.close(code=1008)
-            return
         await ws.accept()
         queue = session.sim.subscribe()
         recv: asyncio.Future | None = None
@@ -326,6 +354,7 @@ def create_app(session: GuiSession, *, allowed_hosts: tuple[str, ...] = LOCAL_HO
             pass
         finally:
             session.sim.unsubscribe(queue)
+            session.sim.orphaned()
             if recv is not None and not recv.done():
                 recv.cancel()
 
@@ -351,6 +380,9 @@ def create_app(session: GuiSession, *, allowed_hosts: tuple[str, ...] = LOCAL_HO
         yield
         session.sim.stop()
 
-    app = Starlette(routes=routes, lifespan=lifespan)
+    from starlette.middleware import Middleware
+
+    app = Starlette(routes=routes, lifespan=lifespan,
+                    middleware=[Middleware(LocalOnly, allowed_hosts=allowed_hosts)])
     app.state.session = session
     return app

@@ -25,6 +25,7 @@ from origami.gui.files import (
     read_scene_document,
     scene_text,
 )
+from origami.gui.requests import LIMITS
 from origami.gui.simulation import SimRunner
 from origami.gui.state import Design
 
@@ -111,26 +112,36 @@ class GuiSession:
         """Open a pattern or scene file (inside the root) as the design."""
         path = self.resolve(rel, must_exist=True)
         if path.stat().st_size > MAX_FILE:
+            # refused before parsing: a file this large holds more than the design limits
             raise PathError(f"{rel!r} is {path.stat().st_size} bytes; the GUI opens files up to "
-                            f"{MAX_FILE} bytes")
+                            f"{MAX_FILE} bytes (about {LIMITS['vertices']} vertices)")
         kind = file_kind(path.name)
         if kind is None:
             raise PathError(f"{rel!r}: unknown file type; open .fold, .svg, .json (FOLD or "
                             "scene) or .toml (scene)")
         if kind == "pattern" and path.suffix.lower() == ".json" and looks_like_scene(path):
             kind = "scene"
-        with self.lock:
-            self.sim.stop()
-            if kind == "scene":
-                self.open_scene(path)
-            else:
-                from origami.pattern import io as pio
+        # parse outside the session lock: a large file does not hold up other requests
+        if kind == "scene":
+            scene, name = self._read_scene(path)
+        else:
+            from origami.pattern import io as pio
 
-                self.design.load_pattern(pio.load(path), name=path.stem)
+            cp = pio.load(path)
+        with self.lock:
+            self.sim.stop(forget=True)
+            if kind == "scene":
+                self.design.load_scene(scene, name=name)
+            else:
+                self.design.load_pattern(cp, name=path.stem)
         return {"kind": kind, "path": self.rel(path), "notices": list(self.design.notices)}
 
     def open_scene(self, path: Path) -> None:
         """Load a scene file; its pattern file must also be inside the root."""
+        scene, name = self._read_scene(path)
+        self.design.load_scene(scene, name=name)
+
+    def _read_scene(self, path: Path):
         from origami.sim.scene import load_scene
 
         doc = read_scene_document(path)
@@ -142,9 +153,13 @@ class GuiSession:
             if self.root not in target.parents:
                 raise PathError(f"{self.rel(path)}: its pattern file {pfile!r} is outside the "
                                 "folder the GUI was started in")
+            if target.is_file() and target.stat().st_size > MAX_FILE:
+                raise PathError(f"{pfile!r} is {target.stat().st_size} bytes; the GUI opens "
+                                f"files up to {MAX_FILE} bytes (about "
+                                f"{LIMITS['vertices']} vertices)")
         scene = load_scene(doc, base_dir=str(path.parent))
         name = scene.name if scene.name != "scene" else path.name.split(".")[0]
-        self.design.load_scene(scene, name=name)
+        return scene, name
 
     def save(self, rel: str, kind: str | None = None, overwrite: bool = False) -> dict:
         """Save the design as a pattern, scene or MJCF file inside the root (atomically)."""

@@ -122,14 +122,18 @@ class SimRunner:
         self._hello: dict | None = None
         self._last_frame: bytes | None = None
         self._objects: list[str] = []
+        self._event_loop: asyncio.AbstractEventLoop | None = None
+        #: Seconds a run goes on without any page watching it (a reload reconnects sooner).
+        self.orphan_grace = 3.0
 
     # ---------------------------------------------------------------- subscribers
     def subscribe(self) -> asyncio.Queue:
         """A queue receiving frames (bytes) and messages (dicts); latest frames win."""
         q: asyncio.Queue = asyncio.Queue(maxsize=4)
+        self._event_loop = asyncio.get_running_loop()
         self._subscribers.add(q)
         if self._hello is not None:
-            q.put_nowait(self._hello)
+            q.put_nowait(self.describe())
         if self._last_frame is not None:
             q.put_nowait(self._last_frame)
         return q
@@ -139,6 +143,18 @@ class SimRunner:
         self._subscribers.discard(q)
 
     def _publish(self, item: bytes | dict) -> None:
+        loop = self._event_loop
+        if loop is not None and loop.is_running():
+            try:
+                on_loop = asyncio.get_running_loop() is loop
+            except RuntimeError:
+                on_loop = False
+            if not on_loop:  # from a worker thread (an open or New): hand it to the loop
+                loop.call_soon_threadsafe(self._publish_now, item)
+                return
+        self._publish_now(item)
+
+    def _publish_now(self, item: bytes | dict) -> None:
         for q in list(self._subscribers):
             if q.full():
                 with contextlib.suppress(asyncio.QueueEmpty):
@@ -146,8 +162,19 @@ class SimRunner:
             q.put_nowait(item)
 
     def describe(self) -> dict | None:
-        """The ``{"type": "sim", ...}`` message describing the running model (or None)."""
-        return self._hello
+        """The ``{"type": "sim", ...}`` message describing the running model (or None).
+
+        Each actuator's ``value`` is its control now (not at t = 0), so that a page that
+        connects during a run (a reload) shows the real slider positions.
+        """
+        hello, sim = self._hello, self.sim
+        if hello is None or sim is None:
+            return hello
+        with self._lock:
+            ctrl = [float(c) for c in sim.data.ctrl]
+        acts = [{**a, "value": ctrl[i]} if i < len(ctrl) else a
+                for i, a in enumerate(hello["actuators"])]
+        return {**hello, "actuators": acts, "state": self.state}
 
     def status(self) -> dict[str, Any]:
         """State, time, steps, speed, controls and the last error."""
@@ -316,15 +343,43 @@ class SimRunner:
                 self.error = None
         self._publish(self._frame())
 
-    def stop(self) -> None:
-        """Stop stepping; the last model stays for inspection until the next start."""
+    def stop(self, *, forget: bool = False) -> None:
+        """Stop stepping; the last model stays for inspection until the next start.
+
+        With ``forget`` (a new design was opened or started) the model is dropped too and
+        every page is told (``{"type": "reset"}``) to draw the design instead of the old run.
+        """
         if self.state in ("running", "paused"):
             self.state = "idle"
         if self._task is not None:
             self._task.cancel()
             self._task = None
         with self._lock:
-            pass
+            if forget:
+                self.sim = None
+                self._hello = None
+                self._last_frame = None
+                self.revision = None
+                self.error = None
+                self.state = "idle"
+        if forget:
+            self._publish({"type": "reset"})
+
+    def orphaned(self) -> None:
+        """A page went away: stop the run if no page is watching after :attr:`orphan_grace` s.
+
+        A reload reconnects well within the grace time and keeps the run going; a closed tab
+        stops it.  Call from the event loop.
+        """
+        if self._subscribers or self.state != "running":
+            return
+        loop = asyncio.get_running_loop()
+
+        def check() -> None:
+            if not self._subscribers and self.state == "running":
+                self.stop()
+
+        loop.call_later(self.orphan_grace, check)
 
     # ---------------------------------------------------------------- stepping
     def advance(self, n: int) -> None:

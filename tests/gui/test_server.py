@@ -96,8 +96,53 @@ def test_other_hosts_and_origins_are_refused(client):
                     headers={"origin": "http://evil.example"})
     assert r.status_code == 403 and "cross-origin" in r.json()["error"]
     assert client.get("/api/state").json()["vertices"] == []
-    r = client.get("/api/state", headers={"origin": "http://localhost:8765"})
+    r = client.get("/api/state", headers={"origin": "http://127.0.0.1:8765"})
     assert r.status_code == 200
+
+
+@pytest.mark.parametrize("headers", [
+    {"origin": "null"},                                   # sandboxed frame, file:// page
+    {"origin": "http://localhost:3000"},                  # another local server's page
+    {"origin": "http://127.0.0.1:9999"},                  # same host, another port
+    {"origin": "http://localhost:8765"},                  # another origin for the same port
+])
+def test_api_calls_from_other_local_origins_are_refused(client, headers):
+    """Issue 13 item 12: Origin null and localhost on any port are refused for API calls."""
+    r = client.post("/api/edit", json={"op": "add_vertex", "x": 0, "y": 0}, headers=headers)
+    assert r.status_code == 403 and "cross-origin" in r.json()["error"]
+    assert client.get("/api/state").json()["vertices"] == []
+
+
+def test_static_files_only_for_this_machine(client):
+    """Issue 13 item 12: /static is served only for an allowed Host (DNS rebinding)."""
+    assert client.get("/static/app.js").status_code == 200
+    for path in ("/static/app.js", "/", "/static/index.html"):
+        r = client.get(path, headers={"host": "rebind.example:8765"})
+        assert r.status_code == 403, path
+
+
+def test_websocket_from_another_origin_is_refused(client):
+    from starlette.websockets import WebSocketDisconnect
+
+    with pytest.raises(WebSocketDisconnect):
+        with client.websocket_connect("/ws", headers={"origin": "null"}) as ws:
+            ws.receive()
+
+
+def test_huge_fold_is_refused_by_size_before_parsing(client, session, tmp_path):
+    """Issue 13 item 12: a file over the limit is refused unread, the state stays served."""
+    import time
+
+    from origami.gui.files import MAX_FILE
+
+    big = tmp_path / "huge.fold"
+    with open(big, "w") as fh:  # valid JSON, but larger than any design the GUI edits
+        fh.write('{"vertices_coords": [' + "[0, 0], " * (MAX_FILE // 8) + "[0, 0]]}")
+    t0 = time.process_time()
+    r = client.post("/api/open", json={"path": "huge.fold"})
+    assert r.status_code == 403 and "bytes" in r.json()["error"]
+    assert time.process_time() - t0 < 1.0  # not parsed
+    assert client.get("/api/state").status_code == 200
 
 
 def test_files_save_open_and_path_traversal(client, session, tmp_path):

@@ -107,6 +107,7 @@ function setState(s) {
   $('ground').checked = s.ground.enabled;
   if (document.activeElement !== $('ground-z')) $('ground-z').value = s.ground.height;
   $('others').value = s.settings.others;
+  if (s.sim && (!app.sim.status || typeof app.sim.status === 'string' || app.sim.status.state !== s.sim.state)) setSimStatus(s.sim);
   draw2d();
   updateInspector();
   updateScenePanel();
@@ -481,7 +482,10 @@ document.querySelectorAll('#tools button').forEach((b) => {
 window.addEventListener('keydown', async (ev) => {
   if (ev.target.tagName === 'INPUT' || ev.target.tagName === 'SELECT') return;
   const k = ev.key.toLowerCase();
-  if ((ev.ctrlKey || ev.metaKey) && k === 'z') { ev.preventDefault(); await edit({ op: 'undo' }); return; }
+  // Ctrl+Shift+Z redoes (k is lower case; with Shift the key is 'Z')
+  if ((ev.ctrlKey || ev.metaKey) && k === 'z') {
+    ev.preventDefault(); await edit({ op: ev.shiftKey ? 'redo' : 'undo' }); return;
+  }
   if ((ev.ctrlKey || ev.metaKey) && k === 'y') { ev.preventDefault(); await edit({ op: 'redo' }); return; }
   if (k === 'escape') { app.chainStart = null; draw2d(); return; }
   if (k === 'delete' || k === 'backspace') { await deleteSelection(); return; }
@@ -1052,6 +1056,7 @@ function connectWs() {
       if (msg.type === 'sim') onSimHello(msg);
       else if (msg.type === 'ctrl') onCtrlMessage(msg);
       else if (msg.type === 'error') { showMessage(msg.message, 'error'); setSimStatus('error'); }
+      else if (msg.type === 'reset') dropSimView('idle');
       return;
     }
     onFrame(ev.data);
@@ -1200,6 +1205,18 @@ function buildSliders(acts) {
   }
 }
 
+// The run is over or belongs to another design (the server said "reset"): draw the design
+// again, without the run's sheet, objects, ground and sliders.
+function dropSimView(status) {
+  app.sim.source = 'design';
+  app.sim.hello = null;
+  app.sim.frame = null;
+  $('sliders').replaceChildren();
+  $('fold-table').tBodies[0].replaceChildren();
+  show3dDesign();
+  if (status) setSimStatus(status);
+}
+
 function setSimStatus(st) {
   app.sim.status = st;
   const text = typeof st === 'string' ? st : `${st.state}${st.error ? ': ' + st.error : ''}`;
@@ -1213,12 +1230,7 @@ async function simAction(action, extra = {}) {
     const r = await api('/api/sim', { action, ...extra });
     setSimStatus(r.sim);
     if (action === 'reset' && app.sim.hello) buildSliders(app.sim.hello.actuators);
-    if (action === 'stop') {
-      app.sim.source = 'design';
-      app.sim.hello = null;
-      $('sliders').replaceChildren();
-      show3dDesign();
-    }
+    if (action === 'stop') dropSimView(null);
     return r.sim;
   } catch (e) {
     setSimStatus('error');
