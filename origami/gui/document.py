@@ -356,8 +356,9 @@ class DesignBase:
     def geometry_key(self) -> str:
         """A digest of everything the sheet's triangulation and start shape depend on.
 
-        Vertices, edges (kinds, target angles), faces and the scene sections; joints, pins,
-        actuators, objects, ground and settings do not change it.
+        The vertices and edges on faces (kinds, target angles), the faces and the scene
+        sections; joints, pins, actuators, objects, ground, settings and whatever is drawn
+        off the sheet do not change it.
 
         Examples
         --------
@@ -368,7 +369,7 @@ class DesignBase:
         >>> _ = d.apply({"op": "pin", "ids": [v]})
         >>> d.geometry_key() == k
         True
-        >>> _ = d.apply({"op": "set_position", "id": v, "z": 1})
+        >>> _ = d.apply({"op": "set_scene", "key": "gravity", "value": [0, 0, -1]})
         >>> d.geometry_key() == k
         False
         """
@@ -376,9 +377,13 @@ class DesignBase:
         import json
 
         doc = self.doc
+        # only what is on a face: a vertex or edge drawn beside the sheet changes nothing
+        on = {v for f in doc["faces"].values() for v in f["cycle"]}
+        verts = doc["vertices"]
         parts = [
-            sorted((k, v["x"], v["y"], v["pos"]) for k, v in doc["vertices"].items()),
-            sorted((k, e["a"], e["b"], e["kind"], e["angle"]) for k, e in doc["edges"].items()),
+            sorted((k, verts[k]["x"], verts[k]["y"], verts[k]["pos"]) for k in on),
+            sorted((k, e["a"], e["b"], e["kind"], e["angle"]) for k, e in doc["edges"].items()
+                   if e["a"] in on and e["b"] in on),
             sorted((k, f["cycle"]) for k, f in doc["faces"].items()),
             doc["scene"],
             doc["name"],

@@ -308,18 +308,25 @@ class GraphOps:
         pts = np.array(points, dtype=float).reshape(-1, 2)
         lo, hi = pts.min(axis=0), pts.max(axis=0)
         tol = self._tol(doc)
-        vids = list(doc["vertices"])
-        vxy = np.array([self._xy(doc, v) for v in vids])
-        emid = np.array([(self._xy(doc, e["a"]) + self._xy(doc, e["b"])) / 2
-                         for e in doc["edges"].values()]).reshape(-1, 2)
-        ekeys = [frozenset((e["a"], e["b"])) for e in doc["edges"].values()]
-        for fid in list(doc["faces"]):
+        xy = {v: (r["x"], r["y"]) for v, r in doc["vertices"].items()}
+        # only faces whose bounding box meets the edit's (or that hold the moved vertex)
+        polys = {fid: np.array([xy[v] for v in f["cycle"]]) for fid, f in doc["faces"].items()}
+        near = [fid for fid, poly in polys.items()
+                if moved in doc["faces"][fid]["cycle"]
+                or ((poly.min(axis=0) <= hi + tol).all() and (poly.max(axis=0) >= lo - tol).all())]
+        if not near:
+            self._drop_dangling(doc)
+            return
+        vids = list(xy)
+        vxy = np.array([xy[v] for v in vids], dtype=float).reshape(-1, 2)
+        edges = list(doc["edges"].values())
+        emid = np.array([((xy[e["a"]][0] + xy[e["b"]][0]) / 2, (xy[e["a"]][1] + xy[e["b"]][1]) / 2)
+                         for e in edges], dtype=float).reshape(-1, 2)
+        ekeys = [frozenset((e["a"], e["b"])) for e in edges]
+        for fid in near:
             f = doc["faces"][fid]
             c = f["cycle"]
-            poly = np.array([self._xy(doc, v) for v in c])
-            if not (moved in c or ((poly.min(axis=0) <= hi + tol).all()
-                                   and (poly.max(axis=0) >= lo - tol).all())):
-                continue
+            poly = polys[fid]
             area = signed_area(poly)
             if abs(area) <= tol * tol:
                 del doc["faces"][fid]

@@ -377,8 +377,9 @@ def create_app(session: GuiSession, *, allowed_hosts: tuple[str, ...] = LOCAL_HO
     ]
     @contextlib.asynccontextmanager
     async def lifespan(app):
+        session.start_dof_worker()
         yield
-        session.sim.stop()
+        session.close()
 
     from starlette.middleware import Middleware
 

@@ -63,6 +63,10 @@ class GuiSession:
         self._dof_lock = threading.Lock()  # one count at a time (the cores are shared)
         #: How many DOF counts ran and how many requests were superseded by a newer design.
         self.dof_stats = {"computed": 0, "superseded": 0}
+        #: Worker processes of the DOF count: a count holds the interpreter for seconds on
+        #: large sheets, so it runs in another process and edits and frames go on (0: here).
+        self.dof_workers = 1
+        self._dof_pool = None
         self.sim = SimRunner(self)
 
     # ---------------------------------------------------------------- files
@@ -268,12 +272,39 @@ class GuiSession:
                             "current": False,
                             "message": "the design changed; counting the new design"}
                 prepared = dof_input(self.design, self.derived())
-            out = prepared if isinstance(prepared, dict) else dof_run(*prepared)
+            out = prepared if isinstance(prepared, dict) else self._run_dof(prepared)
             self.dof_stats["computed"] += 1
             with self.lock:
                 self._dof = (key, out)
                 current = self._dof_key() == key
         return {**out, "revision": rev, "current": current}
+
+    def start_dof_worker(self) -> None:
+        """Start the DOF worker process now (it takes seconds to import the package)."""
+        if self.dof_workers <= 0 or self._dof_pool is not None:
+            return
+        from origami.gui.dof_worker import DofWorker
+
+        self._dof_pool = DofWorker()
+
+    def _run_dof(self, prepared) -> dict[str, Any]:
+        """Run the count in the worker process once it is up (here until then, or when
+        ``dof_workers`` is 0)."""
+        self.start_dof_worker()
+        if self._dof_pool is None or not self._dof_pool.ready.is_set():
+            return dof_run(*prepared)
+        try:
+            return self._dof_pool.run(prepared)
+        except (OSError, EOFError):  # the worker died: count here, start another next time
+            self._dof_pool = None
+            return dof_run(*prepared)
+
+    def close(self) -> None:
+        """Stop the simulation and the DOF worker process."""
+        self.sim.stop()
+        if self._dof_pool is not None:
+            self._dof_pool.close()
+            self._dof_pool = None
 
     def state(self) -> dict[str, Any]:
         """Everything the page draws."""
@@ -283,5 +314,4 @@ class GuiSession:
             s["sim"] = self.sim.status()
             s["root"] = str(self.root)
             return s
-
 

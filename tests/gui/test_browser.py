@@ -329,9 +329,11 @@ def test_3d_drag_fold_model_material_signals_and_toml(server, browser_page):
     page.click("#tools button[data-tool=vertex]")
     session._dof_lock.acquire()  # as if a long count were running
     try:
-        click_world(page, 0.3, -0.3)
+        # vertices on the sheet's boundary (they split it; a vertex beside the sheet would
+        # not change the count and is answered from the cache)
+        click_world(page, 0.5, 0.0)
         page.wait_for_function("window.__app.dofPending === 1")
-        click_world(page, 0.6, -0.3)
+        click_world(page, 0.25, 0.0)
         page.wait_for_function("window.__app.dofPending === 2")
     finally:
         session._dof_lock.release()
@@ -358,6 +360,10 @@ def test_3d_drag_fold_model_material_signals_and_toml(server, browser_page):
     drag = page.evaluate("window.__app.drag3d")
     assert drag["vid"] == corner and drag["moved"] and drag["constraint"] == "z"
     assert drag["point"][2] > 0.05  # the preview follows the pointer up the z axis
+    # issue 14 item 6: the preview moves the sheet itself, not only a marker
+    i = page.evaluate("window.__app.state.derived.mesh.vertex_ids").index(corner)
+    drawn = page.evaluate("window.__app.sheetPositions()")
+    assert drawn[3 * i: 3 * i + 3] == pytest.approx(drag["point"], abs=1e-5)
     screenshot_pixels(page, "#view3d", "drag3d-moving")
     page.mouse.up()
     settle(page, rev + 1)
@@ -461,3 +467,58 @@ def test_3d_drag_fold_model_material_signals_and_toml(server, browser_page):
     page.click("#btn-stop")
     assert not offsite, f"the page requested other machines: {offsite}"
     assert not errors, f"errors in the page: {errors}"
+
+
+def test_multi_edge_fold_to_targets_redo_and_labels(server, browser_page):
+    """Issue 14 items 3, 5, 13: shift-click selects several edges, the fold slider springs
+    them to a percent of their M/V-signed target, Ctrl+Z / Ctrl+Shift+Z undo and redo,
+    angle labels are rounded."""
+    from origami.pattern.library import miura_ori
+
+    session, _ = server
+    page, offsite, errors = browser_page
+    page.click("#btn-stop")
+    with session.lock:
+        session.design.load_pattern(miura_ori(m=2, n=2), name="m2")
+    page.evaluate("window.__app.refresh()")
+    settle(page)
+    page.click("#btn-fit")
+    page.click("#tools button[data-tool=select]")
+    st = page.evaluate("window.__app.state")
+    V = {v["id"]: (v["x"], v["y"]) for v in st["vertices"]}
+    mv = [e for e in st["edges"] if e["kind"] in "MV"]
+    m = next(e for e in mv if e["kind"] == "M")
+    v = next(e for e in mv if e["kind"] == "V")
+
+    def mid(e):
+        (ax, ay), (bx, by) = V[e["a"]], V[e["b"]]
+        return 0.5 * (ax + bx), 0.5 * (ay + by)
+
+    click_world(page, *mid(m))
+    click_world(page, *mid(v), shift=True)
+    assert sorted(page.evaluate("window.__app.selection.edges")) == sorted([m["id"], v["id"]])
+    assert "2 edges" in page.inner_text("#ins-edges")
+    page.fill("#fold-angle", "60")
+    page.fill("#fold-k", "0.02")
+    rev = page.evaluate("window.__app.state.revision")
+    page.eval_on_selector("#fold-percent", "(el) => { el.value = 50; "
+                          "el.dispatchEvent(new Event('change')); }")
+    settle(page, rev + 1)
+    edges = session.design.doc["edges"]
+    assert edges[m["id"]]["fold"] == {"model": "spring", "stiffness": 0.02, "rest_angle": -30.0}
+    assert edges[v["id"]]["fold"] == {"model": "spring", "stiffness": 0.02, "rest_angle": 30.0}
+    others = [e["id"] for e in mv if e["id"] not in (m["id"], v["id"])]
+    assert all("fold" not in edges[i] for i in others)
+    # Ctrl+Z undoes, Ctrl+Shift+Z redoes (it used to undo again)
+    page.mouse.click(5, 5)  # focus the page, not an input
+    page.keyboard.press("Control+z")
+    settle(page, rev + 2)
+    assert "fold" not in session.design.doc["edges"][m["id"]]
+    page.keyboard.press("Control+Shift+Z")
+    settle(page, rev + 3)
+    assert session.design.doc["edges"][m["id"]]["fold"]["rest_angle"] == -30.0
+    assert page.evaluate("window.__app.fmtAngle(-45.52095254923328)") == "-45.5"
+    assert page.evaluate("window.__app.fmtAngle(90)") == "90"
+    screenshot_pixels(page, "#canvas2d", "multi-edge-fold")
+    assert not errors, errors
+    assert not offsite

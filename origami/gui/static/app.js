@@ -19,7 +19,7 @@ const app = {
   state: null,          // last state from the server (GET /api/state or an edit reply)
   dof: null,            // last DOF readout
   tool: 'select',
-  selection: { vertices: [], edge: null, face: null },
+  selection: { vertices: [], edge: null, edges: [], face: null },  // edge: the last of edges
   chainStart: null,     // edge tool: vertex id or [x, y] of the pending segment start
   view: { scale: 200, ox: 80, oy: 400 },
   sim: { hello: null, status: null, frame: null, framesReceived: 0, source: 'design',
@@ -98,7 +98,9 @@ function setState(s) {
   };
   const sel = app.selection;
   sel.vertices = sel.vertices.filter((v) => app.index.vertices.has(v));
+  sel.edges = sel.edges.filter((e) => app.index.edges.has(e));
   if (sel.edge !== null && !app.index.edges.has(sel.edge)) sel.edge = null;
+  if (sel.edge === null && sel.edges.length) sel.edge = sel.edges[sel.edges.length - 1];
   if (sel.face !== null && !app.index.faces.has(sel.face)) sel.face = null;
   $('btn-undo').disabled = !s.can_undo;
   $('btn-redo').disabled = !s.can_redo;
@@ -225,15 +227,20 @@ function draw2d() {
     const a = V.get(e.a), b = V.get(e.b);
     const [ax, ay] = worldToScreen(a.x, a.y), [bx, by] = worldToScreen(b.x, b.y);
     ctx.beginPath(); ctx.moveTo(ax, ay); ctx.lineTo(bx, by);
-    ctx.strokeStyle = e.id === sel.edge ? COLOR_SELECT : KIND_COLORS[e.kind];
-    ctx.lineWidth = e.id === sel.edge ? 4 : (e.kind === 'B' ? 2.5 : 2);
+    const picked = e.id === sel.edge || sel.edges.includes(e.id);
+    ctx.strokeStyle = picked ? COLOR_SELECT : KIND_COLORS[e.kind];
+    ctx.lineWidth = picked ? 4 : (e.kind === 'B' ? 2.5 : 2);
     if (e.kind === 'F' || e.kind === 'U') ctx.setLineDash([6, 4]);
     ctx.stroke();
     ctx.setLineDash([]);
-    if (e.angle !== null && e.angle !== undefined) {
+    // angle labels: rounded, and only where there is room for them (large patterns)
+    const shown = e.angle ?? e.target;
+    if (shown !== null && shown !== undefined && Math.hypot(bx - ax, by - ay) > 36
+        && (s.edges.length <= 400 || picked)) {
       ctx.fillStyle = KIND_COLORS[e.kind];
       ctx.font = '11px sans-serif';
-      ctx.fillText(`${e.angle}\u00b0`, (ax + bx) / 2 + 4, (ay + by) / 2 - 4);
+      ctx.fillText(`${e.angle === null ? '\u2192' : ''}${fmtAngle(shown)}\u00b0`,
+        (ax + bx) / 2 + 4, (ay + by) / 2 - 4);
     }
   }
   // pending edge chain
@@ -366,7 +373,11 @@ canvas.addEventListener('mousedown', async (ev) => {
       const e = pickEdge(px, py);
       const f = e === null ? pickFace(x, y) : null;
       if (!ev.shiftKey) app.selection.vertices = [];
-      app.selection.edge = e;
+      // shift-click adds edges to the selection (one edit then sets all of them)
+      if (e !== null && ev.shiftKey) toggle(app.selection.edges, e);
+      else app.selection.edges = e === null ? [] : [e];
+      const es = app.selection.edges;
+      app.selection.edge = es.length ? es[es.length - 1] : null;
       app.selection.face = f;
       app.box = { start: [px, py], end: [px, py], add: ev.shiftKey };
     }
@@ -438,6 +449,7 @@ window.addEventListener('mouseup', async (ev) => {
     }).map((v) => v.id);
     app.selection.vertices = box.add ? [...new Set([...app.selection.vertices, ...inside])] : inside;
     app.selection.edge = null;
+    app.selection.edges = [];
     app.selection.face = null;
     updateInspector();
   }
@@ -460,6 +472,10 @@ canvas.addEventListener('wheel', (ev) => {
   app.view.oy = py + y * app.view.scale;
   draw2d();
 }, { passive: false });
+
+// an angle as the page shows it: at most one decimal, no trailing zeros ("-45.5", "90")
+function fmtAngle(a) { return String(Math.round(a * 10) / 10); }
+app.fmtAngle = fmtAngle;
 
 function toggle(list, x) {
   const i = list.indexOf(x);
@@ -496,7 +512,7 @@ window.addEventListener('keydown', async (ev) => {
 async function deleteSelection() {
   const sel = app.selection;
   if (sel.vertices.length) await edit({ op: 'delete_vertices', ids: [...sel.vertices] });
-  else if (sel.edge !== null) await edit({ op: 'delete_edges', ids: [sel.edge] });
+  else if (sel.edges.length) await edit({ op: 'delete_edges', ids: [...sel.edges] });
   else if (sel.face !== null) await edit({ op: 'delete_faces', ids: [sel.face] });
 }
 
@@ -585,21 +601,34 @@ function updateInspector() {
     }
   } else if (sel.edge !== null) {
     const e = app.index.edges.get(sel.edge);
+    const ids = sel.edges.length ? [...sel.edges] : [e.id];
+    const many = ids.length > 1;
     const kindSel = h('select', { id: 'ins-kind' },
       ...['B', 'M', 'V', 'F', 'C', 'U'].map((k) => h('option', { value: k, text: k })));
     kindSel.value = e.kind;
-    kindSel.addEventListener('change', () => edit({ op: 'set_edges', ids: [e.id], kind: kindSel.value }));
-    box.append(h('div', { class: 'row', text: `edge ${e.id}: v${e.a} - v${e.b}` }),
+    kindSel.addEventListener('change', () => edit({ op: 'set_edges', ids, kind: kindSel.value }));
+    const folds = ids.every((i) => ['M', 'V', 'U'].includes(app.index.edges.get(i).kind));
+    box.append(h('div', { class: 'row', id: 'ins-edges', text: many
+      ? `${ids.length} edges: ${ids.slice(0, 12).join(', ')}${ids.length > 12 ? ' ...' : ''}`
+      : `edge ${e.id}: v${e.a} - v${e.b}` }),
       h('div', { class: 'row' }, 'kind ', kindSel),
-      h('div', { class: 'row' }, 'target fold angle ', num('ins-angle', e.angle),
+      h('div', { class: 'row' }, 'start fold angle ', num('ins-angle', many ? null : e.angle),
         h('button', { id: 'ins-set-angle', text: 'Set', onclick: () => edit({
-          op: 'set_edges', ids: [e.id], angle: val('ins-angle') }) })),
-      ...(['M', 'V', 'U'].includes(e.kind) ? [h('div', { class: 'row', id: 'fold-model' },
-        'fold model ', foldEditor('ins-fold', e.fold, (fold) => edit({ op: 'set_folds',
-          ids: [e.id], fold }), { allowDefault: true }),
-        h('div', { class: 'hint', text: e.fold ? 'this edge has its own fold model'
-          : 'this edge uses the default fold model (Scene panel)' }))] : []),
-      h('div', { class: 'row' }, h('button', { text: 'Delete', onclick: deleteSelection })));
+          op: 'set_edges', ids, angle: val('ins-angle') }) })),
+      ...(folds ? [h('div', { class: 'row', id: 'fold-model' },
+        'fold model ', foldEditor('ins-fold', many ? null : e.fold, (fold) => edit({
+          op: 'set_folds', ids, fold }), { allowDefault: true }),
+        h('div', { class: 'hint', text: many ? 'sets the fold model of every selected edge'
+          : (e.fold ? 'this edge has its own fold model'
+            : 'this edge uses the default fold model (Scene panel)') }))] : []),
+      h('div', { class: 'row' },
+        h('button', { id: 'ins-select-folds', text: 'Select all M/V', title: 'select every '
+          + 'mountain and valley edge', onclick: () => {
+          sel.edges = app.state.edges.filter((x) => x.kind === 'M' || x.kind === 'V').map((x) => x.id);
+          draw2d(); updateInspector();
+        } }),
+        h('button', { text: 'Delete', onclick: deleteSelection })),
+      h('div', { class: 'hint', text: 'shift-click adds edges to the selection' }));
   } else if (sel.face !== null) {
     const f = app.index.faces.get(sel.face);
     box.append(h('div', { class: 'row', text: `face ${f.id}: vertices ${f.cycle.join(', ')}` }),
@@ -910,6 +939,8 @@ function vertexPage3d(i) {
   const r = renderer.domElement.getBoundingClientRect();
   return [r.left + (p.x + 1) / 2 * r.width, r.top + (1 - p.y) / 2 * r.height, p.z];
 }
+// the 3D sheet's vertex positions as drawn (for tests)
+app.sheetPositions = () => (sheet ? Array.from(sheet.positions) : null);
 // page coordinates of a design vertex in the 3D view (for tests driving the mouse)
 app.vertexToPage3d = (vid) => {
   const mesh = designMesh();
@@ -985,8 +1016,9 @@ view3d.addEventListener('pointerdown', (ev) => {
   const from = Array.from(sheet.positions.subarray(3 * hit.i, 3 * hit.i + 3));
   const normal = camera.getWorldDirection(new THREE.Vector3()).toArray();
   app.drag3d = { vid: hit.vid, i: hit.i, from, constraint, normal, moved: false,
-    start: [ev.clientX, ev.clientY], point: from };
-  app.selection.vertices = [hit.vid]; app.selection.edge = null; app.selection.face = null;
+    start: [ev.clientX, ev.clientY], point: from, orig: sheet.positions.slice() };
+  app.selection.vertices = [hit.vid]; app.selection.edge = null; app.selection.edges = [];
+  app.selection.face = null;
   draw2d(); updateInspector(); updateSelection3d();
   if (constraint !== 'plane') {
     const a = { x: [1, 0, 0], y: [0, 1, 0], z: [0, 0, 1] }[constraint];
@@ -1016,6 +1048,13 @@ window.addEventListener('pointermove', (ev) => {
   dragMarker.position.copy(p);
   dragMarker.scale.setScalar(markerSize());
   dragMarker.visible = d.moved;
+  // the preview moves the sheet itself: the dragged vertex with its triangles and creases
+  if (d.moved && sheet) {
+    const pos = d.orig.slice();
+    pos.set(d.point, 3 * d.i);
+    updateSheetPositions(pos);
+    selMarker.position.copy(p);
+  }
   $('drag-info').textContent = `vertex ${d.vid} \u2192 (${d.point.map((c) => c.toFixed(3)).join(', ')})`;
   needsRender = true;
 });
@@ -1028,6 +1067,7 @@ window.addEventListener('pointerup', async (ev) => {
   dragMarker.visible = axisLine.visible = false;
   needsRender = true;
   if (!d.moved) return;
+  if (sheet) updateSheetPositions(d.orig);  // the server's answer redraws the new start
   const ray = pointerRay(ev.clientX, ev.clientY);
   const r = await edit({ op: 'drag_position', id: d.vid, origin: ray.origin.toArray(),
     direction: ray.direction.toArray(), constraint: d.constraint, normal: d.normal,
@@ -1266,6 +1306,18 @@ $('grid').addEventListener('change', () => {
 $('ground').addEventListener('change', () => edit({ op: 'set_ground', enabled: $('ground').checked,
   height: val('ground-z') ?? 0 }));
 $('ground-z').addEventListener('change', () => edit({ op: 'set_ground', height: val('ground-z') ?? 0 }));
+// fold to targets: springs resting at a percent of each edge's target (signed by M/V)
+function foldToTargets() {
+  const req = { op: 'fold_to_targets', percent: Number($('fold-percent').value),
+    stiffness: val('fold-k') ?? 0.01 };
+  const angle = val('fold-angle');
+  if (angle !== null) req.angle = angle;
+  if (app.selection.edges.length > 1) req.ids = [...app.selection.edges];
+  return edit(req);
+}
+$('fold-percent').addEventListener('input', () => { $('fold-percent-value').textContent = $('fold-percent').value; });
+$('fold-percent').addEventListener('change', foldToTargets);
+$('btn-fold-targets').addEventListener('click', foldToTargets);
 $('others').addEventListener('change', () => edit({ op: 'set_settings', others: $('others').value }));
 $('gravity').addEventListener('change', () => edit({ op: 'set_scene', key: 'gravity',
   value: [0, 0, val('gravity') ?? -9.81] }));
