@@ -93,7 +93,7 @@ class DofWorker:
         except OSError:
             pass
         try:
-            self.proc.wait(timeout=2)
+            self.proc.wait(timeout=10)
         except subprocess.TimeoutExpired:
             self.proc.terminate()
 

@@ -29,7 +29,10 @@ from origami.gui.requests import LIMITS
 from origami.gui.simulation import SimRunner
 from origami.gui.state import Design
 
-__all__ = ["GuiSession"]
+__all__ = ["DOF_WORKER_START_S", "GuiSession"]
+
+#: Seconds a DOF request waits for the worker process to start before counting in-process.
+DOF_WORKER_START_S = 120.0
 
 
 class GuiSession:
@@ -291,7 +294,9 @@ class GuiSession:
         """Run the count in the worker process once it is up (here until then, or when
         ``dof_workers`` is 0)."""
         self.start_dof_worker()
-        if self._dof_pool is None or not self._dof_pool.ready.is_set():
+        # a worker still importing the package is waited for (in this request's thread,
+        # so only the DOF answer waits): counting here would hold the server meanwhile
+        if self._dof_pool is None or not self._dof_pool.ready.wait(DOF_WORKER_START_S):
             return dof_run(*prepared)
         try:
             return self._dof_pool.run(prepared)
