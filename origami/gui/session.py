@@ -300,7 +300,7 @@ class GuiSession:
             return dof_run(*prepared)
         try:
             return self._dof_pool.run(prepared)
-        except (OSError, EOFError):  # the worker died: count here, start another next time
+        except (OSError, EOFError, ValueError):  # the worker died or was closed: count here
             self._dof_pool = None
             return dof_run(*prepared)
 

@@ -406,7 +406,11 @@ class SimRunner:
     async def _loop(self) -> None:
         dt = self.sim.timestep
         period = 1.0 / FRAME_RATE
-        step_cost = 1e-4
+        # the first chunk is one step: its cost is not known yet, and a large sheet's step
+        # can take longer than a frame (an optimistic guess would hold the first frame for
+        # hundreds of steps)
+        step_cost = period
+        measured = False
         try:
             while True:
                 t0 = time.perf_counter()
@@ -426,7 +430,8 @@ class SimRunner:
                     self._publish(self._frame())
                     return
                 spent = time.perf_counter() - t0
-                step_cost = 0.8 * step_cost + 0.2 * spent / n
+                step_cost = 0.8 * step_cost + 0.2 * spent / n if measured else spent / n
+                measured = True
                 self._publish(self._frame())
                 if self.seq % 5 == 0:
                     self._publish(self.ctrl_message())

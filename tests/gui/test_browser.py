@@ -520,5 +520,12 @@ def test_multi_edge_fold_to_targets_redo_and_labels(server, browser_page):
     assert page.evaluate("window.__app.fmtAngle(-45.52095254923328)") == "-45.5"
     assert page.evaluate("window.__app.fmtAngle(90)") == "90"
     screenshot_pixels(page, "#canvas2d", "multi-edge-fold")
+    # item 13: the help panel (shown on a first visit; automated browsers open it by hand)
+    page.click("#btn-help")
+    assert page.is_visible("#help-panel") and "Ctrl+Shift+Z" in page.inner_text("#help-panel")
+    page.click("#help-close")
+    assert not page.is_visible("#help-panel")
+    # item 12: fit the 3D view
+    page.click("#btn-fit3d")
     assert not errors, errors
     assert not offsite

@@ -6,7 +6,6 @@ from __future__ import annotations
 import json
 import time
 
-import pytest
 from gui_helpers import edit
 from test_server_signals_dof import _ramp_scene, _until
 
@@ -48,14 +47,18 @@ def test_reload_during_a_run_sees_its_state_and_controls(client, session, tmp_pa
     with client.websocket_connect(WS) as ws:
         _start(client, ws)
         _until(ws, lambda m: m["type"] == "ctrl" and m["time"] > 0.2)
+        client.post("/api/sim", json={"action": "pause"})  # hold the control still
         with client.websocket_connect(WS) as ws2:  # the reloaded page
             st = client.get("/api/state").json()
-            assert st["sim"]["state"] == "running"
+            assert st["sim"]["state"] == "paused"
             hello = _until(ws2, lambda m: m["type"] == "sim")
             value = hello["actuators"][0]["value"]
             now = session.sim.status()["ctrl"]["lift"]
-            assert value > 0.02 and value == pytest.approx(now, abs=0.02)
-            assert hello["state"] == "running"
+            assert value > 0.02 and value == now  # not the signal's value at t = 0
+            assert hello["state"] == "paused"
+        client.post("/api/sim", json={"action": "resume"})
+        with client.websocket_connect(WS) as ws3:
+            assert _until(ws3, lambda m: m["type"] == "sim")["state"] == "running"
         client.post("/api/sim", json={"action": "stop"})
 
 

@@ -1391,6 +1391,19 @@ $('btn-mjcf').addEventListener('click', async () => {
   } catch (e) { /* shown */ }
 });
 $('mjcf-close').addEventListener('click', () => $('mjcf-dialog').close());
+// first-run help: shown once (until closed), and from the Help button
+$('btn-help').addEventListener('click', () => $('help-panel').showModal());
+$('help-close').addEventListener('click', () => {
+  $('help-panel').close();
+  try { localStorage.setItem('origami-help-seen', '1'); } catch (e) { /* private mode */ }
+});
+$('btn-fit3d').addEventListener('click', () => {
+  const mesh = designMesh();
+  const coords = app.sim.source === 'sim' && app.sheetPositions()
+    ? Array.from({ length: sheet.nv }, (_, i) => Array.from(sheet.positions.subarray(3 * i, 3 * i + 3)))
+    : (mesh ? mesh.coords : null);
+  if (coords && coords.length) fit3d(coords);
+});
 
 // ------------------------------------------------------------------ start
 window.addEventListener('resize', () => { resize2d(); resize3d(); });
@@ -1404,6 +1417,9 @@ async function main() {
   loadFileList();
   connectWs();
   animate();
+  let seen = false;
+  try { seen = localStorage.getItem('origami-help-seen') === '1' || navigator.webdriver; } catch (e) { seen = true; }
+  if (!seen) $('help-panel').showModal();
   app.ready = true;
 }
 main();
