@@ -382,11 +382,17 @@ class SimRunner:
         loop.call_later(self.orphan_grace, check)
 
     # ---------------------------------------------------------------- stepping
-    def advance(self, n: int) -> None:
-        """Step ``n`` times (controls from signals or sliders); raise on instability."""
+    def advance(self, n: int) -> float:
+        """Step ``n`` times (controls from signals or sliders); raise on instability.
+
+        Returns the seconds the steps took (without waiting for the lock or the thread).
+        """
         with self._lock:
             if self.state == "running":
+                t0 = time.perf_counter()
                 self.sim.step(int(n))
+                return time.perf_counter() - t0
+        return 0.0
 
     def _frame(self) -> bytes:
         with self._lock:
@@ -422,16 +428,18 @@ class SimRunner:
                 n = min(want, budget)
                 sim_t0 = self.sim.time
                 try:
-                    await asyncio.to_thread(self.advance, n)
+                    stepping = await asyncio.to_thread(self.advance, n)
                 except SimulationError as exc:
                     self.state = "error"
                     self.error = str(exc)
                     self._publish({"type": "error", "message": self.error})
                     self._publish(self._frame())
                     return
-                spent = time.perf_counter() - t0
-                step_cost = 0.8 * step_cost + 0.2 * spent / n if measured else spent / n
-                measured = True
+                # the steps' own cost (thread hand-over excluded, else a busy machine's fixed
+                # overhead would keep the chunk at one step)
+                if stepping > 0:
+                    step_cost = 0.8 * step_cost + 0.2 * stepping / n if measured else stepping / n
+                    measured = True
                 self._publish(self._frame())
                 if self.seq % 5 == 0:
                     self._publish(self.ctrl_message())
