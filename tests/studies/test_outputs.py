@@ -16,13 +16,12 @@ import pytest
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO))
 
-#: Generated files still committed by the stages that own them (error-against-run-time
-#: sweep: validate; DOF table: kinematics).  Everything else under the two folders is a
-#: build product of make_all.py and must not be committed: a committed figure or table
-#: cannot be checked against the code that made it (PNG/PDF bytes differ across matplotlib
-#: and FreeType versions; most tables hold run times).
-OTHER_OWNERS = ("analysis/out/dof_counts.*", "analysis/out/error_vs_time*",
-                "paper_figs/out/fig_f_*")
+#: Generated files that may still be committed: none.  Everything under the two folders is a
+#: build product of make_all.py (and the analysis scripts) and must not be committed: a
+#: committed figure or table cannot be checked against the code that made it (PNG/PDF bytes
+#: differ across matplotlib and FreeType versions; most tables hold run times).  CI
+#: regenerates them with ``paper_figs/make_all.py --quick``.
+OTHER_OWNERS: tuple[str, ...] = ()
 
 
 def _tracked(*folders: str) -> list[str]:
