@@ -451,7 +451,9 @@ def build_model(scene: Scene, *, layout: str | None = None) -> BuiltModel:
     try:
         m = spec.compile()
     except ValueError as exc:
-        raise SceneError(f"MuJoCo rejected the model: {exc}") from None
+        # MuJoCo's message has a second line ("Element name ..., id ..."): one line here
+        text = "; ".join(line.strip() for line in str(exc).splitlines() if line.strip())
+        raise SceneError(f"MuJoCo rejected the model: {text}") from None
     mesh = plan.mesh
     vertex_body = np.array([-1 if b is None else b.id for b in plan.vertex_bodies],
                            dtype=np.int64)

@@ -173,3 +173,20 @@ def test_elastic_sheet_uses_flex_stretch_instead_of_edge_constraints():
         build_model(scene(material={"in_plane": "elastic"}, sim={"layout": "per_face"}))
     with pytest.raises(SceneError, match="material.in_plane: must be one of"):
         scene(material={"in_plane": "rubber"})
+
+
+def test_mujoco_model_error_is_one_line():
+    """MuJoCo's compile errors carry a second line ("Element name ..., id ..."); the
+    SceneError joins them into one (issue 13 item 10)."""
+    from origami.sim.scene import _SQUARE_FOLD
+
+    flat = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]]  # coplanar: no convex hull
+    doc = {"version": 1, "pattern": {"fold": _SQUARE_FOLD},
+           "objects": [{"name": "flat", "shape": "mesh", "mass": 0.01, "pos": [0, 0, 0.5],
+                        "mesh": {"vertices": flat,
+                                 "faces": [[0, 1, 2], [1, 3, 2], [0, 2, 3], [0, 3, 1]]}}]}
+    with pytest.raises(SceneError) as info:
+        build_model(load_scene(doc))
+    msg = str(info.value)
+    assert msg.startswith("MuJoCo rejected the model:") and "coplanar" in msg
+    assert "\n" not in msg and "flat_mesh" in msg
