@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import warnings
 
 import numpy as np
@@ -97,12 +98,21 @@ def test_generic_disk_has_full_row_rank():
     assert res.rank == len(e) and res.count == 3 * len(x) - len(e)
 
 
+@functools.cache
+def _dyadic_grid(z: float):
+    """A 7 x 7 grid sheet with coordinates rounded to multiples of 2^-10: the exact rank of
+    dyadic rationals stays cheap (generic floats make sympy's rank take minutes)."""
+    x, e, _ = grid_sheet(7, z=z, seed=4)
+    x = np.round(x * 1024) / 1024
+    return x, e, _exact_reference(x, e)
+
+
 @pytest.mark.parametrize("method", ["dense", "sparse"])
 @pytest.mark.parametrize("z", [0.0, 0.4])
 def test_methods_agree_with_reference(method, z):
-    x, e, _ = grid_sheet(9, z=z, seed=4)
+    x, e, exact = _dyadic_grid(z)
     res = isometry_count(x, e, method=method)
-    assert res.count == _exact_reference(x, e)
+    assert res.count == exact
     assert not res.ambiguous and res.margin > 100
 
 
