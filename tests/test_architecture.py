@@ -46,44 +46,15 @@ ALLOWED_PRIVATE: dict[str, str] = {}
 
 #: Violations on the partly merged main (13:30, 17 Dec), key -> "owner: fix".
 KNOWN_VIOLATIONS: dict[str, str] = {
-    # --- cycle
-    "origami.sim.scene.dump <-> origami.sim.scene.load <-> origami.sim.scene.patterns <-> "
-    "origami.sim.scene.schema":
-        "schema: Scene.replace (schema.py:447) imports load.replace_section inside the "
-        "method; move the section-replacing logic into schema.py (or make replace a function "
-        "of load.py) so that schema imports nothing of load/dump",
     # --- private names
     "origami.gui.cli -> origami.gui.server._looks_like_scene":
         "gui: make it public (looks_like_scene) or move it to the module that reads documents",
     "origami.gui.state -> origami.sim.scene._fold_to_dict":
-        "gui+schema: use a public scene serialiser (e.g. scene.fold_to_dict in dump.__all__)",
-    "origami.sim.scene -> origami.sim.scene.dump._fold_to_dict":
-        "schema: the package re-exports a private name (for gui.state); make it public",
-    "origami.kinematics.branches -> origami.kinematics.rigidity._check_arrays":
-        "kin: public check_arrays in rigidity (or in linalg)",
-    "origami.kinematics.cli -> origami.pattern.cli._parse_params":
-        "harden/physics: public parse_params in pattern.cli (the CLIs share it)",
-    **{f"origami.kinematics.{m} -> origami.kinematics.linalg.{n}":
-       "kin: linalg.py is the kinematics' helper module; give its helpers public names"
-       for m, names in (("closure", ("_lstsq", "_rank", "_SparseLS", "_use_sparse")),
-                        ("folding", ("_lstsq", "_rank", "_SparseLS", "_use_sparse",
-                                     "_sparse_det")))
-       for n in names},
-    **{f"origami.kinematics.{m} -> origami.kinematics.vertex.{n}":
-       "kin: move the rotations and the BLAS-thread guard to linalg under public names"
-       for m, names in (("closure", ("_rx", "_rz", "_single_blas_thread")),
-                        ("folding", ("_single_blas_thread",)))
-       for n in names},
-    **{f"origami.pattern.{m} -> origami.pattern.faces.{n}":
-       "harden: public array helpers (unique rows, membership) in faces or a small module"
-       for m, names in (("library", ("_unique",)), ("mesh", ("_member", "_unique")),
-                        ("topology", ("_member", "_unique")))
-       for n in names},
+        "gui: use the public origami.sim.scene.fold_to_dict; then schema deletes the "
+        "_fold_to_dict alias in origami/sim/scene/__init__.py",
     "origami.studies.spec -> origami.validate.cases._settings":
         "studies: use origami.validate.settings.as_settings (cases._settings is an alias kept "
         "for old callers); then validate deletes the alias",
-    "origami.validate.selffold -> origami.validate.miura._zigzag_folds":
-        "validate: make it public in miura (or move it where both families read it)",
 }
 
 

@@ -45,7 +45,7 @@ import dataclasses
 import numpy as np
 
 from origami.errors import KinematicsError
-from origami.kinematics.rigidity import _check_arrays, rigidity_matrix
+from origami.kinematics.rigidity import check_arrays, rigidity_matrix
 from origami.tolerances import GEOMETRY_RTOL
 
 __all__ = [
@@ -128,7 +128,7 @@ def self_stresses(vertices, edges, *, rtol: float | None = None, max_size: int =
     >>> w.shape
     (1, 8)
     """
-    x, e = _check_arrays(vertices, edges)
+    x, e = check_arrays(vertices, edges)
     xy = _flat_xy(x)
     nv = len(x)
     if min(len(e), 2 * nv) > max_size:
@@ -172,7 +172,7 @@ def second_order_system(vertices, edges, *, rtol: float | None = None) -> Second
     >>> s.quadrics.shape, s.reduced.shape
     ((1, 5, 5), (1, 2, 2))
     """
-    x, e = _check_arrays(vertices, edges)
+    x, e = check_arrays(vertices, edges)
     nv = len(x)
     w, gap = self_stresses(x, e, rtol=rtol)
     xy = _flat_xy(x)
@@ -410,7 +410,7 @@ class BranchResult:
 
 def _pop_patterns(vertices, edges, heights) -> int:
     """Distinct up/down patterns of interior heights (both rays of every line)."""
-    x, e = _check_arrays(vertices, edges)
+    x, e = check_arrays(vertices, edges)
     nv = len(x)
     deg = np.zeros(nv, dtype=np.int64)
     und = np.unique(np.sort(e, axis=1), axis=0)

@@ -52,9 +52,9 @@ def _jsonable(value: Any) -> Any:
 
 
 def _load(args: argparse.Namespace):
-    from origami.pattern.cli import _parse_params, load_pattern
+    from origami.pattern.cli import load_pattern, parse_params
 
-    return load_pattern(args.pattern, params=_parse_params(args.param), frame=args.frame,
+    return load_pattern(args.pattern, params=parse_params(args.param), frame=args.frame,
                         planarize=args.planarize)
 
 

@@ -38,13 +38,13 @@ import scipy.sparse.linalg
 from scipy.spatial.transform import Rotation
 
 from origami.errors import KinematicsError
-from origami.kinematics.linalg import _lstsq, _rank, _SparseLS, _use_sparse
+from origami.kinematics.linalg import SparseLS, lstsq, numerical_rank, rot_x, rot_z, use_sparse
 from origami.kinematics.positions import (
     SheetTopology,
     face_normals,
     sheet_topology,
 )
-from origami.kinematics.vertex import _rx, _rz, _single_blas_thread
+from origami.kinematics.rank import single_blas_thread
 from origami.pattern.model import CreasePattern
 from origami.tolerances import RANK_RTOL
 
@@ -126,12 +126,12 @@ class ClosureSystem:
             left = np.broadcast_to(np.eye(3), (k, 3, 3)).copy()
             axes = np.zeros((k, n, 3))
             axes[:, 0] = left[:, :, 0]
-            left = left @ _rx(t[:, 0])
+            left = left @ rot_x(t[:, 0])
             for c in range(n - 1, 0, -1):
-                left = left @ _rz(sectors[:, c])
+                left = left @ rot_z(sectors[:, c])
                 axes[:, c] = left[:, :, 0]
-                left = left @ _rx(t[:, c])
-            p = left @ _rz(sectors[:, 0])
+                left = left @ rot_x(t[:, c])
+            p = left @ rot_z(sectors[:, 0])
             rv = Rotation.from_matrix(p).as_rotvec()
             for a in range(3):
                 r[3 * rows + a] = rv[:, a]
@@ -283,7 +283,7 @@ def closure_system(cp: CreasePattern | SheetTopology) -> ClosureSystem:
                          np.asarray(top.hinges), hinge_of_edge)
 
 
-@_single_blas_thread
+@single_blas_thread
 def flat_fold_tangents(cp: CreasePattern | ClosureSystem, drive_direction: dict | None = None, *,
                        starts: int = 64, seed: int = 0, tol: float = 1e-10, guesses=None,
                        method: str = "auto"):
@@ -331,13 +331,13 @@ def flat_fold_tangents(cp: CreasePattern | ClosureSystem, drive_direction: dict 
     sys_ = cp if isinstance(cp, ClosureSystem) else closure_system(cp)
     nh = len(sys_.hinges)
     nvi = len(sys_.interior)
-    sparse = _use_sparse(method, nh)
+    sparse = use_sparse(method, nh)
     lin, quads = sys_.flat_constraints(sparse=sparse)
     if nvi and sparse:
-        basis = _SparseLS(lin).null_space(1e-10, hint=nh - 2 * nvi)
+        basis = SparseLS(lin).null_space(1e-10, hint=nh - 2 * nvi)
     elif nvi:
         _, sv, vt = np.linalg.svd(lin)
-        basis = vt[_rank(sv, 1e-10):].T
+        basis = vt[numerical_rank(sv, 1e-10):].T
     else:
         basis = np.eye(nh)
     qgroups = _quad_groups(quads)
@@ -355,7 +355,7 @@ def flat_fold_tangents(cp: CreasePattern | ClosureSystem, drive_direction: dict 
         if np.linalg.norm(p @ u0 - dval) > RANK_RTOL * (1 + np.linalg.norm(dval)):
             return np.zeros((0, len(sys_.topology.edges)))
         _, sv, vt = np.linalg.svd(p)
-        m = vt[_rank(sv, 1e-10):].T
+        m = vt[numerical_rank(sv, 1e-10):].T
     else:
         u0 = None
         m = np.eye(basis.shape[1])
@@ -412,7 +412,7 @@ def flat_fold_tangents(cp: CreasePattern | ClosureSystem, drive_direction: dict 
             if u0 is None:  # stay on the unit sphere: add the normalisation row
                 jm = np.vstack([jm, 2 * w])
                 r = np.concatenate([r, [w @ w - 1.0]])
-            dw = _lstsq(jm, -r)
+            dw = lstsq(jm, -r)
             w = w + dw
         r, lam = resid(w)
         if not np.isfinite(lam).all() or np.linalg.norm(lam) < 1e-8:

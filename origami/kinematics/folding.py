@@ -28,17 +28,17 @@ from origami.errors import KinematicsError
 from origami.kinematics.closure import ClosureSystem, closure_system, flat_fold_tangents
 from origami.kinematics.linalg import (
     DENSE_MAX_HINGES,
-    _lstsq,
-    _rank,
-    _sparse_det,
-    _SparseLS,
-    _use_sparse,
+    SparseLS,
+    lstsq,
+    numerical_rank,
+    sparse_det,
+    use_sparse,
 )
 from origami.kinematics.positions import (
     positions_from_fold_angles,
     sheet_topology,
 )
-from origami.kinematics.vertex import _single_blas_thread
+from origami.kinematics.rank import single_blas_thread
 from origami.pattern.model import CreasePattern
 from origami.tolerances import CLOSURE_ATOL, LSTSQ_RCOND, RANK_RTOL
 
@@ -137,7 +137,7 @@ def _schedule(drive, steps, n_edges, start):
     return sched
 
 
-@_single_blas_thread
+@single_blas_thread
 def rigid_fold_path(
     cp: CreasePattern,
     drive: dict,
@@ -223,7 +223,7 @@ def rigid_fold_path(
     ne = len(top.edges)
     nh = len(sys_.hinges)
     nvi = len(sys_.interior)
-    sparse = _use_sparse(method, nh)
+    sparse = use_sparse(method, nh)
     if steps < 1:
         raise KinematicsError(f"steps must be >= 1, got {steps}")
     ref = np.where(np.isnan(top.reference_angles), 0.0, top.reference_angles)
@@ -251,12 +251,12 @@ def rigid_fold_path(
     flat = bool(np.allclose(h - ref[sys_.hinges], 0.0, atol=CLOSURE_ATOL)) and cp.is_flat
     bifs: list[Bifurcation] = []
     if sparse and nvi and nh:
-        ls0 = _SparseLS(sys_.jacobian(h, sparse=True))
+        ls0 = SparseLS(sys_.jacobian(h, sparse=True))
         rank0 = nh - ls0.nullity(RANK_RTOL, hint=max(nh - 2 * nvi, 1) if flat else 1)
     else:
         jac0 = sys_.jacobian(h)
         sv0 = np.linalg.svd(jac0, compute_uv=False) if jac0.size else np.zeros(0)
-        rank0 = _rank(sv0, RANK_RTOL)
+        rank0 = numerical_rank(sv0, RANK_RTOL)
     used_tangent = None
     first_pred = None
     if flat and len(sys_.interior) and rank0 < min(sys_.num_constraints, nh):
@@ -350,10 +350,10 @@ def rigid_fold_path(
     def free_solve(j, b, cond):
         """Minimum-norm least squares ``j[:, free] dx = b`` (dense array or sparse CSC)."""
         if not sparse:
-            return _lstsq(j[:, free], b, cond)
+            return lstsq(j[:, free], b, cond)
         if len(free) == 0 or j.shape[0] == 0:
             return np.zeros(len(free))
-        ls = _SparseLS(j[:, free])
+        ls = SparseLS(j[:, free])
         null = None
         if hint["free"] > 0:
             null = ls.null_space(RANK_RTOL, hint["free"])
@@ -387,20 +387,20 @@ def rigid_fold_path(
             if nvi == 0 or nh == 0:
                 return len(free), nh, 0.0, 0.0
             j = jacobian(x)
-            hint["null"] = _SparseLS(j).nullity(RANK_RTOL, hint["null"])
-            kf = _SparseLS(j[:, free]).nullity(RANK_RTOL, hint["free"]) if len(free) else 0
+            hint["null"] = SparseLS(j).nullity(RANK_RTOL, hint["null"])
+            kf = SparseLS(j[:, free]).nullity(RANK_RTOL, hint["free"]) if len(free) else 0
             hint["free"] = kf
             jf = j[:, free]
-            det = _sparse_det(jf) if jf.shape[0] == jf.shape[1] and kf == 0 else 0.0
+            det = sparse_det(jf) if jf.shape[0] == jf.shape[1] and kf == 0 else 0.0
             return kf, nh - hint["null"], det, 0.0
         j = sys_.jacobian(x)
         if j.size == 0:
             return len(free), nh, 0.0, 0.0
         sv = np.linalg.svd(j, compute_uv=False)
-        rk = _rank(sv, RANK_RTOL)
+        rk = numerical_rank(sv, RANK_RTOL)
         jf = j[:, free]
         svf = np.linalg.svd(jf, compute_uv=False)
-        rkf = _rank(svf, RANK_RTOL)
+        rkf = numerical_rank(svf, RANK_RTOL)
         det = np.linalg.det(jf) if jf.shape[0] == jf.shape[1] else 0.0
         return len(free) - rkf, rk, det, svf.min(initial=np.inf)
 
@@ -474,7 +474,7 @@ def rigid_fold_path(
                     np.array(free_dof, dtype=np.int64), tuple(bifs), used_tangent)
 
 
-@_single_blas_thread
+@single_blas_thread
 def rigid_state(cp: CreasePattern, fold_angles, *, tol: float = CLOSURE_ATOL, maxiter: int = 50,
                 root_face: int = 0, fixed=(), method: str = "auto"):
     """Project fold angles onto the rigid-folding manifold and build the folded positions.
@@ -533,20 +533,20 @@ def rigid_state(cp: CreasePattern, fold_angles, *, tol: float = CLOSURE_ATOL, ma
     if (fix < 0).any():
         raise KinematicsError("fixed edges must be creases between two faces")
     free = np.setdiff1d(np.arange(len(h)), fix)
-    sparse = _use_sparse(method, len(h))
+    sparse = use_sparse(method, len(h))
     r = sys_.residual(h)
     null_hint = 1
     for _ in range(maxiter):
         if np.abs(r).max(initial=0.0) <= tol:
             break
         if sparse and len(free) and len(r):
-            ls = _SparseLS(sys_.jacobian(h, sparse=True).tocsc()[:, free])
+            ls = SparseLS(sys_.jacobian(h, sparse=True).tocsc()[:, free])
             null = ls.null_space(LSTSQ_RCOND, null_hint)
             null_hint = null.shape[1]
             h[free] += ls.lstsq(-r, null)
         else:
             j = sys_.jacobian(h)[:, free]
-            h[free] += _lstsq(j, -r)
+            h[free] += lstsq(j, -r)
         r = sys_.residual(h)
         if not np.isfinite(r).all():
             break

@@ -32,17 +32,51 @@ from origami.errors import KinematicsError
 from origami.kinematics.rank import sigma_max_estimate
 from origami.tolerances import LSTSQ_RCOND
 
-__all__ = ["DENSE_MAX_HINGES"]
+__all__ = ["DENSE_MAX_HINGES", "SparseLS", "lstsq", "numerical_rank", "rot_x", "rot_z",
+           "sparse_det", "use_sparse"]
 
 
-def _lstsq(a, b, cond=LSTSQ_RCOND):
+def rot_x(t):
+    """Rotations about x by angles ``t``: (...,) float -> (..., 3, 3) float.
+
+    >>> import numpy as np
+    >>> rot_x(np.pi / 2).round(12) @ [0.0, 1.0, 0.0]
+    array([0., 0., 1.])
+    """
+    t = np.asarray(t, dtype=float)
+    c, s = np.cos(t), np.sin(t)
+    out = np.zeros(t.shape + (3, 3))
+    out[..., 0, 0] = 1.0
+    out[..., 1, 1], out[..., 1, 2] = c, -s
+    out[..., 2, 1], out[..., 2, 2] = s, c
+    return out
+
+
+def rot_z(a):
+    """Rotations about z by angles ``a``: (...,) float -> (..., 3, 3) float.
+
+    >>> import numpy as np
+    >>> rot_z(np.pi / 2).round(12) @ [1.0, 0.0, 0.0]
+    array([0., 1., 0.])
+    """
+    a = np.asarray(a, dtype=float)
+    c, s = np.cos(a), np.sin(a)
+    out = np.zeros(a.shape + (3, 3))
+    out[..., 2, 2] = 1.0
+    out[..., 0, 0], out[..., 0, 1] = c, -s
+    out[..., 1, 0], out[..., 1, 1] = s, c
+    return out
+
+
+def lstsq(a, b, cond=LSTSQ_RCOND):
     """Minimum-norm least squares by complete orthogonal factorisation (LAPACK gelsy)."""
     if a.size == 0:
         return np.zeros(a.shape[1])
     return scipy.linalg.lstsq(a, b, cond=cond, lapack_driver="gelsy", check_finite=False)[0]
 
 
-def _rank(sv, tol):
+def numerical_rank(sv, tol):
+    """Number of singular values ``sv`` (k,) above ``tol * max(1, max(sv))``."""
     return int((sv > tol * max(1.0, sv.max(initial=0.0))).sum())
 
 
@@ -50,7 +84,8 @@ def _rank(sv, tol):
 DENSE_MAX_HINGES = 150
 
 
-def _use_sparse(method, n_hinges):
+def use_sparse(method, n_hinges):
+    """Whether ``method`` ("auto", "dense" or "sparse") picks the sparse back end."""
     if method not in ("auto", "dense", "sparse"):
         raise KinematicsError(f"method must be 'auto', 'dense' or 'sparse', got {method!r}")
     return method == "sparse" or (method == "auto" and n_hinges > DENSE_MAX_HINGES)
@@ -71,7 +106,7 @@ def _perm_sign(p):
     return -1.0 if (len(p) - cycles) % 2 else 1.0
 
 
-class _SparseLS:
+class SparseLS:
     """Least squares and small singular values of a sparse ``a`` (M, n) via ``a^T a``.
 
     ``a^T a + mu I`` (``mu = 1e-12`` times its largest diagonal entry) is factorised once
@@ -159,7 +194,7 @@ class _SparseLS:
         return self.null_space(tol, hint).shape[1]
 
 
-def _sparse_det(a):
+def sparse_det(a):
     """Determinant of a square sparse matrix by sparse LU (0.0 when singular)."""
     if a.shape[0] == 0:
         return 1.0

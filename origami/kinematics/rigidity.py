@@ -112,7 +112,7 @@ class IsometryCount:
     noise_ratio: float = 0.0
 
 
-def _check_arrays(vertices, edges) -> tuple[np.ndarray, np.ndarray]:
+def check_arrays(vertices, edges) -> tuple[np.ndarray, np.ndarray]:
     x = np.array(vertices, dtype=float, copy=True)
     if x.ndim != 2 or x.shape[1] not in (2, 3):
         raise KinematicsError(f"vertices must have shape (V, 3) or (V, 2), got {x.shape}")
@@ -175,7 +175,7 @@ def rigidity_matrix(vertices, edges, *, normalize: bool = False) -> sp.csr_matri
     >>> rigidity_matrix([[0, 0, 0], [2, 0, 0]], [[0, 1]]).toarray()
     array([[-2.,  0.,  0.,  2.,  0.,  0.]])
     """
-    x, e = _check_arrays(vertices, edges)
+    x, e = check_arrays(vertices, edges)
     nv, ne = len(x), len(e)
     d = x[e[:, 0]] - x[e[:, 1]] if ne else np.zeros((0, 3))
     if normalize and ne:
@@ -224,7 +224,7 @@ def rigid_motions(vertices, *, rtol: float = 1e-10) -> np.ndarray:
     """
     x = np.asarray(vertices, dtype=float)
     if x.ndim != 2 or x.shape[1] != 3:
-        x, _ = _check_arrays(x, np.zeros((0, 2), dtype=np.int64))
+        x, _ = check_arrays(x, np.zeros((0, 2), dtype=np.int64))
     nv = len(x)
     if nv == 0:
         return np.zeros((0, 0))
@@ -376,7 +376,7 @@ def planarity_matrix(vertices, groups) -> sp.csr_matrix:
     >>> planarity_matrix(sq, [[0, 1, 2, 3]]).toarray().round(3).reshape(4, 3)[:, 2]
     array([ 0.5, -0.5,  0.5, -0.5])
     """
-    x, _ = _check_arrays(vertices, np.zeros((0, 2), dtype=np.int64))
+    x, _ = check_arrays(vertices, np.zeros((0, 2), dtype=np.int64))
     nv = len(x)
     groups = [np.asarray(g, dtype=np.int64).reshape(-1) for g in groups]
     sizes = np.array([len(g) for g in groups], dtype=np.int64)
@@ -536,7 +536,7 @@ def isometry_count(
     """
     if method not in ("auto", "dense", "sparse"):
         raise KinematicsError(f"method must be 'auto', 'dense' or 'sparse', got {method!r}")
-    x, e = _check_arrays(vertices, edges)
+    x, e = check_arrays(vertices, edges)
     nv, ne = len(x), len(e)
     if nv == 0:
         return IsometryCount(0, 0, 0.0, np.inf, False, "empty", {}, 0, 0, True, 0, 0.0)
@@ -686,7 +686,7 @@ def isometry_basis(vertices, edges, *, rtol: float | None = None,
     >>> b.shape, bool(np.allclose(b @ b.T, np.eye(5)))
     ((5, 6), True)
     """
-    x, e = _check_arrays(vertices, edges)
+    x, e = check_arrays(vertices, edges)
     if 3 * len(x) > max_columns:
         raise KinematicsError(
             f"isometry_basis is dense; 3V = {3 * len(x)} exceeds max_columns = {max_columns}"
@@ -717,7 +717,7 @@ def nontrivial_flexes(vertices, edges, *, rtol: float | None = None) -> np.ndarr
     >>> nontrivial_flexes(sq, [[0, 1], [1, 2], [2, 3], [3, 0], [0, 2]]).shape
     (1, 12)
     """
-    x, e = _check_arrays(vertices, edges)
+    x, e = check_arrays(vertices, edges)
     k = isometry_basis(x, e, rtol=rtol)
     ncomp, labels = component_labels(len(x), e)
     blocks, nt, _ = _component_motions(x, labels, ncomp, 3)

@@ -54,7 +54,8 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from origami.errors import KinematicsError
-from origami.kinematics.rank import single_blas_thread as _single_blas_thread
+from origami.kinematics.linalg import rot_x, rot_z
+from origami.kinematics.rank import single_blas_thread
 from origami.pattern.model import CreasePattern
 from origami.tolerances import DEGENERACY_RTOL, GEOMETRY_RTOL, LSTSQ_RCOND, RANK_RTOL
 
@@ -77,27 +78,6 @@ __all__ = [
 
 TWO_PI = 2.0 * np.pi
 
-
-
-# -- basic rotations -------------------------------------------------------------------------
-def _rx(t):
-    t = np.asarray(t, dtype=float)
-    c, s = np.cos(t), np.sin(t)
-    out = np.zeros(t.shape + (3, 3))
-    out[..., 0, 0] = 1.0
-    out[..., 1, 1], out[..., 1, 2] = c, -s
-    out[..., 2, 1], out[..., 2, 2] = s, c
-    return out
-
-
-def _rz(a):
-    a = np.asarray(a, dtype=float)
-    c, s = np.cos(a), np.sin(a)
-    out = np.zeros(a.shape + (3, 3))
-    out[..., 2, 2] = 1.0
-    out[..., 0, 0], out[..., 0, 1] = c, -s
-    out[..., 1, 0], out[..., 1, 1] = s, c
-    return out
 
 
 def _check_sectors(sector_angles, *, developable=False, atol=GEOMETRY_RTOL):
@@ -127,13 +107,13 @@ def _check_folds(fold_angles, n):
 def _review_factors(s, t):
     """Factors of the review's product, left to right, and the index of each crease."""
     n = len(s)
-    factors = [_rx(t[..., 0])]
+    factors = [rot_x(t[..., 0])]
     crease_pos = {0: 0}
     for k in range(n - 1, 0, -1):  # alpha_{k, k+1} then theta_k (0-based creases)
-        factors.append(_rz(s[k]) * np.ones(t.shape[:-1] + (1, 1)))
+        factors.append(rot_z(s[k]) * np.ones(t.shape[:-1] + (1, 1)))
         crease_pos[k] = len(factors)
-        factors.append(_rx(t[..., k]))
-    factors.append(_rz(s[0]) * np.ones(t.shape[:-1] + (1, 1)))
+        factors.append(rot_x(t[..., k]))
+    factors.append(rot_z(s[0]) * np.ones(t.shape[:-1] + (1, 1)))
     return factors, crease_pos
 
 
@@ -195,7 +175,7 @@ def frame_product(sector_angles, fold_angles) -> np.ndarray:
     out = np.broadcast_to(np.eye(3), t.shape[:-1] + (3, 3)).copy()
     n = len(s)
     for k in range(1, n + 1):
-        out = out @ _rz(s[k - 1]) @ _rx(t[..., k % n])
+        out = out @ rot_z(s[k - 1]) @ rot_x(t[..., k % n])
     return out
 
 
@@ -282,7 +262,7 @@ def crease_directions(sector_angles, fold_angles) -> np.ndarray:
     g = np.eye(3)
     out = [g[:, 0].copy()]
     for k in range(1, len(s)):
-        g = g @ _rz(s[k - 1]) @ _rx(t[k])
+        g = g @ rot_z(s[k - 1]) @ rot_x(t[k])
         out.append(g[:, 0].copy())
     return np.array(out)
 
@@ -711,7 +691,7 @@ def _wrap_range(v):
     return np.where(v <= -TWO_PI, v + 2 * TWO_PI, np.where(v > TWO_PI, v - 2 * TWO_PI, v))
 
 
-@_single_blas_thread
+@single_blas_thread
 def degree4_fold_angles(sector_angles, driving_angle, driving_fold: int = 0, branch=None, *,
                         method: str = "auto", step: float | None = None):
     """The four fold angles of a developable degree-4 vertex on one branch through the flat state.
@@ -935,7 +915,7 @@ def _null_and_rank(j, tol):
     return rank, vt[rank:].T
 
 
-@_single_blas_thread
+@single_blas_thread
 def vertex_configuration_space(sector_angles, fold_angles=None, *, samples: int = 0,
                                step: float = 0.1, seed: int = 0, tol: float = RANK_RTOL):
     """Dimension, tangent space and samples of a vertex's fold-angle configuration space.

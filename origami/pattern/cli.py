@@ -35,7 +35,7 @@ SUMMARY_KEYS = (
 )
 
 
-def _parse_params(items: list[str] | None) -> dict[str, Any]:
+def parse_params(items: list[str] | None) -> dict[str, Any]:
     params: dict[str, Any] = {}
     for item in items or []:
         key, sep, raw = item.partition("=")
@@ -130,7 +130,7 @@ def _load_reporting(args: argparse.Namespace, spec: str) -> CreasePattern:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", PatternWarning)
         cp = load_pattern(
-            spec, params=_parse_params(args.param), frame=args.frame, planarize=args.planarize
+            spec, params=parse_params(args.param), frame=args.frame, planarize=args.planarize
         )
     for w in caught:
         if issubclass(w.category, PatternWarning):

@@ -138,7 +138,7 @@ class PlanarFaces:
         return int(self.vertex_component.max(initial=-1)) + 1
 
 
-def _unique(a: np.ndarray) -> np.ndarray:
+def unique_ints(a: np.ndarray) -> np.ndarray:
     """Sorted unique values (sort-based: NumPy 2.4's hash-based ``np.unique`` is ~50x
     slower on 10^5-10^6 integers on this kind of machine)."""
     s = np.sort(np.asarray(a).reshape(-1))
@@ -150,7 +150,7 @@ def _unique(a: np.ndarray) -> np.ndarray:
     return s[keep]
 
 
-def _member(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def isin_ints(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``np.isin(a, b)`` for integer arrays, sort-based."""
     a = np.asarray(a)
     bs = np.sort(np.asarray(b).reshape(-1))
@@ -502,7 +502,7 @@ def _certify_simple(xy, e, src, order, wstart, lengths, is_outer, tol, source) -
     # only repeats a vertex or an edge (a pinch or a dangling edge), which keeps the
     # coverage argument valid.  Self-crossings are between edges of the same walk, so
     # searching the edges of the non-simple walks is enough.
-    cand = _unique(order[_ranges(wstart[bad], lengths[bad])] % len(e))
+    cand = unique_ints(order[_ranges(wstart[bad], lengths[bad])] % len(e))
     pairs = _segment_crossings(xy, e, cand, tol)
     if pairs:
         i, j = pairs[0]

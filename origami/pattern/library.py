@@ -25,7 +25,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from origami.errors import PatternError
-from origami.pattern.faces import _unique
+from origami.pattern.faces import unique_ints
 from origami.pattern.model import ASSIGNMENTS, CreasePattern, short_list
 
 __all__ = [
@@ -748,7 +748,7 @@ def random_triangulated_disk(
     t = 2 * np.pi * rng.random(npt)
     xy = np.column_stack([rad * np.cos(t), rad * np.sin(t)])
     tri = Delaunay(xy)
-    used = _unique(tri.simplices)
+    used = unique_ints(tri.simplices)
     if len(used) != npt:  # a point Qhull left out (coplanar): drop it
         remap = np.full(npt, -1)
         remap[used] = np.arange(len(used))

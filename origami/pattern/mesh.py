@@ -33,7 +33,7 @@ import math
 import numpy as np
 
 from origami.errors import PatternError
-from origami.pattern.faces import _member, _unique
+from origami.pattern.faces import isin_ints, unique_ints
 from origami.pattern.model import CreasePattern
 
 __all__ = ["face_normals", "triangle_quality", "triangulate"]
@@ -558,10 +558,10 @@ def _assemble(cp, coords, base_e, base_a, base_f, tris, parent, side_keys, edges
     key_base = np.sort(base_e, axis=1)
     kbase = key_base[:, 0] * nall + key_base[:, 1]
     te = np.sort(np.vstack([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]]), axis=1)
-    kt = _unique(te[:, 0] * nall + te[:, 1])
-    knew = kt[~_member(kt, kbase)]
+    kt = unique_ints(te[:, 0] * nall + te[:, 1])
+    knew = kt[~isin_ints(kt, kbase)]
     e_new = np.column_stack([knew // nall, knew % nall])
-    missing = side_keys[~_member(side_keys, kt)]
+    missing = side_keys[~isin_ints(side_keys, kt)]
     if len(missing):  # pragma: no cover - guarded by construction
         raise PatternError(f"triangulation lost face edge {divmod(int(missing[0]), nall)}",
                            source=cp.source)
@@ -656,7 +656,7 @@ def _triangulate_refined(cp, normals, max_area, min_angle, split_edges, tol, max
     sk = np.vstack(side_keys)
     return _assemble(cp, allx, np.array(base_e, dtype=np.int64).reshape(-1, 2),
                      np.array(base_a, dtype="<U1"), np.array(base_f, dtype=float),
-                     np.vstack(out_t), np.concatenate(out_p), _unique(sk[:, 0] * len(allx)
+                     np.vstack(out_t), np.concatenate(out_p), unique_ints(sk[:, 0] * len(allx)
                                                                      + sk[:, 1]),
                      edges_parent if split_edges else None)
 
@@ -665,7 +665,7 @@ def _face_edge_keys(faces, nall: int) -> np.ndarray:
     a, lengths, starts = _flatten(faces)
     b = a[_successor(lengths, starts)]
     lo, hi = np.minimum(a, b), np.maximum(a, b)
-    return _unique(lo * nall + hi)
+    return unique_ints(lo * nall + hi)
 
 
 def _check_planar(cp, quad_idx, q, x, n, tol):

@@ -129,9 +129,9 @@ def _holes_from_faces(cp: CreasePattern) -> int:
     nv = cp.num_vertices
     key = a * nv + b
     rev = b * nv + a
-    from origami.pattern.faces import _member, _unique
+    from origami.pattern.faces import isin_ints, unique_ints
 
-    on_boundary = ~_member(key, rev)
+    on_boundary = ~isin_ints(key, rev)
     bs, bd = a[on_boundary], b[on_boundary]
     if not len(bs):
         return 0
@@ -141,9 +141,9 @@ def _holes_from_faces(cp: CreasePattern) -> int:
     # loops: components of the boundary-edge graph (pinched loops count once)
     g = coo_matrix((np.ones(len(bs)), (bs, bd)), shape=(nv, nv))
     _, lab = connected_components(g, directed=False)
-    loops = len(_unique(lab[bs]))
+    loops = len(unique_ints(lab[bs]))
     comp = component_labels(cp)
-    comps_with_faces = len(_unique(comp[a]))
+    comps_with_faces = len(unique_ints(comp[a]))
     return max(loops - comps_with_faces, 0)
 
 

@@ -38,7 +38,7 @@ ANGLE_ATOL = 1e3 * CLOSURE_ATOL
 PATH_END_DEG = 175.0
 
 
-def _zigzag_folds(cp) -> np.ndarray:
+def zigzag_folds(cp) -> np.ndarray:
     """(E,) bool: folds that are not parallel to y (the zigzag creases)."""
     x = cp.vertices_coords
     ev = cp.edges_vertices
@@ -59,7 +59,7 @@ def miura_motion(name, m, n, alpha_deg=60.0, start_deg=5.0, end_deg=80.0,
     x = cp.vertices_coords
     ev = cp.edges_vertices
     fold = np.isin(cp.edges_assignment, ("M", "V"))
-    zig = _zigzag_folds(cp)
+    zig = zigzag_folds(cp)
     centre = x.mean(axis=0)
     mid = 0.5 * (x[ev[:, 0]] + x[ev[:, 1]])
     dist = np.linalg.norm(mid - centre, axis=1)
@@ -98,7 +98,7 @@ def miura_corner_motion(name, m, n, alpha_deg=60.0, start_deg=5.0, end_deg=60.0,
     x = cp.vertices_coords
     ev = cp.edges_vertices
     fold = np.isin(cp.edges_assignment, ("M", "V"))
-    zig = _zigzag_folds(cp)
+    zig = zigzag_folds(cp)
     lo_corner = x.min(axis=0)
     hi_corner = x.max(axis=0)
     fc = np.array([x[list(f)].mean(axis=0) for f in cp.faces_vertices])

@@ -287,13 +287,13 @@ def run_miura_self_folding(st: Settings, desc: str, *, m: int = 3, n: int = 3,
     from origami.kinematics.energy import select_branch
     from origami.kinematics.folding import flat_fold_tangents
     from origami.kinematics.miura import miura_edge_fold_angles
-    from origami.validate.miura import _zigzag_folds
+    from origami.validate.miura import zigzag_folds
 
     t0 = time.perf_counter()
     alpha = math.radians(60.0)
     cp = library.miura_ori(m, n, sector_angle=60.0, folded=False)
     fold = np.flatnonzero(np.isin(cp.edges_assignment, ("M", "V")))
-    zig = _zigzag_folds(cp)
+    zig = zigzag_folds(cp)
     tb_all = miura_edge_fold_angles(cp, alpha, math.radians(MIURA_REST_THETA_DEG))
     tb_all = np.where(zig, tb_all, MIURA_STRAIGHT_FACTOR * tb_all)
     tb = tb_all[fold]

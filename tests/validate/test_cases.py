@@ -310,7 +310,7 @@ def test_miura_sheet_self_folds_along_the_selected_branch(results):
     rest at the cosine-energy minimum along the Miura branch, not at its rest angles."""
     from origami.kinematics.miura import miura_edge_fold_angles
     from origami.validate import selffold
-    from origami.validate.miura import _zigzag_folds
+    from origami.validate.miura import zigzag_folds
 
     r = _get(results, "self_folding_miura_3x3")
     e = r.extra
@@ -327,7 +327,7 @@ def test_miura_sheet_self_folds_along_the_selected_branch(results):
     fold = np.isin(cp.edges_assignment, ("M", "V"))
     tb = miura_edge_fold_angles(cp, math.radians(60.0),
                                 math.radians(selffold.MIURA_REST_THETA_DEG))
-    tb = np.where(_zigzag_folds(cp), tb, selffold.MIURA_STRAIGHT_FACTOR * tb)[fold]
+    tb = np.where(zigzag_folds(cp), tb, selffold.MIURA_STRAIGHT_FACTOR * tb)[fold]
     off = np.abs(np.array(e["minimum_cosine_deg"]) - np.degrees(tb)).max()
     assert off > 1.0 > r.max_error_deg
 

@@ -77,7 +77,7 @@ All lengths are in metres, masses in kg, angles in degrees, times in seconds.  O
 from __future__ import annotations
 
 from origami.sim.scene.docs import scene_json_schema, schema_table, write_schema_files
-from origami.sim.scene.dump import _fold_to_dict, dump_scene, scene_to_dict, scene_to_toml
+from origami.sim.scene.dump import dump_scene, fold_to_dict, scene_to_dict, scene_to_toml
 from origami.sim.scene.fields import Meta, spec
 from origami.sim.scene.load import builtin_scene_path, builtin_scenes, load_scene
 from origami.sim.scene.overrides import apply_overrides, override_meta
@@ -131,6 +131,7 @@ __all__ = [
     "builtin_scene_path",
     "builtin_scenes",
     "dump_scene",
+    "fold_to_dict",
     "load_scene",
     "override_meta",
     "scene_json_schema",
@@ -148,6 +149,8 @@ _SQUARE_FOLD = {
     "edges_assignment": ["B", "B", "B", "B", "V"],
     "faces_vertices": [[0, 1, 2], [0, 2, 3]],
 }
-_ = _fold_to_dict  # re-exported for the GUI (origami.gui.state)
+#: Old private name, kept only because origami/gui/state.py (not edited on this branch) still
+#: imports it; use :func:`fold_to_dict`.
+_fold_to_dict = fold_to_dict
 
 __doc__ = (__doc__ or "") + schema_table() + "\n"

@@ -27,7 +27,7 @@ from origami.sim.scene.schema import (
     Scene,
 )
 
-__all__ = ["dump_scene", "dump_section", "scene_to_dict", "scene_to_toml"]
+__all__ = ["dump_scene", "dump_section", "fold_to_dict", "scene_to_dict", "scene_to_toml"]
 
 
 def _plain(x: Any) -> Any:
@@ -81,7 +81,8 @@ def _signal_to_dict(s) -> dict:
     return {"type": s.kind, **_plain(s.params)}
 
 
-def _fold_to_dict(f: FoldSpec) -> dict:
+def fold_to_dict(f: FoldSpec) -> dict:
+    """The document table of a :class:`FoldSpec` (the keys its model reads)."""
     d: dict = {"model": f.model}
     if f.model == "spring":
         d["stiffness"] = f.stiffness
@@ -143,7 +144,7 @@ def _scene_to_dict(s: Scene) -> dict:
 
 #: Sections written in their own shape: ``{class: f(instance) -> dict}``.
 DUMPS: dict[type, Callable[[Any], dict]] = {
-    FoldSpec: _fold_to_dict, PatternSource: _pattern_to_dict, JointSpec: _joint_to_dict,
+    FoldSpec: fold_to_dict, PatternSource: _pattern_to_dict, JointSpec: _joint_to_dict,
     ActuatorSpec: _actuator_to_dict, ObjectSpec: _object_to_dict, Scene: _scene_to_dict,
 }
 

@@ -32,6 +32,7 @@ from origami.sim.scene.schema import (
     ObjectSpec,
     PatternSource,
     Scene,
+    register_section_reader,
 )
 from origami.sim.scene.signals import SIGNAL_PARAMS, Signal
 from origami.tolerances import DEFAULT_FRICTION, DEGENERACY_RTOL
@@ -143,6 +144,9 @@ def replace_section(obj: Any, changes: Mapping, key: str) -> Any:
     doc = dump_section(obj, type(obj))
     doc.update(changes)
     return type(obj)(**parse_section(Checker(None), type(obj), doc, key))
+
+
+register_section_reader(replace_section)  # Scene.replace reads dict sections with it
 
 
 # ----------------------------------------------------------------------------- custom values

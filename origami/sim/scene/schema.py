@@ -10,7 +10,7 @@ are derived from these classes.  Fields without ``spec`` (``Scene.pattern``,
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 from origami.pattern.model import CreasePattern
@@ -23,6 +23,7 @@ __all__ = [
     "JointSpec", "MAX_GRAVITY", "MAX_LENGTH", "MAX_MESH_TRIANGLES", "MAX_PATTERN_VERTICES",
     "MaterialSpec", "MeshOptions", "ObjectSpec", "PatternSource", "RECORDABLE",
     "SCHEMA_VERSION", "STRING_SHORTHANDS", "Scene", "ShapeSpec", "SimOptions",
+    "register_section_reader",
 ]
 
 SCHEMA_VERSION = 1
@@ -444,9 +445,32 @@ class Scene:
         origami.errors.SceneError: sim.duration: duration must be a finite number \
 in (0, 1e+06], got inf
         """
-        from origami.sim.scene.load import replace_section
-
         for key in _SECTIONS_BY_DICT:
             if isinstance(changes.get(key), Mapping):
-                changes[key] = replace_section(getattr(self, key), changes[key], key)
+                changes[key] = _SECTION_READER[0](getattr(self, key), changes[key], key)
         return dataclasses.replace(self, **changes)
+
+
+def _no_reader(obj: Any, changes: Mapping, key: str) -> Any:
+    raise RuntimeError("origami.sim.scene.load registers the section reader; import "
+                       "origami.sim.scene")  # unreachable: importing schema imports the package
+
+
+#: The function :meth:`Scene.replace` reads a section table with,
+#: ``reader(section, changes, key) -> section``.  The parser owns it
+#: (:func:`origami.sim.scene.load.replace_section`) and installs it with
+#: :func:`register_section_reader` when imported, so the schema imports nothing of the parser
+#: (load -> schema, never back).
+_SECTION_READER: list[Callable[[Any, Mapping, str], Any]] = [_no_reader]
+
+
+def register_section_reader(reader: Callable[[Any, Mapping, str], Any]) -> None:
+    """Install the function :meth:`Scene.replace` validates a section table with.
+
+    Parameters
+    ----------
+    reader : callable
+        ``reader(section, changes, key)``: the schema dataclass ``section`` with the
+        document keys ``changes`` applied and validated (key path ``key`` in errors).
+    """
+    _SECTION_READER[0] = reader
