@@ -48,6 +48,7 @@ import numpy as np
 
 from origami.errors import PatternError
 from origami.pattern.model import CreasePattern, short_list
+from origami.tolerances import DEGENERACY_RTOL, GEOMETRY_RTOL
 
 __all__ = [
     "FACE_FOLD_ASSIGNMENTS",
@@ -174,10 +175,10 @@ def _flat_xy(vertices_coords, atol: float | None) -> tuple[np.ndarray, float]:
         raise PatternError(f"coordinates must be finite, got {v[i].tolist()}",
                            element=f"vertex {i}")
     scale = float(np.linalg.norm(np.ptp(v, axis=0))) if len(v) else 0.0
-    tol = 1e-9 * scale if atol is None else float(atol)
+    tol = GEOMETRY_RTOL * scale if atol is None else float(atol)
     if v.shape[1] == 3 and len(v):
         z = np.abs(v[:, 2])
-        if (z > max(tol, 1e-12 * scale)).any():
+        if (z > max(tol, DEGENERACY_RTOL * scale)).any():
             i = int(np.argmax(z))
             raise PatternError(
                 f"is at z = {v[i, 2]:.6g}: faces come from the flat crease pattern "
@@ -240,7 +241,7 @@ def _segment_crossings(xy: np.ndarray, e: np.ndarray, candidates: np.ndarray | N
             cross = ui[0] * uj[1] - ui[1] * uj[0]
             dot = ui @ uj
             li, lj = np.hypot(*ui), np.hypot(*uj)
-            if dot > 0 and abs(cross) <= max(tol, 1e-12 * li * lj) * max(li, lj):
+            if dot > 0 and abs(cross) <= max(tol, DEGENERACY_RTOL * li * lj) * max(li, lj):
                 out.append((int(i), int(j)))
     out.sort()
     return out
@@ -728,7 +729,7 @@ def face_at_point(cp: CreasePattern, point, *, atol: float | None = None) -> lis
     pf = planar_embedding(cp.vertices_coords, cp.edges_vertices,
                           edges_assignment=cp.edges_assignment, atol=atol, source=cp.source)
     xy = cp.vertices_coords[:, :2]
-    tol = 1e-9 * cp.scale if atol is None else float(atol)
+    tol = GEOMETRY_RTOL * cp.scale if atol is None else float(atol)
     label = f"point ({p[0]:.6g}, {p[1]:.6g})"
     e = cp.edges_vertices
     if len(e):

@@ -86,6 +86,7 @@ import numpy as np
 from origami.atomic import atomic_write_text
 from origami.errors import PatternError
 from origami.pattern.model import ASSIGNMENTS, CreasePattern, short_list, validate_arrays
+from origami.tolerances import ANGLE_SLACK_DEG, GEOMETRY_RTOL
 
 __all__ = [
     "DIGEST_KEY",
@@ -109,7 +110,7 @@ _CORE = (
     "faces_vertices",
 )
 #: Relative tolerance for an identically zero coordinate axis (as in ``CreasePattern.is_flat``).
-_FLAT_RTOL = 1e-9
+_FLAT_RTOL = GEOMETRY_RTOL
 #: Relative tolerance for coincident vertices (as in ``validate_arrays``).
 _DUP_RTOL = 1e-10
 
@@ -366,7 +367,7 @@ def _parse_angles(raw: Any, n_edges: int, key: str, source: str | None) -> np.nd
     if set(map(type, raw)) <= _ANGLE_TYPES and not any(
             type(x) is int and abs(x) > 1000 for x in raw):
         out = np.array(raw, dtype=float)  # None -> NaN
-        ok = np.isnan(out) | ((out >= -180.0 - 1e-9) & (out <= 180.0 + 1e-9))
+        ok = np.isnan(out) | ((out >= -180.0 - ANGLE_SLACK_DEG) & (out <= 180.0 + ANGLE_SLACK_DEG))
         finite_or_none = np.isfinite(out) | np.array([x is None for x in raw], dtype=bool)
         if ok.all() and finite_or_none.all():
             return np.clip(out, -180.0, 180.0)
@@ -374,7 +375,7 @@ def _parse_angles(raw: Any, n_edges: int, key: str, source: str | None) -> np.nd
     for i, x in enumerate(raw):
         if x is None:
             out[i] = np.nan
-        elif _is_number(x) and -180.0 - 1e-9 <= x <= 180.0 + 1e-9:
+        elif _is_number(x) and -180.0 - ANGLE_SLACK_DEG <= x <= 180.0 + ANGLE_SLACK_DEG:
             out[i] = min(max(float(x), -180.0), 180.0)
         else:
             raise PatternError(

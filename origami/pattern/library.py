@@ -27,6 +27,7 @@ import numpy as np
 from origami.errors import PatternError
 from origami.pattern.faces import unique_ints
 from origami.pattern.model import ASSIGNMENTS, CreasePattern, short_list
+from origami.tolerances import GEOMETRY_RTOL
 
 __all__ = [
     "LIBRARY",
@@ -622,7 +623,7 @@ def square_twist(
     # a crease running exactly into a sheet corner would leave two coincident vertices
     ring_xy = xy[ring]
     gaps = np.linalg.norm(ring_xy - np.roll(ring_xy, 1, axis=0), axis=1)
-    if (gaps <= 1e-9 * big).any():
+    if (gaps <= GEOMETRY_RTOL * big).any():
         raise PatternError(f"twist_angle {al} sends a crease exactly into a sheet corner; "
                            "change twist_angle or sheet_size")
     for k in range(len(ring)):

@@ -35,6 +35,7 @@ import numpy as np
 from origami.errors import PatternError
 from origami.pattern.faces import isin_ints, unique_ints
 from origami.pattern.model import CreasePattern
+from origami.tolerances import DEGENERACY_RTOL, GEOMETRY_RTOL
 
 __all__ = ["face_normals", "triangle_quality", "triangulate"]
 
@@ -160,7 +161,7 @@ class _Refiner:
                - m[0, 1] * (m[1, 0] * w[2] - w[1] * m[2, 0])
                + w[0] * (m[1, 0] * m[2, 1] - m[1, 1] * m[2, 0]))
         scale = float(np.abs(m).max()) ** 4
-        return det > 1e-12 * scale
+        return det > DEGENERACY_RTOL * scale
 
     def _legalize(self, edges) -> None:
         stack = list(edges)
@@ -204,7 +205,7 @@ class _Refiner:
         t = self.t[idx]
         pa, pb, pc = self.p[t[:, 0]], self.p[t[:, 1]], self.p[t[:, 2]]
         area = _cross2(pb - pa, pc - pa)
-        eps = 1e-12 * np.abs(area)
+        eps = DEGENERACY_RTOL * np.abs(area)
         ok = ((_cross2(pb - pa, q - pa) >= -eps) & (_cross2(pc - pb, q - pb) >= -eps)
               & (_cross2(pa - pc, q - pc) >= -eps))
         hits = np.flatnonzero(ok)
@@ -221,7 +222,7 @@ class _Refiner:
             return False
         area = self._orient(a, b, self.p[c])
         near = [(u, w, o) for u, w, o in ((a, b, c), (b, c, a), (c, a, b))
-                if self._orient(u, w, q) <= 1e-9 * area]
+                if self._orient(u, w, q) <= GEOMETRY_RTOL * area]
         if near:
             u, w, o = near[0]
             if frozenset((u, w)) in self.cons:
@@ -367,7 +368,8 @@ def _mesh_face(p2: np.ndarray, h: float, max_area, min_angle, max_points: int, c
         live = np.flatnonzero(r.alive[: r.nt])
         p, t = r.points(), r.t[live]
         area, ang, _ = _tri_stats(p, t)
-        too_big = area > max_area * (1 + 1e-12) if max_area is not None else np.zeros(len(t), bool)
+        too_big = (area > max_area * (1 + DEGENERACY_RTOL) if max_area is not None
+                   else np.zeros(len(t), bool))
         too_sharp = ang < min_angle if min_angle is not None else np.zeros(len(t), bool)
         bad = np.flatnonzero(too_big | too_sharp)
         bad = [b for b in bad[np.argsort(ang[bad])] if tuple(sorted(t[b])) not in skipped]
@@ -381,7 +383,7 @@ def _mesh_face(p2: np.ndarray, h: float, max_area, min_angle, max_points: int, c
             tri_key = tuple(sorted(t[b]))
             c = cc[j]
             ok = bool(shapely.contains_xy(poly, c[0], c[1])) and not (
-                np.hypot(*(mid - c).T) < rad * (1 - 1e-9)).any()
+                np.hypot(*(mid - c).T) < rad * (1 - GEOMETRY_RTOL)).any()
             if not ok:
                 if too_big[b]:
                     c = p[t[b]].mean(axis=0)
@@ -471,7 +473,7 @@ def triangulate(
     faces = cp.faces_vertices
     x = cp.vertices_coords
     scale = cp.scale
-    tol = 1e-9 * scale if atol is None else float(atol)
+    tol = GEOMETRY_RTOL * scale if atol is None else float(atol)
     if min_angle is not None and not 0 < float(min_angle) <= 34.0:
         raise PatternError(f"min_angle must be in (0, 34] degrees, got {min_angle!r}")
     if max_area is not None and not float(max_area) > 0:
@@ -670,7 +672,7 @@ def _face_edge_keys(faces, nall: int) -> np.ndarray:
 
 def _check_planar(cp, quad_idx, q, x, n, tol):
     d = np.abs(np.einsum("ijk,ik->ij", x[q] - x[q[:, :1]], n))
-    bad = d.max(axis=1) > max(tol, 1e-9 * cp.scale) * 1e3
+    bad = d.max(axis=1) > max(tol, GEOMETRY_RTOL * cp.scale) * 1e3
     if bad.any():
         k = int(quad_idx[np.flatnonzero(bad)[0]])
         off = float(d.max(axis=1)[np.flatnonzero(bad)[0]])
@@ -681,7 +683,7 @@ def _check_planar(cp, quad_idx, q, x, n, tol):
 
 def _check_planar_poly(cp, k, rel, n, tol):
     d = np.abs(rel @ n) / np.linalg.norm(n)
-    if d.max() > max(tol, 1e-9 * cp.scale) * 1e3:
+    if d.max() > max(tol, GEOMETRY_RTOL * cp.scale) * 1e3:
         raise PatternError(f"is not planar (a vertex is {d.max():.3g} off its plane): cannot "
                            "triangulate it in its plane", source=cp.source, element=f"face {k}")
 

@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from origami.errors import PatternError
+from origami.tolerances import ANGLE_SLACK_DEG, GEOMETRY_RTOL, scaled
 
 __all__ = [
     "ASSIGNMENTS",
@@ -161,7 +162,7 @@ class CreasePattern:
     def is_flat(self) -> bool:
         """True when every z coordinate is zero (to 1e-9 of the pattern size)."""
         z = self.vertices_coords[:, 2]
-        return bool(np.all(np.abs(z) <= 1e-9 * max(self.scale, 1e-300)))
+        return bool(np.all(np.abs(z) <= scaled(GEOMETRY_RTOL, self.scale)))
 
     @property
     def scale(self) -> float:
@@ -342,7 +343,7 @@ def validate_arrays(
             source=source,
             element=f"edge {i}",
         )
-    bad_angle = np.isinf(f) | (np.abs(np.nan_to_num(f)) > 180.0 + 1e-9)
+    bad_angle = np.isinf(f) | (np.abs(np.nan_to_num(f)) > 180.0 + ANGLE_SLACK_DEG)
     if bad_angle.any():
         i = int(np.flatnonzero(bad_angle)[0])
         raise PatternError(

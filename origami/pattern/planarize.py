@@ -45,6 +45,7 @@ import math
 import numpy as np
 
 from origami.errors import PatternError
+from origami.tolerances import DEGENERACY_RTOL, GEOMETRY_RTOL, scaled
 
 __all__ = [
     "PRIORITY",
@@ -121,7 +122,7 @@ def _as_xy(vertices_coords, name="vertices_coords") -> np.ndarray:
         raise PatternError(f"{name} must have shape (V, 2) or (V, 3), got {v.shape}")
     if v.shape[1] == 3 and np.isfinite(v).all():
         scale = float(np.linalg.norm(np.ptp(v, axis=0))) if len(v) else 0.0
-        if len(v) and np.abs(v[:, 2]).max() > 1e-9 * max(scale, 1e-300):
+        if len(v) and np.abs(v[:, 2]).max() > scaled(GEOMETRY_RTOL, scale):
             raise PatternError("planarize needs a flat pattern (z = 0)")
         v = v[:, :2]
     from origami.pattern.model import MAX_COORDINATE
@@ -266,7 +267,7 @@ def _tolerance_components(u: np.ndarray, tol: float) -> np.ndarray:
             if big not in trees:
                 trees[big] = cKDTree(u[order[start[big] : start[big + 1]]])
             pts = u[order[start[small] : start[small + 1]]]
-            dist, _ = trees[big].query(pts, k=1, distance_upper_bound=tol * (1 + 1e-12))
+            dist, _ = trees[big].query(pts, k=1, distance_upper_bound=tol * (1 + DEGENERACY_RTOL))
             if np.any(dist <= tol):
                 src.append(np.array([ca]))
                 dst.append(np.array([cb]))
@@ -400,12 +401,12 @@ def _interactions(v, e, pairs, tol):
     r, s = a1 - a0, b1 - b0
     denom = r[:, 0] * s[:, 1] - r[:, 1] * s[:, 0]
     qp = b0 - a0
-    nonpar = np.abs(denom) > 1e-12 * la * lb
+    nonpar = np.abs(denom) > DEGENERACY_RTOL * la * lb
     dsafe = np.where(nonpar, denom, 1.0)
     t = (qp[:, 0] * s[:, 1] - qp[:, 1] * s[:, 0]) / dsafe
     u = (qp[:, 0] * r[:, 1] - qp[:, 1] * r[:, 0]) / dsafe
-    margin_a = np.maximum(tol, 1e-12 * la) / np.where(la > 0, la, 1.0)
-    margin_b = np.maximum(tol, 1e-12 * lb) / np.where(lb > 0, lb, 1.0)
+    margin_a = np.maximum(tol, DEGENERACY_RTOL * la) / np.where(la > 0, la, 1.0)
+    margin_b = np.maximum(tol, DEGENERACY_RTOL * lb) / np.where(lb > 0, lb, 1.0)
     cross = nonpar & (t > margin_a) & (t < 1 - margin_a) & (u > margin_b) & (u < 1 - margin_b)
     shared = (
         (e[i, 0] == e[j, 0]) | (e[i, 0] == e[j, 1]) | (e[i, 1] == e[j, 0]) | (e[i, 1] == e[j, 1])

@@ -45,6 +45,7 @@ from origami.kinematics.miura import (
     miura_poisson_ratio,
     miura_positions,
 )
+from origami.tolerances import GEOMETRY_RTOL
 
 __all__ = ["MiuraCase", "comparison_rows", "format_rows", "kresling_landscape", "kresling_rows",
            "main", "miura_poisson_rows", "miura_stiffness_rows", "run_miura"]
@@ -173,7 +174,7 @@ def run_miura(case: MiuraCase = MiuraCase()) -> dict:
     xf = cp.vertices_coords
     crease = np.isin(cp.edges_assignment, ("M", "V"))
     e = cp.edges_vertices[crease]
-    zig = np.abs(xf[e[:, 1], 0] - xf[e[:, 0], 0]) > 1e-9 * case.a
+    zig = np.abs(xf[e[:, 1], 0] - xf[e[:, 0], 0]) > GEOMETRY_RTOL * case.a
     k = np.full(len(e), case.fold_k)
     F, _ = miura_rigid_force(case.m, case.a, case.a, case.alpha, [th1], case.theta, k[zig],
                              k[~zig], law="cosine")
