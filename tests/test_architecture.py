@@ -44,18 +44,8 @@ ig = _load_tool()
 #: the package's API small) instead of adding it here.
 ALLOWED_PRIVATE: dict[str, str] = {}
 
-#: Violations on the partly merged main (13:30, 17 Dec), key -> "owner: fix".
-KNOWN_VIOLATIONS: dict[str, str] = {
-    # --- private names
-    "origami.gui.cli -> origami.gui.server._looks_like_scene":
-        "gui: make it public (looks_like_scene) or move it to the module that reads documents",
-    "origami.gui.state -> origami.sim.scene._fold_to_dict":
-        "gui: use the public origami.sim.scene.fold_to_dict; then schema deletes the "
-        "_fold_to_dict alias in origami/sim/scene/__init__.py",
-    "origami.studies.spec -> origami.validate.cases._settings":
-        "studies: use origami.validate.settings.as_settings (cases._settings is an alias kept "
-        "for old callers); then validate deletes the alias",
-}
+#: Violations still to fix, key -> "owner: fix" (none since the integration of 17 Dec).
+KNOWN_VIOLATIONS: dict[str, str] = {}
 
 
 @pytest.fixture(scope="module")

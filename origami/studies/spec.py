@@ -246,9 +246,9 @@ class Study:
         """Validate one run's scene/settings (StudyError naming the run and key)."""
         try:
             if self.kind == "case":
-                from origami.validate.cases import _settings
+                from origami.validate.settings import as_settings
 
-                _settings(run.settings)
+                as_settings(run.settings)
             else:
                 from origami.sim.scene import load_scene
 
@@ -383,7 +383,8 @@ def load_study(study: str | os.PathLike | Mapping | Study) -> Study:
     if not isinstance(fixed, Mapping):
         raise _err("set", f"must be a table of {{path: value}}, got {fixed!r}", src)
     if "case" in doc:
-        from origami.validate.cases import CASES, Settings, _settings
+        from origami.validate.cases import CASES, Settings
+        from origami.validate.settings import as_settings
 
         kind, case, base_dir = "case", doc["case"], None
         if case not in CASES:
@@ -396,7 +397,7 @@ def load_study(study: str | os.PathLike | Mapping | Study) -> Study:
                            f"{', '.join(fields)}", src)
         base = canonical(dict(fixed))
         try:
-            _settings(base)
+            as_settings(base)
         except (OrigamiError, TypeError) as exc:
             raise _err("set", str(exc), src) from None
     else:

@@ -75,10 +75,6 @@ __all__ = [
 #: Family modules of :mod:`origami.validate` whose ``cases()`` make up the registry.
 FAMILIES: tuple = ("degree4", "miura", "waterbomb", "twist", "selffold", "softmodes")
 
-#: (kept for callers of the old name) the settings parser, see
-#: :func:`origami.validate.settings.as_settings`.
-_settings = as_settings
-
 
 def _registry(families=FAMILIES) -> dict:
     out: dict = {}

@@ -149,8 +149,5 @@ _SQUARE_FOLD = {
     "edges_assignment": ["B", "B", "B", "B", "V"],
     "faces_vertices": [[0, 1, 2], [0, 2, 3]],
 }
-#: Old private name, kept only because origami/gui/state.py (not edited on this branch) still
-#: imports it; use :func:`fold_to_dict`.
-_fold_to_dict = fold_to_dict
 
 __doc__ = (__doc__ or "") + schema_table() + "\n"
