@@ -85,9 +85,25 @@ __all__ = [
 ]
 
 try:  # optional: BLAS threads only slow down the small dense problems of this package
-    from threadpoolctl import threadpool_limits as _threadpool_limits
+    from threadpoolctl import ThreadpoolController as _ThreadpoolController
 except ImportError:  # pragma: no cover - depends on the environment
-    _threadpool_limits = None
+    _ThreadpoolController = None
+
+_CONTROLLER: list = []
+
+
+def _blas_controller():
+    """One cached threadpoolctl controller (building one scans every loaded library:
+    45 ms measured, paid on every decorated call before).  CHOLMOD is imported first so
+    that the system BLAS it links (OpenBLAS when installed) is limited too."""
+    if _ThreadpoolController is None:  # pragma: no cover - depends on the environment
+        return None
+    if not _CONTROLLER:
+        if importlib.util.find_spec("sksparse") is not None:
+            with contextlib.suppress(ImportError):
+                import sksparse.cholmod  # noqa: F401
+        _CONTROLLER.append(_ThreadpoolController())
+    return _CONTROLLER[0]
 
 
 def single_blas_thread(func):
@@ -105,7 +121,8 @@ def single_blas_thread(func):
 
     @functools.wraps(func)
     def wrapper(*args, **kwargs):
-        ctx = (_threadpool_limits(limits=1, user_api="blas") if _threadpool_limits
+        controller = _blas_controller()
+        ctx = (controller.limit(limits=1, user_api="blas") if controller is not None
                else contextlib.nullcontext())
         with ctx:
             return func(*args, **kwargs)
@@ -419,18 +436,70 @@ def certified_full_row_rank(
     )
 
 
+def _lower_gram(a: sp.spmatrix) -> sp.csc_matrix:
+    """Lower triangle of ``A^T A`` (CSC) with every diagonal entry stored (zeros kept)."""
+    n = a.shape[1]
+    g = sp.tril(sp.csc_matrix(a.T @ a), format="coo")
+    idx = np.arange(n)
+    g = sp.coo_matrix((np.concatenate([g.data, np.zeros(n)]),
+                       (np.concatenate([g.row, idx]), np.concatenate([g.col, idx]))),
+                      shape=(n, n))
+    g = g.tocsc()
+    g.sum_duplicates()
+    return g
+
+
 def _gram_factor(a: sp.spmatrix, sigma: float, backend: str):
-    """A solver for ``(A^T A + sigma I) x = b`` (``a`` is (m, n); sigma > 0)."""
+    """``(solve, certify)`` for ``a`` (m, n) and ``sigma > 0``.
+
+    ``solve(b)`` solves ``(A^T A + sigma I) x = b``; ``certify(pinned, tau)`` decides
+    whether ``A_S^T A_S - tau I`` is positive definite, ``A_S`` being ``A`` without the
+    ``pinned`` columns, returning ``(ok, info)`` like :func:`_positive_definite_gram`.
+
+    With CHOLMOD both factorisations share one symbolic analysis (ordering and supernodal
+    structure of ``A^T A``): the certificate factors ``G' - tau I`` where ``G'`` is
+    ``A^T A`` with the pinned rows and columns replaced by those of ``(1 + tau) I``, stored
+    in the same pattern.  ``G' - tau I`` is block diagonal (``A_S^T A_S - tau I`` and
+    ``I``), so by Sylvester's law of inertia it is positive definite exactly when
+    ``A_S^T A_S - tau I`` is: the certificate is the one of the deleted-column matrix.
+    """
+    a = sp.csr_matrix(a)
     n = a.shape[1]
     if backend == "cholmod":
-        from sksparse.cholmod import cholesky_AAt
+        from sksparse.cholmod import CholmodNotPositiveDefiniteError, analyze
 
-        factor = cholesky_AAt(sp.csc_matrix(a.T), beta=sigma)
-        return factor
+        g = _lower_gram(a)
+        factor = analyze(g)
+        factor.cholesky_inplace(g, beta=sigma)
+
+        def certify(pinned, tau):
+            info: dict[str, Any] = {"backend": backend, "symbolic_analysis": "shared"}
+            pin = np.zeros(n, dtype=bool)
+            pin[np.asarray(pinned, dtype=np.int64)] = True
+            cols = np.repeat(np.arange(n), np.diff(g.indptr))
+            rows = g.indices
+            data = g.data.copy()
+            data[pin[rows] | pin[cols]] = 0.0
+            data[pin[rows] & (rows == cols)] = 1.0 + tau
+            g2 = sp.csc_matrix((data, g.indices, g.indptr), shape=g.shape)
+            try:
+                factor.cholesky_inplace(g2, beta=-tau)
+                d = factor.D()
+            except CholmodNotPositiveDefiniteError:
+                return False, info
+            return bool(np.all(np.isfinite(d)) and np.all(d > 0)), info
+
+        return factor, certify
     gram = sp.csc_matrix(a.T @ a) + sigma * sp.identity(n, format="csc")
     lu = spla.splu(gram, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
                    options={"SymmetricMode": True})
-    return lu.solve
+
+    def certify_superlu(pinned, tau):
+        keep = np.setdiff1d(np.arange(n), pinned)
+        return _positive_definite_gram(sp.csr_matrix(sp.csc_matrix(a)[:, keep].T), tau,
+                                       backend)
+
+    return lu.solve, certify_superlu
 
 
 @single_blas_thread
@@ -492,7 +561,7 @@ def certified_nullity(
     c = shift * smax
     tol = rank_tolerance((m, n), smax, rtol)
     try:
-        solve = _gram_factor(a, c * c, backend)
+        solve, certify = _gram_factor(a, c * c, backend)
     except Exception:  # noqa: BLE001 - a failed factorisation proves nothing
         return None
     rng = np.random.default_rng(seed)
@@ -544,9 +613,7 @@ def certified_nullity(
         cond = 1.0
     if n - k > m:
         return None
-    keep = np.setdiff1d(np.arange(n), pinned)
-    ok, info = _positive_definite_gram(sp.csr_matrix(sp.csc_matrix(a)[:, keep].T), c * c,
-                                       backend)
+    ok, info = certify(pinned, c * c)
     if not ok:
         return None
     margin = c / tol
