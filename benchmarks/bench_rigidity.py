@@ -149,6 +149,20 @@ def run_case(method: str, cells: int, kind: str, timeout: float) -> dict:
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
+def _blas() -> list[str]:
+    """The BLAS libraries loaded once CHOLMOD is imported (which one CHOLMOD runs on)."""
+    try:
+        import sksparse.cholmod  # noqa: F401
+    except ImportError:
+        pass
+    try:
+        from threadpoolctl import threadpool_info
+    except ImportError:
+        return ["unknown"]
+    return [f"{os.path.basename(i['filepath'])} ({i.get('internal_api')})"
+            for i in threadpool_info() if i.get("user_api") == "blas"]
+
+
 def _slopes(rows):
     out = {}
     for key in sorted({(r["method"], r["kind"]) for r in rows}):
@@ -223,6 +237,7 @@ def main(argv=None) -> int:
     for (method, kind), ks in _slopes(rows).items():
         print(f"  {method:8} {kind:8} " + " ".join(f"{k:5.2f}" for k in ks))
     # same-run ratios at the largest common size with the dense reference
+    ratios: list[str] = []
     for kind in ("generic", "flat"):
         dense = {r["V"]: r["seconds"] for r in rows
                  if r.get("method") == "dense" and r["kind"] == kind and "seconds" in r}
@@ -231,15 +246,17 @@ def main(argv=None) -> int:
         common = sorted(set(dense) & set(ours))
         if common:
             v = common[-1]
-            print(f"dense / auto at V={v} ({kind}): {dense[v] / ours[v]:.1f}x")
+            ratios.append(f"dense / auto at V={v} ({kind}): {dense[v] / ours[v]:.1f}x")
+            print(ratios[-1])
     times = {(r["method"], r["kind"], r["V"]): r["seconds"] for r in rows if "seconds" in r}
     for v in sorted({r["V"] for r in rows if r.get("kind") in MIURA_KINDS}):
         a = times.get(("auto", "miura-folded", v))
         b = times.get(("panels", "miura-folded", v))
         c = times.get(("auto", "miura-flat", v))
         if a and b and c:
-            print(f"V={v}: panels / triangulated (folded) {b / a:.2f}x, folded / flat "
-                  f"(triangulated) {a / c:.2f}x")
+            ratios.append(f"V={v}: panels / triangulated (folded) {b / a:.2f}x, folded / "
+                          f"flat (triangulated) {a / c:.2f}x")
+            print(ratios[-1])
     load = os.getloadavg()
     print(f"load average at the end: {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
     out = args.json or os.path.join(ROOT, "benchmarks", "out", "bench_rigidity.json")
@@ -247,10 +264,34 @@ def main(argv=None) -> int:
         os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
         args.json = out
     if args.json:
+        slopes = {f"{m} {k}": ks for (m, k), ks in _slopes(rows).items()}
+        doc = {"rows": rows, "growth_exponents": slopes, "ratios": ratios, "blas": _blas(),
+               "load_average_end": list(load)}
         tmp = args.json + ".tmp"
         with open(tmp, "w") as fh:
-            json.dump(rows, fh, indent=1)
+            json.dump(doc, fh, indent=1)
         os.replace(tmp, args.json)
+        md = os.path.splitext(args.json)[0] + ".md"
+        lines = [f"load average at the end: {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}; "
+                 f"BLAS: {', '.join(_blas())}", "",
+                 "| method | kind | V | E | seconds | count | ok | rss MB |",
+                 "|---|---|---|---|---|---|---|---|"]
+        for r in rows:
+            if "error" in r:
+                lines.append(f"| {r['method']} | {r['kind']} | {r['V']} | | {r['error']} | | | |")
+                continue
+            ok = "-" if r["correct"] is None else ("yes" if r["correct"] else "NO")
+            lines.append(f"| {r['method']} | {r['kind']} | {r['V']} | {r['E']} | "
+                         f"{r['seconds']:.4f} | {r['count']} | {ok} | "
+                         f"{r['rss_growth_mb']:.1f} |")
+        lines += ["", "growth exponents: " + "; ".join(
+            f"{k}: " + " ".join(f"{v:.2f}" for v in ks) for k, ks in slopes.items())]
+        lines += [f"- {r}" for r in ratios]
+        tmp = md + ".tmp"
+        with open(tmp, "w") as fh:
+            fh.write("\n".join(lines) + "\n")
+        os.replace(tmp, md)
+        print(f"wrote {args.json} and {md}")
     bad = [r for r in rows if r.get("correct") is False]
     if bad:
         print(f"WRONG COUNTS: {len(bad)}")
