@@ -192,8 +192,11 @@ def test_self_folding_branch_and_minimum(results):
     # quadratic and cosine energies differ by ~ x^2/12 at the largest deviation x
     x = math.radians(e["rest_deg"][0])  # every fold starts at 0: deviation = rest angle
     assert e["energy_max_rel_difference"] <= x**2 / 12 * 1.05 + 0.05
-    # MuJoCo's fold springs are exactly -k sin(theta - thetabar) along the rigid branch
-    assert e["torque_law_rel_error_cosine"] < 1e-6
+    # The force-free fold block's torque is exactly -k sin(theta - thetabar) for a rigid flap
+    # rotation (tests/sim/test_bending.py, to 1e-12); along the simulated branch the stencil
+    # also strains by ~1e-5 (soft edge constraints), which enters the torque at first order
+    # (measured 4.5e-6): the bound is that strain, three orders below the quadratic law's 5 %.
+    assert e["torque_law_rel_error_cosine"] < 1e-5
     assert e["torque_law_rel_error_quadratic"] > 0.05
 
 
