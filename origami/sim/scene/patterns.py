@@ -40,8 +40,10 @@ def _library_call(ck: Checker, src: PatternSource) -> CreasePattern:
                          f"accepted: {', '.join(params)}")
     estimate = estimate_vertices(func, src.params, ck)
     if estimate > MAX_PATTERN_VERTICES:
+        # (a product of huge integer counts can exceed the float range: say so, don't format it)
+        about = f"{estimate:.3g}" if estimate < 1e300 else "more than 1e300"
         raise ck.err("pattern.params", f"{src.library} with these parameters would have about "
-                     f"{estimate:.3g} vertices, more than the {MAX_PATTERN_VERTICES} accepted "
+                     f"{about} vertices, more than the {MAX_PATTERN_VERTICES} accepted "
                      "(MAX_PATTERN_VERTICES); use smaller counts")
     try:
         return func(**src.params)
