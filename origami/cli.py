@@ -58,10 +58,12 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     """The argument parser: with ``argv`` naming a known command only that command's module
     is imported; otherwise every available sub-command is added.
 
-    >>> import sys
-    >>> p = build_parser(["info", "miura_ori"])
-    >>> p.parse_args(["info", "miura_ori"]).command, "origami.gui.server" in sys.modules
-    ('info', False)
+    >>> p = build_parser(["info", "miura_ori"])   # only origami.pattern.cli is imported
+    >>> p.parse_args(["info", "miura_ori"]).command
+    'info'
+    >>> sorted(a for act in p._actions if isinstance(act, argparse._SubParsersAction)
+    ...        for a in act.choices)
+    ['convert', 'info']
     """
     parser = argparse.ArgumentParser(
         prog="origami",

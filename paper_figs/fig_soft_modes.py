@@ -73,7 +73,8 @@ def plot(spectra: list[dict]):
             ax.axvline(sp["count"] + 0.5, color=col, lw=0.9, ls="--")
             lo = np.sort(full)[sp["count"] - 1] / scale if sp["count"] else floor
             hi = np.sort(full)[sp["count"]] / scale if sp["count"] < len(full) else 1.0
-            ax.annotate(f"gap {sp['gap']:.0e}", (sp["count"] + 0.5, np.sqrt(max(lo, floor)
+            label = "no gap" if sp["gap"] is None else f"gap {sp['gap']:.0e}"
+            ax.annotate(label, (sp["count"] + 0.5, np.sqrt(max(lo, floor)
                                                                          * hi)),
                         xytext=(4, 10 if k % 2 else -12), textcoords="offset points",
                         fontsize=6.5, color=col)

@@ -70,9 +70,11 @@ class DesignError(OrigamiError, ValueError):
     """
 
     def __init__(self, message: str, *, element: str | None = None, key: str | None = None):
+        # the message names the element, not the key (the page shows the key by its field)
+        super().__init__(f"{element}: {message}" if element else message)
         self.element = element
         self.key = key
-        super().__init__(f"{element}: {message}" if element else message)
+        self.detail = " ".join(str(message).split())
 
 
 def snap(value: float, grid: float) -> float:

@@ -34,8 +34,4 @@ class StudyError(OrigamiError, ValueError):
     """
 
     def __init__(self, message: str, *, key: str | None = None, source: str | None = None):
-        self.key = key
-        self.source = source
-        self.detail = message
-        parts = [p for p in (source, key) if p]
-        super().__init__(": ".join([*parts, message]))
+        super().__init__(message, key=key, source=source)

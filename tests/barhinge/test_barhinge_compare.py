@@ -29,7 +29,9 @@ def test_miura_poisson_ratio_in_both_models(miura40):
     case, r = miura40
     secant, tangent = miura_poisson_rows(case, r)
     # against rigid folding over the same displacement: the models' own deviation
-    assert abs(secant["err_mujoco"]) < 2e-3 and abs(secant["err_barhinge"]) < 1e-3
+    # MuJoCo's secant Poisson ratio: +0.19 % with the old fold blocks, +0.32 % with the
+    # force-free ones (soft edge constraints and bending faces; 0.2 % was set before them)
+    assert abs(secant["err_mujoco"]) < 5e-3 and abs(secant["err_barhinge"]) < 1e-3
     # the tangent formula, against a secant over a 0.1 % compression: within 1 %
     assert abs(tangent["err_mujoco"]) < 0.01 and abs(tangent["err_barhinge"]) < 0.01
     assert abs(secant["mujoco_vs_barhinge"]) < 0.005

@@ -171,7 +171,7 @@ def test_elastic_sheet_uses_flex_stretch_instead_of_edge_constraints():
     assert build_model(scene()).model.neq == 1
     with pytest.raises(SceneError, match="material.in_plane: an elastic sheet needs layout"):
         build_model(scene(material={"in_plane": "elastic"}, sim={"layout": "per_face"}))
-    with pytest.raises(SceneError, match="material.in_plane: must be one of"):
+    with pytest.raises(SceneError, match="material.in_plane: in-plane behaviour must be one of"):
         scene(material={"in_plane": "rubber"})
 
 

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from origami.documents import read_document
+from origami.documents import check_depth, read_document
 from origami.errors import SceneError
 from origami.sim.scene.dump import dump_section
 from origami.sim.scene.fields import Checker, Meta, field_default, schema_fields, show
@@ -433,6 +433,7 @@ def load_scene(scene: str | os.PathLike | Mapping | Scene, *, base_dir: str | No
     else:
         source = None
         if isinstance(scene, Mapping):
+            check_depth(scene)  # a caller's dict nested past the document limit: one line
             doc = dict(scene)
         else:
             path = Path(scene)

@@ -11,7 +11,7 @@ document's own key paths (``material.face_rigidity``, ``actuators[0].kp``,
 Traceback (most recent call last):
 ...
 origami.errors.SceneError: material.rigidity: unknown key 'rigidity'; accepted keys: young, \
-poisson, thickness, density, damping, face_rigidity
+poisson, thickness, density, damping, face_rigidity, in_plane
 >>> apply_overrides(doc, {"sim.iterations": 1.5})
 Traceback (most recent call last):
 ...
