@@ -47,6 +47,7 @@ from origami.gui.files import HttpError, PathError, file_kind, scene_text
 from origami.gui.session import GuiSession
 from origami.gui.simulation import FRAME_MAGIC, decode_frame, encode_frame
 from origami.gui.state import DesignError
+from origami.gui.view_routes import get_fields, post_open_scaled, post_upload  # guiview
 
 if TYPE_CHECKING:  # starlette is the gui extra: imported when the app is created
     from starlette.applications import Starlette
@@ -372,6 +373,10 @@ def create_app(session: GuiSession, *, allowed_hosts: tuple[str, ...] = LOCAL_HO
         Route("/api/scene", guarded(get_scene)),
         Route("/api/sim", guarded(post_sim), methods=["POST"]),
         Route("/api/ctrl", guarded(post_ctrl), methods=["POST"]),
+        # guiview (issue 14 items 10, 11): colour-map fields, uploads, SVG units
+        Route("/api/fields", guarded(get_fields)),
+        Route("/api/upload", guarded(post_upload), methods=["POST"]),
+        Route("/api/open_scaled", guarded(post_open_scaled), methods=["POST"]),
         WebSocketRoute("/ws", ws_endpoint),
         Mount("/static", StaticFiles(directory=STATIC_DIR), name="static"),
     ]

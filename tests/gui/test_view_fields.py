@@ -1,0 +1,167 @@
+"""Colour-map fields of the GUI (issue 14 item 10): membrane strain per triangle and fold-angle
+error per crease, against hand cases and an independent edge-length derivation, and the
+``/api/fields`` endpoint on a running simulation."""
+
+from __future__ import annotations
+
+import json
+import time
+
+import numpy as np
+import pytest
+
+from origami.gui.view_fields import crease_error, crease_ribbons, triangle_strain
+
+RNG = np.random.default_rng(14)
+
+
+@pytest.fixture
+def session(tmp_path):
+    """The conftest's session without the DOF worker process (these tests count no DOF;
+    starting and stopping a process per test costs seconds on the shared cores)."""
+    pytest.importorskip("starlette", reason="the gui extra (starlette, uvicorn) is not installed")
+    from origami.gui.server import GuiSession
+
+    s = GuiSession(tmp_path)
+    s.dof_workers = 0
+    return s
+
+
+def _strain_from_edge_lengths(X, x):
+    """Green strain of one triangle from its three edge lengths (independent of F).
+
+    Each reference edge D (in the triangle's plane) satisfies (|d|^2 - |D|^2) / 2 = D' E D;
+    three edges give the three components of the symmetric 2 x 2 E.
+    """
+    b1 = (X[1] - X[0]) / np.linalg.norm(X[1] - X[0])
+    n = np.cross(X[1] - X[0], X[2] - X[0])
+    b2 = np.cross(n / np.linalg.norm(n), b1)
+    rows, rhs = [], []
+    for i, j in ((0, 1), (1, 2), (2, 0)):
+        D = X[j] - X[i]
+        u, v = D @ b1, D @ b2
+        rows.append([u * u, 2 * u * v, v * v])
+        rhs.append(0.5 * (np.sum((x[j] - x[i]) ** 2) - np.sum(D ** 2)))
+    exx, exy, eyy = np.linalg.solve(np.array(rows), np.array(rhs))
+    return np.linalg.eigvalsh(np.array([[exx, exy], [exy, eyy]]))
+
+
+def _rotation(axis, angle):
+    a = np.asarray(axis, float) / np.linalg.norm(axis)
+    K = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    return np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
+
+
+def test_stretched_triangle_has_its_hand_strain():
+    """A 20 % stretch along x, then any rotation and shift: E_xx = (1.2^2 - 1) / 2 = 0.22."""
+    X = np.array([[0.0, 0, 0], [2, 0, 0], [0.5, 1.5, 0]])
+    x = X * [1.2, 1.0, 1.0]
+    R = _rotation([0.3, -1.0, 0.4], 1.1)
+    x = x @ R.T + [3.0, -2.0, 0.7]
+    np.testing.assert_allclose(triangle_strain(X, x, [[0, 1, 2]]), [0.22], rtol=0, atol=1e-12)
+    # compression shows as its magnitude: 10 % shorter along y, (0.81 - 1) / 2 = -0.095
+    np.testing.assert_allclose(triangle_strain(X, X * [1, 0.9, 1], [[0, 1, 2]]), [0.095],
+                               rtol=0, atol=1e-12)
+
+
+def test_strain_agrees_with_the_edge_length_derivation():
+    X = RNG.normal(size=(3 * 20, 3))
+    x = X + 0.05 * RNG.normal(size=X.shape)
+    tri = np.arange(len(X)).reshape(-1, 3)
+    got = triangle_strain(X, x, tri)
+    want = [np.abs(_strain_from_edge_lengths(X[t], x[t])).max() for t in tri]
+    np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-12)
+    assert np.all(got > 0)
+    # a rigid motion strains nothing
+    R = _rotation([1, 2, 3], 0.7)
+    np.testing.assert_allclose(triangle_strain(X, X @ R.T + 5.0, tri), 0.0, atol=1e-12)
+
+
+def _hinge(phi_deg):
+    """Two unit triangles on the x axis; the first flap turned by phi (valley +)."""
+    p = np.radians(phi_deg)
+    x = np.array([[0.0, 0, 0], [1, 0, 0], [0.5, np.cos(p), np.sin(p)], [0.5, -1, 0]])
+    return x, np.array([[0, 1, 2], [1, 0, 3]]), np.array([[0, 1]])
+
+
+@pytest.mark.parametrize(("phi", "reference", "error"),
+                         [(37.0, 50.0, -13.0), (90.0, 90.0, 0.0), (-60.0, -45.0, -15.0),
+                          (-120.0, 170.0, 70.0), (150.0, -150.0, -60.0)])
+def test_crease_at_a_known_angle_has_its_error(phi, reference, error):
+    x, tri, crease = _hinge(phi)
+    a, err = crease_error(x, tri, crease, [reference])
+    assert a[0] == pytest.approx(phi, abs=1e-9)
+    assert err[0] == pytest.approx(error, abs=1e-9)  # wrapped into (-180, 180]
+    assert -180.0 < err[0] <= 180.0
+
+
+def test_crease_error_refuses_mismatched_references_and_ribbons_find_apexes():
+    x, tri, crease = _hinge(30.0)
+    with pytest.raises(ValueError, match="1 creases but 2 reference angles"):
+        crease_error(x, tri, crease, [1.0, 2.0])
+    # a boundary edge has one triangle: the other side is -1
+    assert crease_ribbons(tri, [[0, 1], [1, 2]]).tolist() == [[0, 1, 2, 3], [1, 2, 0, -1]]
+
+
+# ----------------------------------------------------------------------- the endpoint
+WS = "ws://127.0.0.1:8765/ws"
+
+
+def _until(ws, pred, limit=600):
+    for _ in range(limit):
+        m = ws.receive()
+        if m.get("text"):
+            msg = json.loads(m["text"])
+            if pred(msg):
+                return msg
+    raise AssertionError("no such message")
+
+
+def _lift_scene(tmp_path):
+    from origami.sim.scene import _SQUARE_FOLD
+
+    doc = {"version": 1, "pattern": {"fold": _SQUARE_FOLD}, "gravity": [0, 0, 0],
+           "joints": [{"vertices": [0, 1, 2], "type": "pinned"},
+                      {"vertex": 3, "type": "slide", "axes": "xyz"}],
+           "actuators": [{"name": "lift", "joint": "v3_z", "type": "position", "kp": 100.0,
+                          "signal": {"type": "ramp", "from": 0.0, "to": 0.5, "end": 0.5}}]}
+    (tmp_path / "lift.scene.json").write_text(json.dumps(doc))
+
+
+def test_fields_endpoint_on_a_run(client, session, tmp_path):
+    from origami.gui.simulation import decode_frame
+
+    r = client.get("/api/fields")
+    assert r.status_code == 200 and r.json() == {"available": False,
+                                                 "message": "no run to show; press Run"}
+    _lift_scene(tmp_path)
+    assert client.post("/api/open", json={"path": "lift.scene.json"}).status_code == 200
+    with client.websocket_connect(WS) as ws:
+        assert client.post("/api/sim", json={"action": "start"}).status_code == 200
+        _until(ws, lambda m: m["type"] == "ctrl" and m["time"] > 0.6)
+        client.post("/api/sim", json={"action": "pause"})
+        time.sleep(0.1)
+        hello = session.sim.describe()
+        # the crease gets a target after the run was built (the reference lookup is live)
+        eid = hello["fold_edges"][0]
+        session.design.doc["edges"][eid]["target"] = 120.0
+        out = client.get("/api/fields").json()
+        client.post("/api/sim", json={"action": "stop"})
+    assert out["available"] and out["current"]
+    frame = decode_frame(session.sim._last_frame)
+    built = session.sim.sim.built
+    x, tri = frame["positions"], np.asarray(built.mesh.triangles)
+    want = [np.abs(_strain_from_edge_lengths(built.start[t], x[t])).max() for t in tri]
+    np.testing.assert_allclose(out["strain"], want, rtol=1e-6, atol=1e-12)
+    assert out["range"]["strain"][1] == pytest.approx(max(want), rel=1e-6)
+    # the fold angle is the one the page's fold table shows (the frame's, float32)
+    assert out["fold_angle"] == pytest.approx(frame["fold_angles"].tolist(), abs=1e-3)
+    assert abs(out["fold_angle"][0]) > 10  # the ramp lifted the corner
+    assert out["reference"] == [120.0] and out["reference_kind"] == ["target"]
+    assert out["fold_error"][0] == pytest.approx(out["fold_angle"][0] - 120.0, abs=1e-6)
+    a, b, c, d = out["creases"][0]
+    assert sorted([a, b]) == sorted(built.mesh.pattern.edges_vertices[built.fold_edges[0]])
+    assert {c, d} | {a, b} == {0, 1, 2, 3}
+    assert {"kinetic", "fold"} <= set(out["energy"]) and all(
+        np.isfinite(v) for v in out["energy"].values())
+    assert out["info"]["strain"]["unit"] == "%" and out["info"]["fold_error"]["unit"] == "deg"
