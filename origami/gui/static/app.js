@@ -3,6 +3,11 @@
 // the user points at and posts {op: ...} edits.  Page state is exposed as window.__app.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+// guiview (issue 14 items 10, 11): colour maps + legend, plots, hover ids, uploads + SVG units
+import { installViewFields } from './view_fields.js';
+import { installPlots } from './plots.js';
+import { installHoverIds } from './hover_ids.js';
+import { installUploads } from './uploads.js';
 
 const KIND_COLORS = { B: '#000000', M: '#d62728', V: '#1f4fd6', F: '#b8a000', C: '#2ca02c',
   U: '#c020c0', J: '#bbbbbb' };
@@ -31,6 +36,11 @@ const app = {
   pending: 0,
 };
 window.__app = app;
+// guiview: what the view/file modules use (events 'origami:sheet|frame|hello|simdrop|opened')
+app.emit = (name, detail) => window.dispatchEvent(new CustomEvent(`origami:${name}`, { detail }));
+app.showMessage = (...a) => showMessage(...a);
+app.redraw2d = () => draw2d();
+app.loadFileList = () => loadFileList();
 
 // ------------------------------------------------------------------ messages
 function showMessage(text, kind = 'notice') {
@@ -785,6 +795,9 @@ let groundMesh = null;
 let objectMeshes = [];
 let needsRender = true;
 let fitted3d = false;
+// guiview: the 3D view for the colour-map module
+app.view3d = { THREE, sheetGroup, sheet: () => sheet, render: () => { needsRender = true; },
+  objects: () => objectMeshes.length, ground: () => groundMesh !== null };
 
 function resize3d() {
   const r = view3d.getBoundingClientRect();
@@ -824,6 +837,7 @@ function buildSheet(coords, triangles, edges, kinds) {
   }
   sheet = { mesh, lines, positions, nv };
   needsRender = true;
+  app.emit('sheet');  // guiview
 }
 
 function updateSheetPositions(pos) {
@@ -1128,6 +1142,7 @@ function onSimHello(msg) {
   tb.replaceChildren(...msg.fold_edges.map((e, k) => h('tr', {},
     h('td', { text: e >= 0 ? `edge ${e}` : `#${k}` }), h('td', { class: 'fold-angle', text: '-' }))));
   if (msg.revision !== app.state.revision) showMessage('the design changed since this run started; press Run to rebuild', 'notice');
+  app.emit('hello', msg);  // guiview
 }
 
 function onFrame(buf) {
@@ -1154,6 +1169,7 @@ function onFrame(buf) {
   const cells = document.querySelectorAll('#fold-table .fold-angle');
   f.folds.forEach((a, k) => { if (cells[k]) cells[k].textContent = a.toFixed(2); });
   $('sim-readout').textContent = `t = ${f.time.toFixed(3)} s   max strain ${f.strain.toExponential(2)}   frame ${f.seq}`;
+  app.emit('frame', f);  // guiview: plots, colour maps
 }
 
 // Each actuator follows its scene signal ("signal") until its slider is moved ("manual");
@@ -1253,8 +1269,10 @@ function dropSimView(status) {
   app.sim.frame = null;
   $('sliders').replaceChildren();
   $('fold-table').tBodies[0].replaceChildren();
+  $('sim-readout').textContent = '';  // guiview: no stale time/strain (issue 14 item 4)
   show3dDesign();
   if (status) setSimStatus(status);
+  app.emit('simdrop');  // guiview
 }
 
 function setSimStatus(st) {
@@ -1357,15 +1375,21 @@ async function loadFileList() {
   } catch (e) { /* shown */ }
 }
 
+// the page after a file was opened (Open; guiview: uploads, SVG units)
+function opened(r, options = {}) {
+  app.sim.source = 'design'; app.sim.hello = null; $('sliders').replaceChildren();
+  fitted3d = false;
+  setState(r.state);
+  fitView();
+  showMessage(`opened ${r.result.path} (${r.result.kind}) ${r.result.notices.join(' ')}`, 'notice');
+  app.emit('opened', { reply: r, options });
+}
+app.opened = opened;
+
 $('btn-open').addEventListener('click', async () => {
   const path = $('file-path').value.trim();
   try {
-    const r = await api('/api/open', { path });
-    app.sim.source = 'design'; app.sim.hello = null; $('sliders').replaceChildren();
-    fitted3d = false;
-    setState(r.state);
-    fitView();
-    showMessage(`opened ${r.result.path} (${r.result.kind}) ${r.result.notices.join(' ')}`, 'notice');
+    opened(await api('/api/open', { path }));
   } catch (e) { /* shown */ }
 });
 
@@ -1420,6 +1444,11 @@ async function main() {
   let seen = false;
   try { seen = localStorage.getItem('origami-help-seen') === '1' || navigator.webdriver; } catch (e) { seen = true; }
   if (!seen) $('help-panel').showModal();
+  // guiview: colour maps + legend, plots, hover ids, uploads + SVG units
+  installViewFields(app);
+  installPlots(app);
+  installHoverIds(app);
+  installUploads(app);
   app.ready = true;
 }
 main();
