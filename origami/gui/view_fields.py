@@ -191,12 +191,14 @@ def run_fields(session: Any) -> dict[str, Any]:
     fold = np.asarray(built.fold_edges, dtype=np.int64)
     creases = np.asarray(built.mesh.pattern.edges_vertices, dtype=np.int64)[fold]
     rest = np.degrees(np.asarray(built.fold_rest, dtype=float)).reshape(-1)
-    edges = session.design.doc["edges"]
     reference, kinds = rest.copy(), ["rest"] * len(fold)
-    for k, eid in enumerate(hello["fold_edges"]):
-        target = edges.get(eid, {}).get("target") if eid >= 0 else None
-        if target is not None and np.isfinite(target):
-            reference[k], kinds[k] = float(target), "target"
+    with session.lock:  # the design's targets now (an edit may be under way)
+        edges = session.design.doc["edges"]
+        revision = session.design.revision
+        for k, eid in enumerate(hello["fold_edges"]):
+            target = edges.get(eid, {}).get("target") if eid >= 0 else None
+            if target is not None and np.isfinite(target):
+                reference[k], kinds[k] = float(target), "target"
     angle, err = crease_error(x, tri, creases, reference)
     energy: dict[str, float] = {}
     with runner._lock:  # the stepping thread holds it while it steps
@@ -207,8 +209,7 @@ def run_fields(session: Any) -> dict[str, Any]:
               "fold_error": [float(np.nanmin(err, initial=0.0)),
                              float(np.nanmax(err, initial=0.0))]}
     return {"available": True, "time": float(d["time"]), "seq": int(d["seq"]),
-            "revision": hello["revision"], "current": hello["revision"] ==
-            session.design.revision,
+            "revision": hello["revision"], "current": hello["revision"] == revision,
             "strain": _finite_list(strain, 12), "creases": crease_ribbons(tri, creases).tolist(),
             "fold_edges": list(hello["fold_edges"]), "fold_angle": _finite_list(angle, 6),
             "reference": _finite_list(reference, 6), "reference_kind": kinds,

@@ -175,3 +175,31 @@ def test_svg_units_are_refused_with_clear_messages(client, session):
         assert r.status_code == status, (body, r.text)
         assert text in r.json()["error"], (body, r.json())
     assert _width(client.get("/api/state").json()) == pytest.approx(970.0, rel=1e-3)
+
+
+def test_origami_simulator_svg_uploaded_scaled_and_folded(client, session):
+    """The real miura-ori.svg (970 px wide): uploaded, opened at 1 px = 1/96 in, its fold
+    targets kept, folded to them; the scene Run builds is accepted."""
+    from gui_helpers import edit
+
+    src = "/work/shared/patterns/miura-ori.svg"
+    if not os.path.isfile(src):
+        pytest.skip(f"{src} is not on this machine")
+    with open(src, "rb") as f:
+        r = _upload(client, "miura-ori.svg", f.read())
+    assert r.status_code == 200, r.text
+    st = r.json()["state"]
+    w_px = _width(st)
+    assert w_px == pytest.approx(970.0, rel=1e-3)
+    targets = {e["id"]: e["target"] for e in st["edges"] if e["target"] is not None}
+    assert targets
+    r = client.post("/api/open_scaled", json={"path": "miura-ori.svg", "unit": "css",
+                                              "revision": st["revision"]})
+    assert r.status_code == 200, r.text
+    st = r.json()["state"]
+    assert _width(st) == pytest.approx(w_px * 0.0254 / 96, rel=1e-9)
+    assert {e["id"]: e["target"] for e in st["edges"] if e["target"] is not None} == targets
+    edit(client, op="fold_to_targets", percent=50, stiffness=0.01)
+    scene = session.scene()
+    assert np.ptp(np.asarray(scene.pattern.vertices_coords)[:, 0]) == pytest.approx(
+        _width(st), rel=1e-9)
