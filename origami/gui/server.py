@@ -374,7 +374,7 @@ def create_app(session: GuiSession, *, allowed_hosts: tuple[str, ...] = LOCAL_HO
         Route("/api/sim", guarded(post_sim), methods=["POST"]),
         Route("/api/ctrl", guarded(post_ctrl), methods=["POST"]),
         # guiview (issue 14 items 10, 11): colour-map fields, uploads, SVG units
-        Route("/api/fields", guarded(get_fields)),
+        Route("/api/run_fields", guarded(get_fields)),
         Route("/api/upload", guarded(post_upload), methods=["POST"]),
         Route("/api/open_scaled", guarded(post_open_scaled), methods=["POST"]),
         WebSocketRoute("/ws", ws_endpoint),

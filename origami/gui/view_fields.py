@@ -165,7 +165,7 @@ def _finite_list(x: np.ndarray, digits: int = 9) -> list:
 
 
 def run_fields(session: Any) -> dict[str, Any]:
-    """The fields of the run the page shows (its last frame), for ``GET /api/fields``.
+    """The fields of the run the page shows (its last frame), for ``GET /api/run_fields``.
 
     Returns ``{"available": False, "message"}`` without a run; else ``time``, ``seq``,
     ``strain`` (T,), the creases (``creases`` (N, 4) from :func:`crease_ribbons`,

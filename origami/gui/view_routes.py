@@ -1,13 +1,15 @@
 """HTTP endpoints of the GUI's view and file features (registered by :mod:`origami.gui.server`).
 
-=========================  ==================================================================
-``GET  /api/fields``       colour-map fields and energies of the run on screen
-                           (:func:`origami.gui.view_fields.run_fields`)
-``POST /api/upload``       raw file bytes, ``?name=<file name>&open=1``: copy a file into the
-                           start folder and open it (:func:`origami.gui.uploads.save_upload`)
-``POST /api/open_scaled``  ``{"path", "unit" | "width", "revision"?}``: open a pattern with its
-                           coordinates scaled (:func:`origami.gui.uploads.open_scaled`)
-=========================  ==================================================================
+=============================  ==============================================================
+``GET  /api/run_fields``       colour-map fields and energies of the run on screen
+                               (:func:`origami.gui.view_fields.run_fields`)
+``POST /api/upload``           raw file bytes, ``?name=<file name>&open=1``: copy a file into
+                               the start folder and open it
+                               (:func:`origami.gui.uploads.save_upload`)
+``POST /api/open_scaled``      ``{"path", "unit" | "width", "revision"?}``: open a pattern
+                               with its coordinates scaled
+                               (:func:`origami.gui.uploads.open_scaled`)
+=============================  ==============================================================
 
 Each handler takes the Starlette request; the session is ``request.app.state.session``.
 Errors are raised (:class:`origami.gui.files.HttpError`, PathError, OrigamiError) and turned
@@ -51,7 +53,7 @@ async def read_upload(request: Any, limit: int | None = None, name: str | None =
 
 
 async def get_fields(request: Any) -> Any:
-    """``GET /api/fields``."""
+    """``GET /api/run_fields``."""
     from starlette.responses import JSONResponse
 
     from origami.gui.view_fields import run_fields

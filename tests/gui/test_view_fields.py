@@ -1,6 +1,6 @@
 """Colour-map fields of the GUI (issue 14 item 10): membrane strain per triangle and fold-angle
 error per crease, against hand cases and an independent edge-length derivation, and the
-``/api/fields`` endpoint on a running simulation."""
+``/api/run_fields`` endpoint on a running simulation."""
 
 from __future__ import annotations
 
@@ -131,7 +131,7 @@ def _lift_scene(tmp_path):
 def test_fields_endpoint_on_a_run(client, session, tmp_path):
     from origami.gui.simulation import decode_frame
 
-    r = client.get("/api/fields")
+    r = client.get("/api/run_fields")
     assert r.status_code == 200 and r.json() == {"available": False,
                                                  "message": "no run to show; press Run"}
     _lift_scene(tmp_path)
@@ -145,7 +145,7 @@ def test_fields_endpoint_on_a_run(client, session, tmp_path):
         # the crease gets a target after the run was built (the reference lookup is live)
         eid = hello["fold_edges"][0]
         session.design.doc["edges"][eid]["target"] = 120.0
-        out = client.get("/api/fields").json()
+        out = client.get("/api/run_fields").json()
         client.post("/api/sim", json={"action": "stop"})
     assert out["available"] and out["current"]
     frame = decode_frame(session.sim._last_frame)

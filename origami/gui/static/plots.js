@@ -1,5 +1,5 @@
 // Plots of a run's recorded values over time (issue 14 item 10): fold angles and object /
-// sheet height from the frames the page receives, energies from GET /api/fields.  A small
+// sheet height from the frames the page receives, energies from GET /api/run_fields.  A small
 // canvas plot, no plotting library.  Page state for tests: app.plots.
 
 const MAX_SAMPLES = 1500;      // then every other sample is dropped (the whole run is kept)

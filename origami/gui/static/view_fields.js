@@ -1,6 +1,6 @@
 // Colour maps on the 3D sheet of a run (issue 14 item 10): membrane strain per triangle and
 // fold-angle error per crease, with a legend (colour bar, units, range) and a control to
-// choose the field.  The values come from the server (GET /api/fields, computed by
+// choose the field.  The values come from the server (GET /api/run_fields, computed by
 // origami.gui.view_fields from the run's last frame); this module only colours and draws.
 //
 // installViewFields(app) needs from app.js: app.view3d ({THREE, sheetGroup, sheet(),
@@ -217,7 +217,7 @@ export function installViewFields(app) {
     if (st.inflight || app.sim.source !== 'sim') return;
     st.inflight = true;
     try {
-      const r = await fetch('/api/fields');
+      const r = await fetch('/api/run_fields');
       if (r.ok) {
         st.data = await r.json();
         st.polls += 1;
