@@ -47,7 +47,18 @@ from collections.abc import Sequence
 import numpy as np
 
 from origami.errors import PatternError
+from origami.pattern.int_arrays import (  # noqa: F401  (isin_ints: old import path, mesh.py)
+    isin_ints,
+    unique_ints,
+)
 from origami.pattern.model import CreasePattern, short_list
+from origami.pattern.walks import (
+    certify_simple,
+    check_nesting,
+    order_walks,
+    raise_crossing,
+    rotate_to_min,
+)
 from origami.tolerances import DEGENERACY_RTOL, GEOMETRY_RTOL
 
 __all__ = [
@@ -139,28 +150,6 @@ class PlanarFaces:
         return int(self.vertex_component.max(initial=-1)) + 1
 
 
-def unique_ints(a: np.ndarray) -> np.ndarray:
-    """Sorted unique values (sort-based: NumPy 2.4's hash-based ``np.unique`` is ~50x
-    slower on 10^5-10^6 integers on this kind of machine)."""
-    s = np.sort(np.asarray(a).reshape(-1))
-    if len(s) < 2:
-        return s
-    keep = np.empty(len(s), dtype=bool)
-    keep[0] = True
-    np.not_equal(s[1:], s[:-1], out=keep[1:])
-    return s[keep]
-
-
-def isin_ints(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``np.isin(a, b)`` for integer arrays, sort-based."""
-    a = np.asarray(a)
-    bs = np.sort(np.asarray(b).reshape(-1))
-    if not len(bs):
-        return np.zeros(a.shape, dtype=bool)
-    idx = np.minimum(np.searchsorted(bs, a), len(bs) - 1)
-    return bs[idx] == a
-
-
 def _flat_xy(vertices_coords, atol: float | None) -> tuple[np.ndarray, float]:
     try:
         v = np.asarray(vertices_coords, dtype=float)
@@ -214,78 +203,6 @@ def _check_edges(edges_vertices, nv: int) -> np.ndarray:
         i = int(np.flatnonzero(loops)[0])
         raise PatternError(f"joins vertex {e[i, 0]} to itself", element=f"edge {i}")
     return e
-
-
-def _segment_crossings(xy: np.ndarray, e: np.ndarray, candidates: np.ndarray | None, tol: float):
-    """Pairs of edges that cross, overlap or touch away from a shared endpoint (exact search)."""
-    import shapely
-
-    idx = np.arange(len(e)) if candidates is None else np.asarray(candidates, dtype=np.int64)
-    lines = shapely.linestrings(np.stack([xy[e[idx, 0]], xy[e[idx, 1]]], axis=1))
-    tree = shapely.STRtree(lines)
-    a, b = tree.query(lines, predicate="dwithin", distance=tol) if tol > 0 else tree.query(
-        lines, predicate="intersects")
-    keep = a < b
-    a, b = idx[a[keep]], idx[b[keep]]
-    shared = (
-        (e[a, 0] == e[b, 0]) | (e[a, 0] == e[b, 1]) | (e[a, 1] == e[b, 0]) | (e[a, 1] == e[b, 1])
-    )
-    out = [(int(i), int(j)) for i, j in zip(a[~shared], b[~shared], strict=True)]
-    if shared.any():
-        # edges sharing an endpoint conflict only when they overlap (collinear, same side)
-        for i, j in zip(a[shared], b[shared], strict=True):
-            common = set(e[i].tolist()) & set(e[j].tolist())
-            c = common.pop()
-            ui = xy[e[i, 1] if e[i, 0] == c else e[i, 0]] - xy[c]
-            uj = xy[e[j, 1] if e[j, 0] == c else e[j, 0]] - xy[c]
-            cross = ui[0] * uj[1] - ui[1] * uj[0]
-            dot = ui @ uj
-            li, lj = np.hypot(*ui), np.hypot(*uj)
-            if dot > 0 and abs(cross) <= max(tol, DEGENERACY_RTOL * li * lj) * max(li, lj):
-                out.append((int(i), int(j)))
-    out.sort()
-    return out
-
-
-def _crossing_error(i: int, j: int, n_pairs: int, source: str | None) -> PatternError:
-    return PatternError(
-        f"crosses or overlaps edge {j} away from a shared vertex ({n_pairs} such pairs): not "
-        "a planar graph; split the edges at their intersections (origami.pattern.planarize)",
-        source=source,
-        element=f"edge {i}",
-    )
-
-
-def _raise_crossing(xy, e, tol, source=None, reason=None) -> None:
-    pairs = _segment_crossings(xy, e, None, tol)
-    if pairs:
-        i, j = pairs[0]
-        raise _crossing_error(i, j, len(pairs), source)
-    if reason is not None:
-        raise PatternError(reason, source=source)
-
-
-def _order_walks(nxt: np.ndarray, walk: np.ndarray, n_walks: int):
-    """Half-edges grouped by walk, each in traversal order from its smallest half-edge."""
-    nh = len(nxt)
-    lengths = np.bincount(walk, minlength=n_walks)
-    roots = np.full(n_walks, nh, dtype=np.int64)
-    np.minimum.at(roots, walk, np.arange(nh))
-    start = np.zeros(n_walks + 1, dtype=np.int64)
-    np.cumsum(lengths, out=start[1:])
-    by_len = np.argsort(-lengths, kind="stable")
-    sorted_len = lengths[by_len]
-    cur = roots[by_len].copy()
-    offs = start[by_len]
-    out = np.empty(nh, dtype=np.int64)
-    max_len = int(sorted_len[0]) if n_walks else 0
-    # number of walks longer than k, for every k (walks are sorted by decreasing length)
-    active_count = np.searchsorted(-sorted_len, -np.arange(max_len), side="left")
-    for k in range(max_len):
-        n = active_count[k]
-        out[offs[:n] + k] = cur[:n]
-        cur[:n] = nxt[cur[:n]]
-    return out, start
 
 
 def planar_embedding(
@@ -397,8 +314,8 @@ def planar_embedding(
     renum = np.empty(n_walks, dtype=np.int64)
     renum[np.argsort(first)] = np.arange(n_walks)
     walk = renum[walk]
-    order, wstart = _order_walks(nxt, walk, n_walks)
-    order = _rotate_to_min(order, wstart, src)
+    order, wstart = order_walks(nxt, walk, n_walks)
+    order = rotate_to_min(order, wstart, src)
     # shift to a local origin to keep the shoelace sum accurate far from the origin
     x0 = xy.min(axis=0)
     xs, ys = xy[src] - x0, xy[dst] - x0
@@ -420,10 +337,10 @@ def planar_embedding(
     bad_area = bounded & (area <= area_tol)
     if bad_area.any() or (is_outer & (area > area_tol)).any():
         worst = float(area[np.flatnonzero(bad_area)[0]]) if bad_area.any() else 0.0
-        _raise_crossing(xy, e, tol, source,
+        raise_crossing(xy, e, tol, source,
                         "the face walks are not those of a plane drawing (a degenerate face "
                         f"of area {worst:.3g})")
-    _certify_simple(xy, e, src, order, wstart, lengths, is_outer, tol, source)
+    certify_simple(xy, e, src, order, wstart, lengths, is_outer, tol, source)
 
     left = walk[:ne]
     right = walk[ne:]
@@ -438,7 +355,7 @@ def planar_embedding(
     is_sheet = bounded & ~is_hole
 
     if ncomp > 1 and len(np.unique(wcomp)) > 1:
-        _check_nesting(xy, src, order, wstart, area, wcomp, is_outer, is_hole, is_sheet, vcomp,
+        check_nesting(xy, src, order, wstart, area, wcomp, is_outer, is_hole, is_sheet, vcomp,
                        e, source)
     # an edge with the same sheet face on both sides
     both = (left == right) & is_sheet[left]
@@ -457,132 +374,6 @@ def planar_embedding(
         walk_area=area, walk_component=wcomp, is_outer=is_outer, is_hole=is_hole,
         is_sheet=is_sheet, vertex_component=vcomp,
     )
-
-
-def _orient(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-    return (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
-
-
-def _segments_meet(a, b, c, d) -> np.ndarray:
-    """Conservative: True when segments ab and cd may intersect (touching counts)."""
-    return (_orient(a, b, c) * _orient(a, b, d) <= 0) & (_orient(c, d, a) * _orient(c, d, b) <= 0)
-
-
-def _certify_simple(xy, e, src, order, wstart, lengths, is_outer, tol, source) -> None:
-    """Check every walk of 4+ half-edges (and every outer walk) is a simple polygon.
-
-    Triangles of positive area are simple.  Bounded quadrilaterals are simple when neither
-    pair of opposite sides meets (vectorised); longer walks and outer walks go through
-    ``shapely.is_simple``.  A walk that fails is searched for crossings exactly.
-    """
-    import shapely
-
-    quads = np.flatnonzero((lengths == 4) & ~is_outer)
-    bad_walks = []
-    if len(quads):
-        he = order[wstart[quads][:, None] + np.arange(4)]
-        p = [xy[src[he[:, k]]] for k in range(4)]
-        meet = _segments_meet(p[0], p[1], p[2], p[3]) | _segments_meet(p[1], p[2], p[3], p[0])
-        bad_walks.append(quads[meet])
-    walks = np.flatnonzero(((lengths > 4) | is_outer) & (lengths >= 3))
-    if len(walks):
-        ln = lengths[walks]
-        he = order[_ranges(wstart[walks], ln)]
-        ring_id = np.repeat(np.arange(len(walks)), ln)
-        coords = xy[src[he]]
-        ends = np.cumsum(ln)
-        starts = ends - ln
-        coords_closed = np.insert(coords, ends, coords[starts], axis=0)
-        ids_closed = np.insert(ring_id, ends, np.arange(len(walks)))
-        rings = shapely.linestrings(coords_closed, indices=ids_closed)
-        bad_walks.append(walks[~shapely.is_simple(rings)])
-    bad = np.concatenate(bad_walks) if bad_walks else np.zeros(0, dtype=np.int64)
-    if not len(bad):
-        return
-    # A walk that is not simple either has two of its own edges crossing (an error) or
-    # only repeats a vertex or an edge (a pinch or a dangling edge), which keeps the
-    # coverage argument valid.  Self-crossings are between edges of the same walk, so
-    # searching the edges of the non-simple walks is enough.
-    cand = unique_ints(order[_ranges(wstart[bad], lengths[bad])] % len(e))
-    pairs = _segment_crossings(xy, e, cand, tol)
-    if pairs:
-        i, j = pairs[0]
-        raise _crossing_error(i, j, len(pairs), source)
-
-
-def _rotate_to_min(order: np.ndarray, wstart: np.ndarray, src: np.ndarray) -> np.ndarray:
-    """Rotate every walk so that it starts at its smallest vertex (first occurrence)."""
-    lengths = np.diff(wstart)
-    n_walks = len(lengths)
-    if not n_walks:
-        return order
-    starts = wstart[:-1]
-    walk_of = np.repeat(np.arange(n_walks), lengths)
-    v = src[order]
-    vmin = np.minimum.reduceat(v, starts)
-    local = np.arange(len(v)) - starts[walk_of]
-    cand = np.where(v == vmin[walk_of], local, len(v))
-    shift = np.minimum.reduceat(cand, starts)  # position of the smallest vertex in each walk
-    return order[starts[walk_of] + (local + shift[walk_of]) % lengths[walk_of]]
-
-
-def _ranges(starts: np.ndarray, lengths: np.ndarray) -> np.ndarray:
-    """Concatenation of ``arange(s, s + n)`` for every start ``s`` and length ``n``."""
-    total = int(lengths.sum())
-    offs = np.repeat(starts - np.concatenate([[0], np.cumsum(lengths)[:-1]]), lengths)
-    return np.arange(total) + offs
-
-
-def _check_nesting(xy, src, order, wstart, area, wcomp, is_outer, is_hole, is_sheet, vcomp,
-                   e, source) -> None:
-    """Refuse crossings between components; a component inside another must sit in a hole."""
-    import shapely
-
-    comps = np.unique(wcomp)
-    ecomp = vcomp[e[:, 0]]
-    # exact crossing check between components whose bounding boxes overlap
-    nc = int(vcomp.max()) + 1
-    lo = np.full((nc, 2), np.inf)
-    hi = np.full((nc, 2), -np.inf)
-    np.minimum.at(lo, vcomp, xy)
-    np.maximum.at(hi, vcomp, xy)
-    lo, hi = lo[comps], hi[comps]
-    overlap = (lo[:, None, :] <= hi[None, :, :]).all(axis=2) & (
-        lo[None, :, :] <= hi[:, None, :]).all(axis=2)
-    np.fill_diagonal(overlap, False)
-    if not overlap.any():
-        return
-    involved = np.flatnonzero(np.isin(ecomp, comps[overlap.any(axis=1)]))
-    lines = shapely.linestrings(np.stack([xy[e[involved, 0]], xy[e[involved, 1]]], axis=1))
-    a_, b_ = shapely.STRtree(lines).query(lines, predicate="intersects")
-    a_, b_ = involved[a_], involved[b_]
-    diff = ecomp[a_] != ecomp[b_]
-    if diff.any():
-        i, j = sorted((int(a_[diff][0]), int(b_[diff][0])))
-        raise _crossing_error(i, j, int(diff.sum()) // 2, source)
-    # nesting: the innermost bounded walk of another component around a vertex of each one
-    bounded = np.flatnonzero(~is_outer & np.isin(wcomp, comps[overlap.any(axis=1)]))
-    ln = np.diff(wstart)[bounded]
-    he = order[_ranges(wstart[bounded], ln)]
-    rings = shapely.linearrings(xy[src[he]], indices=np.repeat(np.arange(len(bounded)), ln))
-    polys = shapely.polygons(rings)
-    tree = shapely.STRtree(polys)
-    first_vertex = {int(wcomp[w]): int(src[order[wstart[w]]]) for w in np.flatnonzero(is_outer)}
-    for c in comps[overlap.any(axis=1)]:
-        probe = shapely.points(xy[first_vertex[int(c)]])
-        hits = [int(bounded[h]) for h in tree.query(probe, predicate="intersects")
-                if wcomp[bounded[h]] != c]
-        if hits:
-            parent = min(hits, key=lambda w_: area[w_])
-            if not is_hole[parent]:
-                ce = int(np.flatnonzero(ecomp == c)[0])
-                raise PatternError(
-                    "lies inside a face of the sheet without touching its edges (the face "
-                    "would have a hole, which faces_vertices cannot hold): join it to the "
-                    "surrounding creases or boundary, or make the region around it a hole",
-                    source=source,
-                    element=f"edge {ce}",
-                )
 
 
 def planar_faces(

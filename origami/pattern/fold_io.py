@@ -72,11 +72,9 @@ never leaves half a file.
 
 from __future__ import annotations
 
-import itertools
 import json
 import math
 import os
-import reprlib
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -85,8 +83,25 @@ import numpy as np
 
 from origami.atomic import atomic_write_text
 from origami.errors import PatternError
-from origami.pattern.model import ASSIGNMENTS, CreasePattern, short_list, validate_arrays
-from origami.tolerances import ANGLE_SLACK_DEG, GEOMETRY_RTOL
+from origami.pattern.fold_arrays import (
+    choose_frame,
+    edges_from_faces,
+    fold_frames,
+    parse_angles,
+    parse_assignment,
+    parse_coords,
+    parse_edges,
+    parse_faces,
+    resolve_frame,
+)
+from origami.pattern.fold_geometry import (
+    edges_cross,
+    flatten_to_plane,
+    has_coincident,
+    signed_areas,
+    validate_folded,
+)
+from origami.pattern.model import CreasePattern
 
 __all__ = [
     "DIGEST_KEY",
@@ -109,450 +124,6 @@ _CORE = (
     "edges_foldAngles",
     "faces_vertices",
 )
-#: Relative tolerance for an identically zero coordinate axis (as in ``CreasePattern.is_flat``).
-_FLAT_RTOL = GEOMETRY_RTOL
-#: Relative tolerance for coincident vertices (as in ``validate_arrays``).
-_DUP_RTOL = 1e-10
-
-
-# --------------------------------------------------------------------------------------
-# frames
-# --------------------------------------------------------------------------------------
-def _frames(d: Mapping[str, Any], source: str | None) -> list[Mapping[str, Any]]:
-    frames: list[Mapping[str, Any]] = [d]
-    extra = d.get("file_frames")
-    if extra is None:
-        return frames
-    if not isinstance(extra, list):
-        raise PatternError(
-            f"file_frames must be an array of frame objects, got {type(extra).__name__}",
-            source=source,
-        )
-    for i, fr in enumerate(extra):
-        if not isinstance(fr, dict):
-            raise PatternError(
-                f"must be a JSON object, got {type(fr).__name__}",
-                source=source,
-                element=f"file_frames[{i}] (frame {i + 1})",
-            )
-        frames.append(fr)
-    return frames
-
-
-def _resolve_frame(frames, index: int, source: str | None) -> dict[str, Any]:
-    """The keys of frame ``index`` with ``frame_inherit`` applied (``file_*`` excluded)."""
-    chain: list[int] = []
-    i = index
-    while True:
-        if i in chain:
-            loop = " -> ".join(str(k) for k in [*chain, i])
-            raise PatternError(f"frame_parent chain is a cycle: {loop}", source=source)
-        chain.append(i)
-        fr = frames[i]
-        if i == 0 or not fr.get("frame_inherit", False):
-            break
-        parent = fr.get("frame_parent", 0)
-        if isinstance(parent, bool) or not isinstance(parent, int) or not 0 <= parent < len(frames):
-            raise PatternError(
-                f"frame_parent must be a frame index 0..{len(frames) - 1}, got {parent!r}",
-                source=source,
-                element=f"frame {i}",
-            )
-        i = parent
-    merged: dict[str, Any] = {}
-    for k in reversed(chain):
-        for key, value in frames[k].items():
-            if key.startswith("file_"):
-                continue
-            merged[key] = value
-    merged.pop("frame_inherit", None)
-    merged.pop("frame_parent", None)
-    return merged
-
-
-def _choose_frame(frames, frame, source: str | None) -> int:
-    n = len(frames)
-    if frame is None:
-        if "vertices_coords" in frames[0]:
-            return 0
-        for i in range(n):
-            if "vertices_coords" in _resolve_frame(frames, i, source):
-                return i
-        raise PatternError("no frame has vertices_coords", source=source)
-    if isinstance(frame, str):
-        for i in range(n):
-            classes = _resolve_frame(frames, i, source).get("frame_classes") or []
-            if isinstance(classes, list) and frame in classes:
-                return i
-        raise PatternError(f"no frame has frame_classes containing {frame!r}", source=source)
-    if isinstance(frame, bool) or not isinstance(frame, int | np.integer):
-        raise PatternError(f"frame must be an index or a frame class, got {frame!r}", source=source)
-    if not -n <= frame < n:
-        raise PatternError(
-            f"frame {frame} does not exist; the file has frames 0..{n - 1}", source=source
-        )
-    return int(frame) % n
-
-
-# --------------------------------------------------------------------------------------
-# array parsing with element-level messages
-# --------------------------------------------------------------------------------------
-_NUMBER_TYPES = frozenset((int, float))
-#: Indices beyond this are refused before they reach int64 arrays.
-_MAX_INDEX = 2**53
-
-
-_ANGLE_TYPES = frozenset((int, float, type(None)))
-_LETTERS = frozenset(ASSIGNMENTS) | frozenset(x.lower() for x in ASSIGNMENTS)
-
-
-_REPR = reprlib.Repr()
-_REPR.maxlevel, _REPR.maxlist, _REPR.maxdict, _REPR.maxstring, _REPR.maxother = 3, 6, 4, 30, 30
-
-
-def _brief(x: Any, limit: int) -> str:
-    """A short repr of a value from a file (depth- and length-limited: a value nested
-    thousands deep must not raise RecursionError while being described)."""
-    return _REPR.repr(x)[:limit]
-
-
-def _fast_array(raw: list, dtype, types: frozenset) -> np.ndarray | None:
-    """``raw`` (a list of equal-length lists) as an array when every entry has one of
-    ``types`` (checked in C, so ``True`` or ``"1"`` never pass); else None (the caller's
-    element-by-element checks then name the bad entry)."""
-    if not raw or set(map(type, raw)) != {list}:
-        return None
-    if not set(map(type, itertools.chain.from_iterable(raw))) <= types:
-        return None
-    try:
-        return np.array(raw, dtype=dtype)
-    except (ValueError, OverflowError):
-        return None
-
-
-_MAX_FLOAT_INT = 2**1023  # integers beyond this overflow float conversion
-
-
-def _is_number(x: Any) -> bool:
-    return type(x) in _NUMBER_TYPES or (
-        isinstance(x, int | float | np.number) and not isinstance(x, bool | np.bool_)
-    )
-
-
-def _all_numbers(row: list) -> bool:
-    types = set(map(type, row))
-    return types <= _NUMBER_TYPES or all(_is_number(x) for x in row)
-
-
-def _all_indices(row: list) -> bool:
-    """Whole, finite numbers (ints, or floats like ``3.0``)."""
-    types = set(map(type, row))
-    if types == {int}:
-        return not row or (-_MAX_INDEX < min(row) and max(row) < _MAX_INDEX)
-    return all(
-        _is_number(x) and abs(x) < _MAX_INDEX and math.isfinite(x) and float(x).is_integer()
-        for x in row
-    )
-
-
-def _parse_coords(raw: Any, source: str | None) -> np.ndarray:
-    if not isinstance(raw, list):
-        raise PatternError(
-            f"vertices_coords must be an array of coordinate arrays, got {type(raw).__name__}",
-            source=source,
-        )
-    fast = _fast_array(raw, float, _NUMBER_TYPES)
-    if fast is not None and fast.ndim == 2 and fast.shape[1] in (2, 3):
-        v = fast
-        bad = ~np.isfinite(v).all(axis=1)
-        if not bad.any():
-            return v
-    dims = set()
-    for i, row in enumerate(raw):
-        if not isinstance(row, list) or not 2 <= len(row) <= 3:
-            raise PatternError(
-                f"coordinates must be an array of 2 or 3 numbers, got {_brief(row, 80)}",
-                source=source,
-                element=f"vertex {i}",
-            )
-        if not _all_numbers(row):
-            raise PatternError(
-                f"coordinates must be numbers, got {_brief(row, 80)}",
-                source=source,
-                element=f"vertex {i}",
-            )
-        for x in row:
-            if isinstance(x, int) and not -_MAX_FLOAT_INT < x < _MAX_FLOAT_INT:
-                raise PatternError(
-                    f"coordinate {_brief(x, 40)} is too large for a floating-point number",
-                    source=source,
-                    element=f"vertex {i}",
-                )
-        dims.add(len(row))
-    if not raw:
-        return np.zeros((0, 2))
-    if dims == {2}:
-        v = np.array(raw, dtype=float)
-    elif dims == {3}:
-        v = np.array(raw, dtype=float)
-    else:  # mixed: FOLD says unspecified coordinates are zero
-        v = np.array([list(r) + [0.0] * (3 - len(r)) for r in raw], dtype=float)
-    bad = ~np.isfinite(v).all(axis=1)
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        raise PatternError(
-            f"coordinates must be finite numbers, got {v[i].tolist()}",
-            source=source,
-            element=f"vertex {i}",
-        )
-    return v
-
-
-def _parse_edges(raw: Any, source: str | None) -> np.ndarray:
-    if not isinstance(raw, list):
-        raise PatternError(
-            f"edges_vertices must be an array of [u, v] pairs, got {type(raw).__name__}",
-            source=source,
-        )
-    fast = _fast_array(raw, np.int64, frozenset((int,)))
-    if fast is not None and fast.ndim == 2 and fast.shape[1] == 2:
-        if not len(fast) or np.abs(fast).max() < _MAX_INDEX:
-            return fast
-    for i, row in enumerate(raw):
-        ok = isinstance(row, list) and len(row) == 2 and _all_indices(row)
-        if not ok:
-            raise PatternError(
-                f"expected a pair [u, v] of vertex indices, got {_brief(row, 80)}",
-                source=source,
-                element=f"edge {i}",
-            )
-    return np.array(raw, dtype=np.int64).reshape(-1, 2)
-
-
-def _parse_assignment(raw: Any, n_edges: int, source: str | None) -> list[str]:
-    if not isinstance(raw, list):
-        raise PatternError(
-            f"edges_assignment must be an array of letters, got {type(raw).__name__}",
-            source=source,
-        )
-    if len(raw) != n_edges:
-        raise PatternError(
-            f"edges_assignment has {len(raw)} entries but there are {n_edges} edges",
-            source=source,
-        )
-    if set(map(type, raw)) <= {str} and set(raw) <= _LETTERS:
-        return [a.upper() for a in raw]
-    out = []
-    for i, a in enumerate(raw):
-        letter = a.upper() if isinstance(a, str) else None
-        if letter not in ASSIGNMENTS:
-            raise PatternError(
-                f"unknown assignment {_brief(a, 40)}, expected one of {' '.join(ASSIGNMENTS)}",
-                source=source,
-                element=f"edge {i}",
-            )
-        out.append(letter)
-    return out
-
-
-def _parse_angles(raw: Any, n_edges: int, key: str, source: str | None) -> np.ndarray:
-    if not isinstance(raw, list):
-        raise PatternError(
-            f"{key} must be an array of numbers or null, got {type(raw).__name__}", source=source
-        )
-    if len(raw) != n_edges:
-        raise PatternError(
-            f"{key} has {len(raw)} entries but there are {n_edges} edges", source=source
-        )
-    if set(map(type, raw)) <= _ANGLE_TYPES and not any(
-            type(x) is int and abs(x) > 1000 for x in raw):
-        out = np.array(raw, dtype=float)  # None -> NaN
-        ok = np.isnan(out) | ((out >= -180.0 - ANGLE_SLACK_DEG) & (out <= 180.0 + ANGLE_SLACK_DEG))
-        finite_or_none = np.isfinite(out) | np.array([x is None for x in raw], dtype=bool)
-        if ok.all() and finite_or_none.all():
-            return np.clip(out, -180.0, 180.0)
-    out = np.empty(n_edges)
-    for i, x in enumerate(raw):
-        if x is None:
-            out[i] = np.nan
-        elif _is_number(x) and -180.0 - ANGLE_SLACK_DEG <= x <= 180.0 + ANGLE_SLACK_DEG:
-            out[i] = min(max(float(x), -180.0), 180.0)
-        else:
-            raise PatternError(
-                "fold angle must be a number of degrees in [-180, 180] or null, got "
-                f"{_brief(x, 40)}",
-                source=source,
-                element=f"edge {i}",
-            )
-    return out
-
-
-def _parse_faces(raw: Any, n_vertices: int, source: str | None) -> list[list[int]]:
-    if not isinstance(raw, list):
-        raise PatternError(
-            f"faces_vertices must be an array of vertex-index arrays, got {type(raw).__name__}",
-            source=source,
-        )
-    if set(map(type, raw)) <= {list}:
-        lengths = np.fromiter(map(len, raw), dtype=np.int64, count=len(raw))
-        types = set(map(type, itertools.chain.from_iterable(raw)))
-        if types <= {int} and (not len(raw) or lengths.min() >= 3):
-            try:
-                flat = np.fromiter(
-                    itertools.chain.from_iterable(raw), dtype=np.int64, count=int(lengths.sum())
-                ) if len(raw) else np.zeros(0, dtype=np.int64)
-            except OverflowError:  # an index beyond int64: the loop below names the face
-                flat = None
-            if flat is not None and (
-                    not len(flat) or (flat.min() >= 0 and flat.max() < n_vertices)):
-                return list(raw)
-    faces = []
-    for k, face in enumerate(raw):
-        ok = isinstance(face, list) and _all_indices(face)
-        if not ok:
-            raise PatternError(
-                f"expected an array of vertex indices, got {_brief(face, 80)}",
-                source=source,
-                element=f"face {k}",
-            )
-        f = face if set(map(type, face)) == {int} else [int(x) for x in face]
-        if len(f) < 3:
-            raise PatternError(
-                f"has {len(f)} vertices, expected at least 3", source=source, element=f"face {k}"
-            )
-        if min(f) < 0 or max(f) >= n_vertices:
-            raise PatternError(
-                f"refers to a vertex outside 0..{n_vertices - 1}: {short_list(f)}",
-                source=source,
-                element=f"face {k}",
-            )
-        faces.append(f)
-    return faces
-
-
-def _edges_from_faces(faces: list[list[int]]) -> tuple[np.ndarray, list[str]]:
-    count: dict[tuple[int, int], int] = {}
-    order: list[tuple[int, int]] = []
-    for f in faces:
-        for a, b in zip(f, f[1:] + f[:1], strict=True):
-            key = (min(a, b), max(a, b))
-            if key not in count:
-                count[key] = 0
-                order.append(key)
-            count[key] += 1
-    edges = np.array(order, dtype=np.int64).reshape(-1, 2)
-    return edges, ["B" if count[k] == 1 else "U" for k in order]
-
-
-# --------------------------------------------------------------------------------------
-# geometry helpers
-# --------------------------------------------------------------------------------------
-def _plane_frame(normal: np.ndarray) -> np.ndarray:
-    """Rows ``u, w, n``: a proper rotation taking the unit ``normal`` to ``+z``.
-
-    The sign of ``n`` makes its largest component (the first of equal ones) positive;
-    ``u`` is the x axis projected into the plane, or the y axis when ``n`` is closest to x;
-    ``w = n x u``.  For ``n = +z, +y, +x`` this gives the maps ``(x, y)``, ``(x, -z)`` and
-    ``(y, z)`` of the axis-aligned cases.
-    """
-    n = np.asarray(normal, dtype=float)
-    n = n / np.linalg.norm(n)
-    k = int(np.argmax(np.abs(n)))
-    if n[k] < 0:
-        n = -n
-    axis = np.eye(3)[1 if k == 0 else 0]
-    u = axis - (axis @ n) * n
-    u /= np.linalg.norm(u)
-    w = np.cross(n, u)
-    return np.array([u, w, n])
-
-
-def _flatten(v: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
-    """Map a 3D vertex set lying in one plane to the xy plane by a proper rotation.
-
-    Returns the (V, 2) coordinates and the rotation (rows ``u, w, n``; the 2D point is
-    ``(p . u, p . w)``), or ``v`` itself and ``None`` when the set is not planar to
-    ``_FLAT_RTOL`` of its diameter (largest distance from the best plane).
-    """
-    if v.shape[1] == 2 or len(v) == 0:
-        return v, None
-    scale = float(np.linalg.norm(np.ptp(v, axis=0)))
-    tol = _FLAT_RTOL * max(scale, 1e-300)
-    zero = np.abs(v).max(axis=0) <= tol
-    # identically zero axes: the exact special cases of the rule in _plane_frame
-    if zero[2]:
-        return v[:, :2].copy(), np.eye(3)
-    if zero[1]:
-        return np.column_stack([v[:, 0], 0.0 - v[:, 2]]), _plane_frame([0.0, 1.0, 0.0])
-    if zero[0]:
-        return np.column_stack([v[:, 1], v[:, 2]]), _plane_frame([1.0, 0.0, 0.0])
-    if len(v) < 3:
-        return v, None
-    centred = v - v.mean(axis=0)
-    _, sv, vt = np.linalg.svd(centred, full_matrices=False)
-    if sv[-1] > tol * math.sqrt(len(v)):  # the RMS distance already exceeds tol
-        return v, None
-    normal = vt[-1]
-    if np.abs(centred @ normal).max() > tol:
-        return v, None
-    rot = _plane_frame(normal)
-    return v @ rot[:2].T, rot
-
-
-def _crosses(v2: np.ndarray, e: np.ndarray) -> bool:
-    """True if some edges cross (overlapping layers of a flat-folded state)."""
-    from origami.pattern.planarize import find_crossings
-
-    ok = len(e) == 0 or (e.min() >= 0 and e.max() < len(v2))
-    return bool(ok and len(find_crossings(v2, e)))
-
-
-def _has_coincident(v: np.ndarray) -> bool:
-    if len(v) < 2:
-        return False
-    from scipy.spatial import cKDTree
-
-    scale = float(np.linalg.norm(np.ptp(v, axis=0)))
-    return cKDTree(v).query_pairs(_DUP_RTOL * scale, output_type="ndarray").shape[0] > 0
-
-
-def _signed_areas(v2: np.ndarray, faces) -> np.ndarray:
-    """Shoelace areas of ragged faces, vectorised."""
-    if not faces:
-        return np.zeros(0)
-    lengths = np.fromiter((len(f) for f in faces), dtype=np.int64, count=len(faces))
-    idx = np.fromiter((x for f in faces for x in f), dtype=np.int64, count=int(lengths.sum()))
-    starts = np.concatenate([[0], np.cumsum(lengths)[:-1]])
-    nxt = np.arange(len(idx)) + 1
-    ends = starts + lengths
-    nxt[ends - 1] = starts
-    p, q = v2[idx], v2[idx[nxt]]
-    cross = p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1]
-    return 0.5 * np.add.reduceat(cross, starts)
-
-
-def _validate_folded(v, e, a, f, faces, source):
-    """validate_arrays without the coincident-vertex check (a folded state may touch)."""
-    bad = ~np.isfinite(v).all(axis=1)
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        raise PatternError(
-            f"coordinates must be finite, got {v[i].tolist()}", source=source, element=f"vertex {i}"
-        )
-    # distinct stand-in positions: every other check of validate_arrays applies unchanged
-    proxy = np.column_stack([np.arange(len(v), dtype=float), np.zeros((len(v), 2))])
-    validate_arrays(proxy, e, a, f, faces, source=source)
-    if len(e):
-        scale = float(np.linalg.norm(np.ptp(v, axis=0)))
-        lengths = np.linalg.norm(v[e[:, 0]] - v[e[:, 1]], axis=1)
-        short = lengths <= _DUP_RTOL * scale
-        if short.any():
-            i = int(np.flatnonzero(short)[0])
-            raise PatternError(
-                f"has zero length (vertices {e[i, 0]} and {e[i, 1]} coincide)",
-                source=source,
-                element=f"edge {i}",
-            )
 
 
 _FACE_INDEXED = ("faceOrders",)  # face indices (edgeOrders index edges)
@@ -715,9 +286,9 @@ def _fold_to_pattern(d, *, source, frame, planarize) -> CreasePattern:
         raise PatternError(
             f"a FOLD file must be a JSON object, got {type(d).__name__}", source=source
         )
-    frames = _frames(d, source)
-    index = _choose_frame(frames, frame, source)
-    fr = _resolve_frame(frames, index, source)
+    frames = fold_frames(d, source)
+    index = choose_frame(frames, frame, source)
+    fr = resolve_frame(frames, index, source)
     where = f"frame {index}: " if index else ""
 
     def err_source() -> str | None:
@@ -730,28 +301,28 @@ def _fold_to_pattern(d, *, source, frame, planarize) -> CreasePattern:
         raise PatternError(
             f"{where}vertices_coords is missing (the frame has no geometry)", source=source
         )
-    v = _parse_coords(fr["vertices_coords"], src)
+    v = parse_coords(fr["vertices_coords"], src)
     faces = None
     if fr.get("faces_vertices") is not None:
-        faces = _parse_faces(fr["faces_vertices"], len(v), src)
+        faces = parse_faces(fr["faces_vertices"], len(v), src)
     if fr.get("edges_vertices") is not None:
-        e = _parse_edges(fr["edges_vertices"], src)
+        e = parse_edges(fr["edges_vertices"], src)
         if fr.get("edges_assignment") is not None:
-            a = _parse_assignment(fr["edges_assignment"], len(e), src)
+            a = parse_assignment(fr["edges_assignment"], len(e), src)
         elif faces is not None:
-            face_edges, derived = _edges_from_faces(faces)
+            face_edges, derived = edges_from_faces(faces)
             kind = {tuple(p): x for p, x in zip(face_edges.tolist(), derived, strict=True)}
             a = [kind.get((min(p), max(p)), "U") for p in e.tolist()]
         else:
             a = ["U"] * len(e)
     elif faces is not None:
-        e, a = _edges_from_faces(faces)
+        e, a = edges_from_faces(faces)
     else:
         e, a = np.zeros((0, 2), dtype=np.int64), []
     angle_key = "edges_foldAngle" if "edges_foldAngle" in fr else "edges_foldAngles"
     f = None
     if fr.get(angle_key) is not None:
-        f = _parse_angles(fr[angle_key], len(e), angle_key, src)
+        f = parse_angles(fr[angle_key], len(e), angle_key, src)
 
     # metadata: everything that is not one of the arrays above
     meta: dict[str, Any] = {}
@@ -765,16 +336,16 @@ def _fold_to_pattern(d, *, source, frame, planarize) -> CreasePattern:
     classes = fr.get("frame_classes") or []
     folded_class = isinstance(classes, list) and "foldedForm" in classes
 
-    v2, _axis = _flatten(v)
+    v2, _axis = flatten_to_plane(v)
     flat = v2.shape[1] == 2
     if faces is not None:
         from origami.pattern.topology import check_faces_match_edges
 
         check_faces_match_edges(v, e, faces, source=src)
-    if folded_class and (not flat or _has_coincident(v2) or _crosses(v2, e)):
+    if folded_class and (not flat or has_coincident(v2) or edges_cross(v2, e)):
         # a folded state: keep the coordinates as written
         cp = CreasePattern(v, e, a, f, faces, metadata=meta, source=source, validate=False)
-        _validate_folded(
+        validate_folded(
             cp.vertices_coords,
             cp.edges_vertices,
             cp.edges_assignment,
@@ -808,7 +379,7 @@ def _fold_to_pattern(d, *, source, frame, planarize) -> CreasePattern:
         return _with_faces(cp)
     if not planarize:
         _refuse_crossings(cp, src)
-    areas = _signed_areas(cp.vertices_coords[:, :2], cp.faces_vertices)
+    areas = signed_areas(cp.vertices_coords[:, :2], cp.faces_vertices)
     cw = areas < 0
     if cw.any():
         fixed = tuple(

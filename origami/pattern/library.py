@@ -25,7 +25,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from origami.errors import PatternError
-from origami.pattern.faces import unique_ints
+from origami.pattern.int_arrays import unique_ints
 from origami.pattern.model import ASSIGNMENTS, CreasePattern, short_list
 from origami.tolerances import GEOMETRY_RTOL
 

@@ -105,6 +105,18 @@ from origami.errors import PatternError
 from origami.pattern.model import MAX_COORDINATE, CreasePattern
 from origami.pattern.planarize import PatternWarning, planarize
 from origami.pattern.planarize import open_cuts as _open_cuts
+from origami.pattern.svg_colors import COLORS, EXPORT_COLORS, css_opacity, parse_color
+from origami.pattern.svg_limits import (
+    MAX_PATH_CHARS,
+    MAX_SVG_DEPTH,
+    MAX_SVG_ELEMENTS,
+    MAX_SVG_SEGMENTS,
+    MAX_SVG_USES,
+    check_expansion,
+    check_geometry_attrs,
+    check_segment_count,
+    finite_number,
+)
 
 __all__ = [
     "COLORS",
@@ -121,113 +133,11 @@ __all__ = [
     "write_svg",
 ]
 
-#: RGB of each assignment (Origami Simulator convention).
-COLORS = {
-    (0, 0, 0): "B",
-    (255, 0, 0): "M",
-    (0, 0, 255): "V",
-    (0, 255, 0): "C",
-    (255, 255, 0): "F",
-    (255, 0, 255): "U",
-    (0, 255, 255): "J",
-}
-#: Colour names accepted (Origami Simulator's words; ``green`` is a cut here).
-_NAMES = {
-    "black": (0, 0, 0),
-    "red": (255, 0, 0),
-    "blue": (0, 0, 255),
-    "green": (0, 255, 0),
-    "lime": (0, 255, 0),
-    "yellow": (255, 255, 0),
-    "magenta": (255, 0, 255),
-    "fuchsia": (255, 0, 255),
-    "cyan": (0, 255, 255),
-    "aqua": (0, 255, 255),
-}
-#: Colour written for each assignment.
-EXPORT_COLORS = {
-    "B": "#000",
-    "M": "#f00",
-    "V": "#00f",
-    "C": "#0f0",
-    "F": "#ff0",
-    "U": "#f0f",
-    "J": "#0ff",
-}
 _SHAPES = ("Path", "SimpleLine", "Line", "Rect", "Polygon", "Polyline")
-_NUM = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
-_RGB = re.compile(
-    rf"^rgba?\(\s*({_NUM}%?)\s*[,\s]\s*({_NUM}%?)\s*[,\s]\s*({_NUM}%?)\s*(?:[,/]\s*({_NUM}%?)\s*)?\)$"
-)
-_PATH_CHARS = re.compile(r"^[\sMmZzLlHhVvCcSsQqTtAa0-9eE.,+\-]*$")
 #: Relative merge tolerance of SVG drawings (see the module docstring for the measurements).
 SVG_RTOL = 1e-3
 #: Relative gap between the two sides of an opened cut.
 CUT_GAP = 1e-5
-
-
-def _channel(text: str) -> float:
-    if text.endswith("%"):
-        return float(text[:-1]) * 255.0 / 100.0
-    return float(text)
-
-
-def parse_color(text: str | None) -> tuple[tuple[int, int, int], float] | None:
-    """``((r, g, b), alpha)`` of a CSS colour string, or None if it is not one we read.
-
-    Parameters
-    ----------
-    text : str
-        ``#rgb``, ``#rgba``, ``#rrggbb``, ``#rrggbbaa``, ``rgb()``/``rgba()`` (integers or
-        percentages) or one of the names in the module docstring.
-
-    Examples
-    --------
-    >>> parse_color("#F00"), parse_color("rgb(0, 0, 100%)"), parse_color("Green")
-    (((255, 0, 0), 1.0), ((0, 0, 255), 1.0), ((0, 255, 0), 1.0))
-    >>> parse_color("#ff000080")[1], parse_color("orange") is None, parse_color("#12345")
-    (0.5019607843137255, True, None)
-    """
-    if text is None:
-        return None
-    s = text.strip().lower()
-    if s in _NAMES:
-        return _NAMES[s], 1.0
-    if s.startswith("#") and re.fullmatch(r"#[0-9a-f]+", s) and len(s) in (4, 5, 7, 9):
-        h = s[1:]
-        if len(h) in (3, 4):
-            h = "".join(c * 2 for c in h)
-        rgb = (int(h[0:2], 16), int(h[2:4], 16), int(h[4:6], 16))
-        alpha = int(h[6:8], 16) / 255.0 if len(h) == 8 else 1.0
-        return rgb, alpha
-    m = _RGB.match(s)
-    if m:
-        vals = [_channel(m.group(k)) for k in (1, 2, 3)]
-        if not all(0.0 <= x <= 255.0 for x in vals):
-            return None
-        rgb = tuple(int(round(x)) for x in vals)
-        alpha = 1.0
-        if m.group(4) is not None:
-            g = m.group(4)
-            alpha = float(g[:-1]) / 100.0 if g.endswith("%") else float(g)
-        return rgb, min(max(alpha, 0.0), 1.0)
-    return None
-
-
-def _opacity(value, what: str, bad: Counter) -> float:
-    """A CSS opacity number or percentage, clipped to [0, 1]; unparseable -> 1 (counted)."""
-    if value is None or value == "":
-        return 1.0
-    s = str(value).strip()
-    try:
-        x = float(s[:-1]) / 100.0 if s.endswith("%") else float(s)
-    except ValueError:
-        bad[f"{what}={s!r}"] += 1
-        return 1.0
-    if not math.isfinite(x):
-        bad[f"{what}={s!r}"] += 1
-        return 1.0
-    return min(max(x, 0.0), 1.0)
 
 
 def _load_text(path_or_text, source):
@@ -239,188 +149,11 @@ def _load_text(path_or_text, source):
     return path.read_bytes(), source or str(path)
 
 
-_BAD_NUMBER = re.compile(r"(?i)\b(nan|inf|infinity)\b")
-_GEOMETRY_ATTRS = ("x", "y", "width", "height", "x1", "y1", "x2", "y2", "points", "d", "transform")
-
-
-def _check_geometry_attrs(attrs: dict, element: str, source: str | None) -> None:
-    for key in _GEOMETRY_ATTRS:
-        val = attrs.get(key)
-        if isinstance(val, str) and _BAD_NUMBER.search(val):
-            raise PatternError(
-                f"{key}={val[:60]!r} is not a finite number", source=source, element=element
-            )
-    d = attrs.get("d")
-    if isinstance(d, str) and not _PATH_CHARS.match(d):
-        bad = re.search(r"[^\sMmZzLlHhVvCcSsQqTtAa0-9eE.,+\-]", d)
-        raise PatternError(
-            f"path data has an invalid character {bad.group(0)!r} at position {bad.start()} "
-            f"(d={d[:60]!r}); expected SVG path commands and numbers",
-            source=source,
-            element=element,
-        )
-
-
-#: Limits on what an SVG may expand to (checked on the XML before anything is expanded).
-#: Elements plus path segments after expanding every ``<use>`` (10^5 lines is a huge
-#: crease pattern).
-MAX_SVG_ELEMENTS = 200_000
-#: ``<use>`` copies after expansion (svgelements copies each one, ~1 ms apiece).
-MAX_SVG_USES = 20_000
-#: Depth of nested groups / ``<use>`` references after expansion.
-MAX_SVG_DEPTH = 200
-#: Characters of one ``d`` or ``points`` attribute.
-MAX_PATH_CHARS = 2_000_000
-#: Straight segments read from the whole drawing (curves count their chords).
-MAX_SVG_SEGMENTS = 500_000
-
-_XLINK = "{http://www.w3.org/1999/xlink}href"
-_NOT_DRAWN = ("defs", "symbol", "clipPath", "mask", "pattern", "marker")
-_SHAPE_TAGS = ("path", "line", "rect", "polygon", "polyline", "circle", "ellipse")
-
-
-def _local(tag) -> str:
-    return tag.rsplit("}", 1)[-1] if isinstance(tag, str) else ""
-
-
-def _finite_number(x) -> bool:
-    try:
-        return abs(float(x)) <= MAX_COORDINATE
-    except (TypeError, ValueError):
-        return False
-
-
-def _check_expansion(data: bytes, source: str | None) -> None:
-    """Refuse, before svgelements expands anything, an SVG that would expand past the
-    limits (:data:`MAX_SVG_ELEMENTS`, :data:`MAX_SVG_DEPTH`, :data:`MAX_PATH_CHARS`,
-    :data:`MAX_SVG_SEGMENTS`, :data:`MAX_SVG_USES`), a ``<use>`` cycle, or a non-finite
-    number in the geometry attributes of a group, ``<use>`` or other non-shape element
-    (shapes are checked as they are read).
-
-    The XML is read with the standard library's expat parser (no entity is fetched);
-    malformed XML is left to svgelements, which reports line and column.  Every element's
-    expanded size is ``1 + sum(children)`` with a ``<use>`` counting as its target, computed
-    once per element (memoised, iterative), so a chain of doubling ``<use>`` costs nothing.
-    """
-    import xml.etree.ElementTree as ET
-
-    try:
-        root = ET.fromstring(data)
-    except Exception:  # noqa: BLE001 - malformed XML is reported by svgelements
-        return
-    by_id: dict = {}
-    order = []  # document order
-    for el in root.iter():
-        order.append(el)
-        ident = el.get("id")
-        if ident is not None and ident not in by_id:
-            by_id[ident] = el
-    for k, el in enumerate(order):
-        tag = _local(el.tag)
-        ident = f" id={el.get('id')!r}" if el.get("id") is not None else ""
-        for key in _GEOMETRY_ATTRS:
-            val = el.get(key)
-            if val is None:
-                continue
-            if key in ("d", "points") and len(val) > MAX_PATH_CHARS:
-                raise PatternError(
-                    f"{key} has {len(val)} characters, more than the limit "
-                    f"{MAX_PATH_CHARS} (MAX_PATH_CHARS)",
-                    source=source,
-                    element=f"<{tag}>{ident} (XML element {k})",
-                )
-            if tag not in _SHAPE_TAGS and _BAD_NUMBER.search(val):
-                # (shapes are checked as they are read, named by their drawing order)
-                raise PatternError(
-                    f"{key}={val[:60]!r} is not a finite number",
-                    source=source,
-                    element=f"<{tag}>{ident} (XML element {k})",
-                )
-
-    def target(el):
-        if _local(el.tag) != "use":
-            return None
-        href = el.get(_XLINK, el.get("href"))
-        if not href or not href.startswith("#"):
-            return None
-        return by_id.get(href[1:])
-
-    def weight(el) -> int:
-        n = 1
-        for key in ("d", "points"):
-            val = el.get(key)
-            if val:
-                n += len(val) // 4  # a segment takes at least ~4 characters ("l1,2")
-        return n
-
-    size: dict = {}
-    depth: dict = {}
-    uses: dict = {}
-    on_stack: set = set()
-    stack = [(root, False)]
-    while stack:
-        el, done = stack.pop()
-        key = id(el)
-        if done:
-            on_stack.discard(key)
-            # children that are not drawn (a <defs> block...) add nothing where they are;
-            # they count where a <use> draws them
-            kids = [c for c in el if _local(c.tag) not in _NOT_DRAWN]
-            t = target(el)
-            if t is not None:
-                kids.append(t)
-            size[key] = weight(el) + sum(size[id(c)] for c in kids)
-            depth[key] = 1 + max((depth[id(c)] for c in kids), default=0)
-            uses[key] = (t is not None) + sum(uses[id(c)] for c in kids)
-            if uses[key] > MAX_SVG_USES:
-                raise PatternError(
-                    f"expands to more than {MAX_SVG_USES} <use> copies (MAX_SVG_USES)",
-                    source=source,
-                    element=f"<{_local(el.tag)}> id={el.get('id')!r}",
-                )
-            if size[key] > MAX_SVG_ELEMENTS:
-                raise PatternError(
-                    f"expands (through <use> references) to more than {MAX_SVG_ELEMENTS} "
-                    "elements and segments (MAX_SVG_ELEMENTS)",
-                    source=source,
-                    element=f"<{_local(el.tag)}> id={el.get('id')!r}",
-                )
-            if depth[key] > MAX_SVG_DEPTH:
-                raise PatternError(
-                    f"groups and <use> references nest more than {MAX_SVG_DEPTH} deep "
-                    "(MAX_SVG_DEPTH)",
-                    source=source,
-                    element=f"<{_local(el.tag)}> id={el.get('id')!r}",
-                )
-            continue
-        if key in size:
-            continue
-        if key in on_stack:
-            raise PatternError(
-                "a <use> refers to an element containing itself",
-                source=source,
-                element=f"<{_local(el.tag)}> id={el.get('id')!r}",
-            )
-        on_stack.add(key)
-        stack.append((el, True))
-        t = target(el)
-        for c in ([t] if t is not None else []) + list(el):
-            ck = id(c)
-            if ck in on_stack:
-                raise PatternError(
-                    "a <use> refers to an element containing itself",
-                    source=source,
-                    element=f"<{_local(c.tag)}> id={c.get('id')!r}",
-                )
-            if ck not in size:
-                stack.append((c, False))
-
-
 def _flatten_curve(seg, size: float, element: str, source) -> list:
     """Points along a curved segment (start excluded, end included)."""
     for name in ("rx", "ry", "radius"):
         r = getattr(seg, name, None)
-        if r is not None and not _finite_number(r):
+        if r is not None and not finite_number(r):
             raise PatternError(
                 f"curve has radius {r}; expected a finite radius of at most "
                 f"{MAX_COORDINATE:g} (MAX_COORDINATE)",
@@ -431,7 +164,7 @@ def _flatten_curve(seg, size: float, element: str, source) -> list:
         length = float(seg.length(error=1e-6))
     except Exception:  # noqa: BLE001 - svgelements may fail on degenerate arcs
         length = float(abs(seg.end - seg.start))
-    if not (math.isfinite(length) and _finite_number(length)):
+    if not (math.isfinite(length) and finite_number(length)):
         raise PatternError(
             f"curve of length {length} cannot be flattened; expected a finite curve",
             source=source,
@@ -489,7 +222,7 @@ def svg_to_pattern(
     import svgelements as se
 
     data, source = _load_text(path_or_text, source)
-    _check_expansion(data, source)
+    check_expansion(data, source)
     try:
         doc = se.SVG.parse(io.BytesIO(data), reify=True)
     except RecursionError:
@@ -521,7 +254,7 @@ def svg_to_pattern(
     def walk(node, parent_opacity: float) -> None:
         nonlocal curves, shape_count
         attrs = node.values.get("attributes", {}) if hasattr(node, "values") else {}
-        own = _opacity(attrs.get("opacity"), "opacity", bad_opacity) if attrs else 1.0
+        own = css_opacity(attrs.get("opacity"), "opacity", bad_opacity) if attrs else 1.0
         opacity = parent_opacity * own
         if isinstance(node, se.Use):
             # svgelements inlines the referenced element as the child of the <use>, with the
@@ -550,14 +283,14 @@ def svg_to_pattern(
         if type(node).__name__ not in _SHAPES:
             ignored[f"<{tag}>"] += 1
             return
-        _check_geometry_attrs(attrs, element, source)
+        check_geometry_attrs(attrs, element, source)
         stroke = node.values.get("stroke")
         parsed = parse_color(stroke)
         letter = COLORS.get(parsed[0]) if parsed else None
         if letter is None:
             unknown[str(stroke).strip() if stroke not in (None, "") else "none"] += 1
             return
-        o = opacity * _opacity(node.values.get("stroke-opacity"), "stroke-opacity", bad_opacity)
+        o = opacity * css_opacity(node.values.get("stroke-opacity"), "stroke-opacity", bad_opacity)
         o *= parsed[1]
         if letter == "M":
             angle = -180.0 * o
@@ -584,12 +317,7 @@ def svg_to_pattern(
             else:
                 curves += 1
                 pts = [seg.start, *_flatten_curve(seg, size_guess, element, source)]
-            if len(segments) + len(pts) > MAX_SVG_SEGMENTS:
-                raise PatternError(
-                    f"the drawing has more than {MAX_SVG_SEGMENTS} segments (MAX_SVG_SEGMENTS)",
-                    source=source,
-                    element=element,
-                )
+            check_segment_count(len(segments) + len(pts), element, source)
             for p, q in zip(pts[:-1], pts[1:], strict=True):
                 segments.append((float(p.x), float(p.y), float(q.x), float(q.y)))
                 seg_assign.append(letter)

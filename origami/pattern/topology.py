@@ -129,7 +129,7 @@ def _holes_from_faces(cp: CreasePattern) -> int:
     nv = cp.num_vertices
     key = a * nv + b
     rev = b * nv + a
-    from origami.pattern.faces import isin_ints, unique_ints
+    from origami.pattern.int_arrays import isin_ints, unique_ints
 
     on_boundary = ~isin_ints(key, rev)
     bs, bd = a[on_boundary], b[on_boundary]

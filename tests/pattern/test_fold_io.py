@@ -308,7 +308,7 @@ def _area2(p):
 
 @pytest.mark.parametrize("seed", [0, 1, 2, 3, 4, 5])
 def test_tilted_plane_is_flat_by_a_proper_rotation(seed):
-    from origami.pattern.fold_io import _plane_frame
+    from origami.pattern.fold_geometry import plane_frame as _plane_frame
 
     rng = np.random.default_rng(seed)
     xy = np.array([[0, 0], [1, 0], [1, 1], [0, 1.0]]) + rng.normal(0, 0.01, (4, 2))
@@ -345,7 +345,7 @@ def test_tilted_plane_is_flat_by_a_proper_rotation(seed):
 
 
 def test_plane_frame_reduces_to_the_axis_aligned_maps():
-    from origami.pattern.fold_io import _plane_frame
+    from origami.pattern.fold_geometry import plane_frame as _plane_frame
 
     p = np.array([[0.3, -0.7, 1.9]])
     np.testing.assert_array_equal((p @ _plane_frame([0, 0, 1])[:2].T)[0], [0.3, -0.7])

@@ -165,14 +165,14 @@ def test_svg_refusals(body, message):
 
 
 def test_path_and_segment_limits(monkeypatch):
-    import origami.pattern.svg_io as svg_io
+    import origami.pattern.svg_limits as svg_limits
 
-    monkeypatch.setattr(svg_io, "MAX_PATH_CHARS", 1000)
+    monkeypatch.setattr(svg_limits, "MAX_PATH_CHARS", 1000)
     d = "M0 0 " + "l1 0 " * 300
     with pytest.raises(PatternError, match=r"d has 1505 characters.*MAX_PATH_CHARS"):
         svg_to_pattern(SVG.format(f'<path d="{d}" stroke="#f00"/>'))
-    monkeypatch.setattr(svg_io, "MAX_PATH_CHARS", 10**6)
-    monkeypatch.setattr(svg_io, "MAX_SVG_SEGMENTS", 100)
+    monkeypatch.setattr(svg_limits, "MAX_PATH_CHARS", 10**6)
+    monkeypatch.setattr(svg_limits, "MAX_SVG_SEGMENTS", 100)
     with pytest.raises(PatternError, match=r"more than 100 segments \(MAX_SVG_SEGMENTS\)"):
         svg_to_pattern(SVG.format(f'<path d="{d}" stroke="#f00"/>'))
 
