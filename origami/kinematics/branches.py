@@ -45,6 +45,12 @@ import dataclasses
 import numpy as np
 
 from origami.errors import KinematicsError
+from origami.kinematics.quadrics import (
+    canonical_sign,
+    homotopy_real_candidates,
+    newton_lines,
+    verified_lines,
+)
 from origami.kinematics.rigidity import check_arrays, rigidity_matrix
 from origami.tolerances import GEOMETRY_RTOL
 
@@ -237,122 +243,6 @@ def second_order_constraints(cp_or_vertices, edges=None) -> list[np.ndarray]:
     return list(second_order_system(x, e).quadrics)
 
 
-# -- solving V_i quadrics in V_i + 1 unknowns ----------------------------------------------
-def _eval(qs: np.ndarray, y: np.ndarray) -> np.ndarray:
-    return np.einsum("kij,i,j->k", qs, y, y)
-
-
-def _jac(qs: np.ndarray, y: np.ndarray) -> np.ndarray:
-    return 2.0 * np.einsum("kij,j->ki", qs, y)
-
-
-def _track(qs, start, c, gamma, *, max_steps=20000, tol=1e-11, max_dt=0.05):
-    """Track one path of H = (1-t) gamma G + t F in the patch c.y = 1; return (y, ok)."""
-    n = qs.shape[1]
-    k = qs.shape[0]
-
-    def g(y):
-        return y[1:] ** 2 - y[0] ** 2
-
-    def gj(y):
-        j = np.zeros((k, n), dtype=complex)
-        j[:, 0] = -2 * y[0]
-        j[np.arange(k), np.arange(1, n)] = 2 * y[1:]
-        return j
-
-    def h(y, t):
-        return np.concatenate([(1 - t) * gamma * g(y) + t * _eval(qs, y), [c @ y - 1]])
-
-    def hy(y, t):
-        return np.vstack([(1 - t) * gamma * gj(y) + t * _jac(qs, y), c[None, :]])
-
-    def ht(y):
-        return np.concatenate([_eval(qs, y) - gamma * g(y), [0.0]])
-
-    y = start.astype(complex)
-    t = 0.0
-    dt = 0.01
-    steps = 0
-    while t < 1.0 and steps < max_steps:
-        steps += 1
-        dt = min(dt, 1.0 - t)
-        # RK4 predictor on dy/dt = -H_y^{-1} H_t
-        def f(yy, tt):
-            return -np.linalg.solve(hy(yy, tt), ht(yy))
-
-        try:
-            k1 = f(y, t)
-            k2 = f(y + 0.5 * dt * k1, t + 0.5 * dt)
-            k3 = f(y + 0.5 * dt * k2, t + 0.5 * dt)
-            k4 = f(y + dt * k3, t + dt)
-        except np.linalg.LinAlgError:
-            dt *= 0.5
-            if dt < 1e-14:
-                return y, False
-            continue
-        yp = y + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        tn = t + dt
-        ok = False
-        yc = yp
-        for _ in range(4):
-            try:
-                delta = np.linalg.solve(hy(yc, tn), h(yc, tn))
-            except np.linalg.LinAlgError:
-                break
-            yc = yc - delta
-            if np.linalg.norm(delta) <= 1e-10 * max(1.0, np.linalg.norm(yc)):
-                ok = True
-                break
-        if ok and np.linalg.norm(yc - yp) <= 0.1 * max(1.0, np.linalg.norm(yc)):
-            y, t = yc, tn
-            dt = min(1.5 * dt, max_dt)
-        else:
-            dt *= 0.5
-            if dt < 1e-14:
-                return y, False
-    if t < 1.0:
-        return y, False
-    # final polish of F = 0 on the patch
-    for _ in range(10):
-        jac = np.vstack([_jac(qs, y), c[None, :]])
-        res = np.concatenate([_eval(qs, y), [c @ y - 1]])
-        try:
-            delta = np.linalg.solve(jac, res)
-        except np.linalg.LinAlgError:
-            break
-        y = y - delta
-        if np.linalg.norm(delta) <= tol * np.linalg.norm(y):
-            break
-    return y, True
-
-
-def _refine_real(qs, y, iters=30):
-    """Newton on F(y) = 0, |y| = 1 in the reals; return (y, residual, jacobian cond)."""
-    y = y / np.linalg.norm(y)
-    for _ in range(iters):
-        jac = np.vstack([_jac(qs, y), 2 * y[None, :]])
-        res = np.concatenate([_eval(qs, y), [y @ y - 1]])
-        delta = np.linalg.lstsq(jac, res, rcond=None)[0]
-        y = y - delta
-        if np.linalg.norm(delta) < 1e-15:
-            break
-    jac = np.vstack([_jac(qs, y), 2 * y[None, :]])
-    return y / np.linalg.norm(y), float(np.linalg.norm(_eval(qs, y))), float(np.linalg.cond(jac))
-
-
-def _dedupe_lines(vs, atol=1e-7):
-    out = []
-    for v in vs:
-        if not any(min(np.linalg.norm(v - w), np.linalg.norm(v + w)) < atol for w in out):
-            out.append(v)
-    return out
-
-
-def _canonical_sign(v):
-    i = int(np.argmax(np.abs(v)))
-    return v if v[i] > 0 else -v
-
-
 @dataclasses.dataclass(frozen=True)
 class BranchResult:
     """Real branches (lines of first-order motions) through a flat state.
@@ -444,18 +334,6 @@ def _pop_patterns(vertices, edges, heights) -> int:
     return len(pats)
 
 
-def _newton_lines(qs, starts, seed):
-    rng = np.random.default_rng(seed)
-    n = qs.shape[1]
-    found = []
-    for _ in range(starts):
-        y = rng.standard_normal(n)
-        y, res, cond = _refine_real(qs, y, iters=60)
-        if res < 1e-11 and cond < 1e10:
-            found.append(_canonical_sign(y))
-    return _dedupe_lines(found, atol=1e-6)
-
-
 def second_order_branches(
     vertices,
     edges,
@@ -521,7 +399,7 @@ def second_order_branches(
     if k == 0:
         # no interior vertex: no second-order constraint, the one vertical mode is the
         # whole answer (a single line {+h, -h}, e.g. the fold about a hinge)
-        y = _canonical_sign(np.ones(1))
+        y = canonical_sign(np.ones(1))
         heights = y[None, :] @ system.basis.T
         return BranchResult(
             lines=1, rays=2, complex_solutions=1 if method == "homotopy" else None,
@@ -537,58 +415,11 @@ def second_order_branches(
     failed = 0
     candidates = []
     if method == "homotopy":
-        c = rng.standard_normal(n) + 1j * rng.standard_normal(n)
-        gamma = np.exp(2j * np.pi * rng.random())
-        def solve_all(max_dt):
-            sols, nfail = [], 0
-            for signs in range(2**k):
-                s = np.array([1.0] + [(-1.0) ** ((signs >> j) & 1) for j in range(k)])
-                y, ok = _track(qs, s / (c @ s), c, gamma, max_dt=max_dt)
-                if ok:
-                    sols.append(y)
-                else:
-                    nfail += 1
-            distinct = []  # distinct projective points
-            for y in sols:
-                v = y / np.linalg.norm(y)
-                if not any(abs(abs(np.vdot(v, w)) - 1) < 1e-8 for w in distinct):
-                    distinct.append(v)
-            return distinct, nfail
-
-        distinct, failed = solve_all(0.05)
-        if failed or len(distinct) < 2**k:  # path jumping or a hard path: retry finer
-            distinct2, failed2 = solve_all(0.005)
-            if len(distinct2) > len(distinct) or (len(distinct2) == len(distinct)
-                                                  and failed2 < failed):
-                distinct, failed = distinct2, failed2
-        complex_count = len(distinct)
-        for v in distinct:
-            i = int(np.argmax(np.abs(v)))
-            v = v * np.exp(-1j * np.angle(v[i]))
-            if np.linalg.norm(v.imag) <= 1e-7:
-                candidates.append(v.real)
-    newton = _newton_lines(qs, newton_starts, seed + 1)
+        candidates, complex_count, failed = homotopy_real_candidates(qs, rng)
+    newton = newton_lines(qs, newton_starts, seed + 1)
     # every candidate is verified below (residual, condition); the union of both searches
     # is reported, completeness is claimed only when homotopy found every Bezout solution
-    candidates = list(candidates) + list(newton)
-    lines = []
-    for v in candidates:
-        y, res, cond = _refine_real(qs, v)
-        lines.append((_canonical_sign(y), res, cond))
-    good = sorted(((v, res, cond) for v, res, cond in lines if res < 1e-10),
-                  key=lambda item: item[2])
-    # isolated (well-conditioned) roots are polished to ~1e-15 and are distinct beyond
-    # 1e-7; singular roots converge slowly, so their copies are merged more loosely
-    kept: list[tuple[np.ndarray, float, float]] = []
-    for v, res, cond in good:
-        dup = False
-        for w, _, cw in kept:
-            atol = 1e-3 if max(cond, cw) > 1e6 else 1e-7
-            if min(np.linalg.norm(v - w), np.linalg.norm(v + w)) < atol:
-                dup = True
-                break
-        if not dup:
-            kept.append((v, res, cond))
+    kept = verified_lines(qs, list(candidates) + list(newton))
     uniq = [v for v, _, _ in kept]
     info = [(res, cond) for _, res, cond in kept]
     reduced = np.array(uniq).reshape(len(uniq), n)
