@@ -72,14 +72,8 @@ class OrigamiError(Exception):
 class PatternError(OrigamiError, ValueError):
     """A crease pattern (file or arrays) is malformed or cannot be represented.
 
-    Parameters
-    ----------
-    message : str
-        What is wrong and what was expected.
-    source : str, optional
-        The file (or other origin) the pattern came from; prefixed to the message.
-    element : str, optional
-        The offending element, e.g. ``"edge 12"`` or ``"vertex 3"``.
+    Takes the parameters of :class:`OrigamiError`; ``element`` names the offending part
+    (``"edge 12"``, ``"vertex 3"``) and ``source`` the file.
 
     Examples
     --------
@@ -87,17 +81,12 @@ class PatternError(OrigamiError, ValueError):
     'a.fold: vertex 3: coordinate is NaN'
     """
 
-    def __init__(self, message: str, *, source: str | None = None, element: str | None = None,
-                 key: str | None = None):
-        super().__init__(message, key=key, source=source, element=element)
-
 
 class SceneError(OrigamiError, ValueError):
-    """A scene description has a wrong value; the message names the key path and range."""
+    """A scene description has a wrong value; the message names the key path and range.
 
-    def __init__(self, message: str, *, key: str | None = None, source: str | None = None,
-                 element: str | None = None):
-        super().__init__(message, key=key, source=source, element=element)
+    Takes the parameters of :class:`OrigamiError`; ``key`` is the key path.
+    """
 
 
 class KinematicsError(OrigamiError, ValueError):
