@@ -16,9 +16,17 @@ name                           value    meaning
                                         triangles); also round-off slack on range checks
 :data:`CLOSURE_ATOL`           1e-12    closure / constraint residual (radians, or
                                         relative) that counts as solved
+:data:`CLOSURE_SOLVE_ATOL`     1e-13    closure residual (radians) a Newton solve of a
+                                        vertex aims at (below :data:`CLOSURE_ATOL`)
+:data:`CLOSURE_POLISH_ATOL`    1e-14    the same when polishing a state already on a
+                                        branch (degree-4 continuation)
 :data:`LSTSQ_RCOND`            1e-12    singular values below this x the largest are
                                         dropped in least-squares solves
 :data:`ANGLE_SLACK_DEG`        1e-9     round-off slack on angle ranges, degrees
+:data:`COINCIDENT_RTOL`        1e-10    vertices closer than this x the pattern size are
+                                        duplicates; edges shorter are zero-length
+:data:`SHOELACE_RTOL`          1e-13    a face walk's signed area below this x size^2 is
+                                        round-off of the shoelace sum (zero)
 :data:`RANK_RTOL`              1e-9     closure-Jacobian rank threshold (continuation)
 :data:`DEFAULT_FRICTION`       -        MuJoCo contact friction (slide, torsion, roll)
 =============================  =======  ====================================================
@@ -37,19 +45,27 @@ from __future__ import annotations
 __all__ = [
     "ANGLE_SLACK_DEG",
     "CLOSURE_ATOL",
+    "CLOSURE_POLISH_ATOL",
+    "CLOSURE_SOLVE_ATOL",
+    "COINCIDENT_RTOL",
     "DEFAULT_FRICTION",
     "DEGENERACY_RTOL",
     "GEOMETRY_RTOL",
     "LSTSQ_RCOND",
     "RANK_RTOL",
+    "SHOELACE_RTOL",
     "scaled",
 ]
 
 GEOMETRY_RTOL: float = 1e-9
 DEGENERACY_RTOL: float = 1e-12
 CLOSURE_ATOL: float = 1e-12
+CLOSURE_POLISH_ATOL: float = 1e-14
+CLOSURE_SOLVE_ATOL: float = 1e-13
 LSTSQ_RCOND: float = 1e-12
 ANGLE_SLACK_DEG: float = 1e-9
+COINCIDENT_RTOL: float = 1e-10
+SHOELACE_RTOL: float = 1e-13
 
 #: Rank threshold of closure Jacobians in continuation and of second-order branch tests:
 #: singular values (or components) below this x ``max(1, sigma_max)`` are zero.

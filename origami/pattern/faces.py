@@ -51,13 +51,22 @@ from origami.pattern.int_arrays import (  # noqa: F401  (isin_ints: old import p
     isin_ints,
     unique_ints,
 )
-from origami.pattern.model import CreasePattern, short_list
+from origami.pattern.model import (
+    CreasePattern,
+    refuse_finite_coordinates,
+    refuse_first,
+    refuse_zero_length,
+    short_list,
+)
 from origami.pattern.walks import (
+    certify_areas,
     certify_simple,
     check_nesting,
     order_walks,
-    raise_crossing,
+    outer_walks,
     rotate_to_min,
+    rotation_system,
+    walk_labels,
 )
 from origami.tolerances import DEGENERACY_RTOL, GEOMETRY_RTOL
 
@@ -159,10 +168,7 @@ def _flat_xy(vertices_coords, atol: float | None) -> tuple[np.ndarray, float]:
         v = v.reshape(0, 2)
     if v.ndim != 2 or v.shape[1] not in (2, 3):
         raise PatternError(f"vertices_coords must have shape (V, 2) or (V, 3), got {v.shape}")
-    if not np.isfinite(v).all():
-        i = int(np.flatnonzero(~np.isfinite(v).all(axis=1))[0])
-        raise PatternError(f"coordinates must be finite, got {v[i].tolist()}",
-                           element=f"vertex {i}")
+    refuse_finite_coordinates(v)
     scale = float(np.linalg.norm(np.ptp(v, axis=0))) if len(v) else 0.0
     tol = GEOMETRY_RTOL * scale if atol is None else float(atol)
     if v.shape[1] == 3 and len(v):
@@ -187,21 +193,14 @@ def _check_edges(edges_vertices, nv: int) -> np.ndarray:
     if e.ndim != 2 or e.shape[1] != 2:
         raise PatternError(f"edges_vertices must have shape (E, 2), got {e.shape}")
     whole = np.isfinite(e).all(axis=1) & (e == np.round(e)).all(axis=1)
-    if not whole.all():
-        i = int(np.flatnonzero(~whole)[0])
-        raise PatternError(f"vertex indices must be whole numbers, got {e[i].tolist()}",
-                           element=f"edge {i}")
+    refuse_first(~whole, lambda i: f"vertex indices must be whole numbers, got {e[i].tolist()}",
+                 element="edge")
     e = e.astype(np.int64)
-    bad = (e < 0) | (e >= nv)
-    if bad.any():
-        i = int(np.flatnonzero(bad.any(axis=1))[0])
-        raise PatternError(
-            f"refers to vertex {e[i].tolist()} but there are {nv} vertices", element=f"edge {i}"
-        )
-    loops = e[:, 0] == e[:, 1]
-    if loops.any():
-        i = int(np.flatnonzero(loops)[0])
-        raise PatternError(f"joins vertex {e[i, 0]} to itself", element=f"edge {i}")
+    refuse_first(((e < 0) | (e >= nv)).any(axis=1),
+                 lambda i: f"refers to vertex {e[i].tolist()} but there are {nv} vertices",
+                 element="edge")
+    refuse_first(e[:, 0] == e[:, 1], lambda i: f"joins vertex {e[i, 0]} to itself",
+                 element="edge")
     return e
 
 
@@ -246,74 +245,17 @@ def planar_embedding(
     >>> int(pf.is_sheet.sum()), int(pf.is_outer.sum()), pf.walk_area.round(3).tolist()
     (2, 1, [0.5, 0.5, -1.0])
     """
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-
-    xy, tol = _flat_xy(vertices_coords, atol)
-    nv = len(xy)
-    e = _check_edges(edges_vertices, nv)
-    ne = len(e)
-    if ne:
-        short = np.hypot(*(xy[e[:, 1]] - xy[e[:, 0]]).T) <= max(tol, 0.0)
-        if short.any():
-            i = int(np.flatnonzero(short)[0])
-            raise PatternError(f"has zero length (vertices {e[i, 0]} and {e[i, 1]} coincide)",
-                               source=source, element=f"edge {i}")
-    if edges_assignment is not None:
-        a = np.asarray(list(edges_assignment) if isinstance(edges_assignment, str)
-                       else edges_assignment).astype("<U1")
-        if a.shape != (ne,):
-            raise PatternError(f"edges_assignment must have {ne} letters, got {a.shape}")
-    else:
-        a = None
-    if nv:
-        g = coo_matrix((np.ones(ne), (e[:, 0], e[:, 1])), shape=(nv, nv))
-        _, vcomp = connected_components(g, directed=False)
-    else:
-        vcomp = np.zeros(0, dtype=np.int64)
-    vcomp = vcomp.astype(np.int64)
+    xy, tol, e, a = _embedding_inputs(vertices_coords, edges_vertices, edges_assignment, atol,
+                                      source)
+    nv, ne = len(xy), len(e)
+    vcomp = _vertex_components(e, nv)
     if ne == 0:
         z = np.zeros(0, dtype=np.int64)
         zb = np.zeros(0, dtype=bool)
         return PlanarFaces(z, z, z, z, z, np.zeros(1, np.int64), np.zeros(0), z, zb, zb, zb, vcomp)
-
-    src = np.concatenate([e[:, 0], e[:, 1]])
-    dst = np.concatenate([e[:, 1], e[:, 0]])
-    d = xy[dst] - xy[src]
-    ang = np.arctan2(d[:, 1], d[:, 0])
-    rot = np.lexsort((ang, src))  # half-edges sorted around each vertex, counter-clockwise
+    src, dst, twin, nxt = rotation_system(xy, e, source)
     nh = 2 * ne
-    pos = np.empty(nh, dtype=np.int64)
-    pos[rot] = np.arange(nh)
-    deg = np.bincount(src, minlength=nv)
-    vstart = np.zeros(nv + 1, dtype=np.int64)
-    np.cumsum(deg, out=vstart[1:])
-    # overlapping edges: two half-edges leaving a vertex in the same direction
-    same = (src[rot[1:]] == src[rot[:-1]]) & (ang[rot[1:]] == ang[rot[:-1]])
-    if same.any():
-        k = int(np.flatnonzero(same)[0])
-        i, j = sorted((int(rot[k] % ne), int(rot[k + 1] % ne)))
-        raise PatternError(
-            f"overlaps edge {j} (both leave vertex {int(src[rot[k]])} in the same direction): "
-            "not a planar graph",
-            source=source,
-            element=f"edge {i}",
-        )
-    twin = np.concatenate([np.arange(ne, nh), np.arange(ne)])
-    # successor of u -> v: the half-edge leaving v just clockwise of v -> u
-    vt = dst
-    p = pos[twin] - vstart[vt]
-    nxt = rot[vstart[vt] + (p - 1) % deg[vt]]
-
-    perm = coo_matrix((np.ones(nh), (np.arange(nh), nxt)), shape=(nh, nh))
-    n_walks, walk = connected_components(perm, directed=True, connection="weak")
-    walk = walk.astype(np.int64)
-    # renumber walks by their smallest half-edge (deterministic output order)
-    first = np.full(n_walks, nh, dtype=np.int64)
-    np.minimum.at(first, walk, np.arange(nh))
-    renum = np.empty(n_walks, dtype=np.int64)
-    renum[np.argsort(first)] = np.arange(n_walks)
-    walk = renum[walk]
+    walk, n_walks = walk_labels(nxt)
     order, wstart = order_walks(nxt, walk, n_walks)
     order = rotate_to_min(order, wstart, src)
     # shift to a local origin to keep the shoelace sum accurate far from the origin
@@ -323,28 +265,12 @@ def planar_embedding(
     area = np.bincount(walk, weights=cross, minlength=n_walks) / 2.0
     wcomp = vcomp[src[order[wstart[:-1]]]]
     ncomp = int(vcomp.max()) + 1
-    # the outer walk of a component: its walk of smallest signed area
-    key = np.lexsort((area, wcomp))
-    first_of_comp = np.ones(n_walks, dtype=bool)
-    first_of_comp[1:] = wcomp[key[1:]] != wcomp[key[:-1]]
-    is_outer = np.zeros(n_walks, dtype=bool)
-    is_outer[key[first_of_comp]] = True
+    is_outer = outer_walks(area, wcomp)
     lengths = np.diff(wstart)
-
-    scale = float(np.linalg.norm(np.ptp(xy, axis=0)))
-    area_tol = 1e-13 * scale * scale  # round-off level of the shoelace sums
-    bounded = ~is_outer
-    bad_area = bounded & (area <= area_tol)
-    if bad_area.any() or (is_outer & (area > area_tol)).any():
-        worst = float(area[np.flatnonzero(bad_area)[0]]) if bad_area.any() else 0.0
-        raise_crossing(xy, e, tol, source,
-                        "the face walks are not those of a plane drawing (a degenerate face "
-                        f"of area {worst:.3g})")
+    certify_areas(xy, e, area, is_outer, tol, source)
     certify_simple(xy, e, src, order, wstart, lengths, is_outer, tol, source)
 
-    left = walk[:ne]
-    right = walk[ne:]
-    # holes
+    bounded = ~is_outer
     is_hole = np.zeros(n_walks, dtype=bool)
     if a is not None:
         eb = np.isin(a, _BOUNDARY)
@@ -356,23 +282,53 @@ def planar_embedding(
 
     if ncomp > 1 and len(np.unique(wcomp)) > 1:
         check_nesting(xy, src, order, wstart, area, wcomp, is_outer, is_hole, is_sheet, vcomp,
-                       e, source)
-    # an edge with the same sheet face on both sides
-    both = (left == right) & is_sheet[left]
-    if both.any():
-        i = int(np.flatnonzero(both)[0])
-        kind = "" if a is None else f" ({a[i]})"
-        raise PatternError(
-            f"has the same face on both sides{kind}: it ends inside a face (a dangling crease "
-            "or a slit); FOLD faces must be simple polygons, so extend it to another crease "
-            "or the boundary, or remove it",
-            source=source,
-            element=f"edge {i}",
-        )
+                      e, source)
+    _refuse_slits(walk[:ne], walk[ne:], is_sheet, a, source)
     return PlanarFaces(
         src=src, dst=dst, next=nxt, walk=walk, walk_order=order, walk_start=wstart,
         walk_area=area, walk_component=wcomp, is_outer=is_outer, is_hole=is_hole,
         is_sheet=is_sheet, vertex_component=vcomp,
+    )
+
+
+def _embedding_inputs(vertices_coords, edges_vertices, edges_assignment, atol, source):
+    """Checked ``xy`` (V, 2), length tolerance, edges (E, 2) int and letters (E,) or None."""
+    xy, tol = _flat_xy(vertices_coords, atol)
+    e = _check_edges(edges_vertices, len(xy))
+    ne = len(e)
+    if ne:
+        short = np.hypot(*(xy[e[:, 1]] - xy[e[:, 0]]).T) <= max(tol, 0.0)
+        refuse_zero_length(e, short, source=source)
+    if edges_assignment is None:
+        return xy, tol, e, None
+    a = np.asarray(list(edges_assignment) if isinstance(edges_assignment, str)
+                   else edges_assignment).astype("<U1")
+    if a.shape != (ne,):
+        raise PatternError(f"edges_assignment must have {ne} letters, got {a.shape}")
+    return xy, tol, e, a
+
+
+def _vertex_components(e: np.ndarray, nv: int) -> np.ndarray:
+    """Connected component of every vertex of the graph ``e``: (V,) int64."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    if not nv:
+        return np.zeros(0, dtype=np.int64)
+    g = coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(nv, nv))
+    return connected_components(g, directed=False)[1].astype(np.int64)
+
+
+def _refuse_slits(left, right, is_sheet, a, source) -> None:
+    """Refuse an edge with the same sheet face on both sides (a dangling crease, a slit)."""
+    kind = (lambda i: "") if a is None else (lambda i: f" ({a[i]})")
+    refuse_first(
+        (left == right) & is_sheet[left],
+        lambda i: f"has the same face on both sides{kind(i)}: it ends inside a face (a "
+        "dangling crease or a slit); FOLD faces must be simple polygons, so extend it to "
+        "another crease or the boundary, or remove it",
+        element="edge",
+        source=source,
     )
 
 

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from origami.errors import PatternError
-from origami.pattern.model import ASSIGNMENTS, short_list
+from origami.pattern.model import ASSIGNMENTS, refuse_first, short_list
 from origami.tolerances import ANGLE_SLACK_DEG
 
 __all__ = [
@@ -221,14 +221,9 @@ def parse_coords(raw: Any, source: str | None) -> np.ndarray:
         v = np.array(raw, dtype=float)
     else:  # mixed: FOLD says unspecified coordinates are zero
         v = np.array([list(r) + [0.0] * (3 - len(r)) for r in raw], dtype=float)
-    bad = ~np.isfinite(v).all(axis=1)
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        raise PatternError(
-            f"coordinates must be finite numbers, got {v[i].tolist()}",
-            source=source,
-            element=f"vertex {i}",
-        )
+    refuse_first(~np.isfinite(v).all(axis=1),
+                 lambda i: f"coordinates must be finite numbers, got {v[i].tolist()}",
+                 source=source)
     return v
 
 

@@ -16,9 +16,8 @@ import math
 
 import numpy as np
 
-from origami.errors import PatternError
-from origami.pattern.model import validate_arrays
-from origami.tolerances import GEOMETRY_RTOL
+from origami.pattern.model import refuse_finite_coordinates, refuse_zero_length, validate_arrays
+from origami.tolerances import COINCIDENT_RTOL, GEOMETRY_RTOL, scaled
 
 __all__ = [
     "edges_cross",
@@ -35,7 +34,7 @@ _FLAT_RTOL = GEOMETRY_RTOL
 
 
 #: Relative tolerance for coincident vertices (as in ``validate_arrays``).
-_DUP_RTOL = 1e-10
+_DUP_RTOL = COINCIDENT_RTOL
 
 
 def plane_frame(normal: np.ndarray) -> np.ndarray:
@@ -68,7 +67,7 @@ def flatten_to_plane(v: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
     if v.shape[1] == 2 or len(v) == 0:
         return v, None
     scale = float(np.linalg.norm(np.ptp(v, axis=0)))
-    tol = _FLAT_RTOL * max(scale, 1e-300)
+    tol = scaled(_FLAT_RTOL, scale)
     zero = np.abs(v).max(axis=0) <= tol
     # identically zero axes: the exact special cases of the rule in plane_frame
     if zero[2]:
@@ -124,23 +123,11 @@ def signed_areas(v2: np.ndarray, faces) -> np.ndarray:
 
 def validate_folded(v, e, a, f, faces, source):
     """validate_arrays without the coincident-vertex check (a folded state may touch)."""
-    bad = ~np.isfinite(v).all(axis=1)
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        raise PatternError(
-            f"coordinates must be finite, got {v[i].tolist()}", source=source, element=f"vertex {i}"
-        )
+    refuse_finite_coordinates(v, source=source)
     # distinct stand-in positions: every other check of validate_arrays applies unchanged
     proxy = np.column_stack([np.arange(len(v), dtype=float), np.zeros((len(v), 2))])
     validate_arrays(proxy, e, a, f, faces, source=source)
     if len(e):
         scale = float(np.linalg.norm(np.ptp(v, axis=0)))
         lengths = np.linalg.norm(v[e[:, 0]] - v[e[:, 1]], axis=1)
-        short = lengths <= _DUP_RTOL * scale
-        if short.any():
-            i = int(np.flatnonzero(short)[0])
-            raise PatternError(
-                f"has zero length (vertices {e[i, 0]} and {e[i, 1]} coincide)",
-                source=source,
-                element=f"edge {i}",
-            )
+        refuse_zero_length(e, lengths <= _DUP_RTOL * scale, source=source)

@@ -19,18 +19,22 @@ Conventions
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 
 from origami.errors import PatternError
-from origami.tolerances import ANGLE_SLACK_DEG, GEOMETRY_RTOL, scaled
+from origami.tolerances import ANGLE_SLACK_DEG, COINCIDENT_RTOL, GEOMETRY_RTOL, scaled
 
 __all__ = [
     "ASSIGNMENTS",
     "FOLD_ASSIGNMENTS",
     "MAX_COORDINATE",
+    "as_xy",
+    "refuse_finite_coordinates",
+    "refuse_first",
+    "refuse_zero_length",
     "CreasePattern",
     "short_list",
     "validate_arrays",
@@ -204,38 +208,28 @@ class CreasePattern:
         )
 
 
+def _float_table(x, name: str, widths: tuple[int, ...], shape: str, source) -> np.ndarray:
+    """``x`` as a fresh 2D float array with ``widths`` columns (empty: ``(0, widths[-1])``)."""
+    try:
+        a = np.array(x, dtype=float, copy=True)
+    except (TypeError, ValueError) as exc:
+        raise PatternError(f"{name} is not numeric: {exc}", source=source) from None
+    if a.size == 0:
+        a = a.reshape(0, widths[-1])
+    if a.ndim != 2 or a.shape[1] not in widths:
+        raise PatternError(f"{name} must have shape {shape}, got {a.shape}", source=source)
+    return a
+
+
 def _convert(vertices, edges, assignment, fold_angle, *, source=None):
     """Convert inputs once, at the boundary, to fresh arrays of the canonical dtypes."""
-    try:
-        v = np.array(vertices, dtype=float, copy=True)
-    except (TypeError, ValueError) as exc:
-        raise PatternError(f"vertices_coords is not numeric: {exc}", source=source) from None
-    if v.size == 0:
-        v = v.reshape(0, 3)
-    if v.ndim != 2 or v.shape[1] not in (2, 3):
-        raise PatternError(
-            f"vertices_coords must have shape (V, 2) or (V, 3), got {v.shape}", source=source
-        )
+    v = _float_table(vertices, "vertices_coords", (2, 3), "(V, 2) or (V, 3)", source)
     if v.shape[1] == 2:
         v = np.column_stack([v, np.zeros(len(v))])
-    try:
-        e_raw = np.array(edges, dtype=float, copy=True)
-    except (TypeError, ValueError) as exc:
-        raise PatternError(f"edges_vertices is not numeric: {exc}", source=source) from None
-    if e_raw.size == 0:
-        e_raw = e_raw.reshape(0, 2)
-    if e_raw.ndim != 2 or e_raw.shape[1] != 2:
-        raise PatternError(
-            f"edges_vertices must have shape (E, 2), got {e_raw.shape}", source=source
-        )
+    e_raw = _float_table(edges, "edges_vertices", (2,), "(E, 2)", source)
     bad = ~np.isfinite(e_raw).all(axis=1) | (e_raw != np.round(e_raw)).any(axis=1)
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        raise PatternError(
-            f"vertex indices must be whole numbers, got {e_raw[i].tolist()}",
-            source=source,
-            element=f"edge {i}",
-        )
+    refuse_first(bad, lambda i: f"vertex indices must be whole numbers, got {e_raw[i].tolist()}",
+                 element="edge", source=source)
     e = e_raw.astype(np.int64)
     if isinstance(assignment, str):
         assignment = list(assignment)
@@ -264,6 +258,56 @@ def _convert(vertices, edges, assignment, fold_angle, *, source=None):
     return v, e, a, f
 
 
+
+def refuse_first(
+    bad: np.ndarray,
+    message: Callable[[int], str],
+    *,
+    element: str | Callable[[int], str] = "vertex",
+    source: str | None = None,
+) -> None:
+    """Raise :class:`~origami.errors.PatternError` for the first ``True`` entry of ``bad``.
+
+    The one way the package names an offending element: ``message(i)`` says what is wrong
+    with element ``i`` and what was expected, ``element`` is its kind (``"vertex"`` gives
+    ``"vertex i"``) or a function of ``i`` naming it.  Returns when ``bad`` is all False.
+
+    Parameters
+    ----------
+    bad : (N,) bool
+    message : callable, int -> str
+    element : str or callable, int -> str
+    source : str, optional
+        File name for the message.
+
+    Examples
+    --------
+    >>> refuse_first(np.array([False, True]), lambda i: "is bad", element="edge")
+    Traceback (most recent call last):
+    ...
+    origami.errors.PatternError: edge 1: is bad
+    """
+    bad = np.asarray(bad, dtype=bool)
+    if not bad.any():
+        return
+    i = int(np.flatnonzero(bad)[0])
+    name = element(i) if callable(element) else f"{element} {i}"
+    raise PatternError(message(i), source=source, element=name)
+
+
+
+def refuse_finite_coordinates(v: np.ndarray, *, source: str | None = None) -> None:
+    """Refuse a vertex with a NaN or infinite coordinate (``v`` : (V, d) float)."""
+    refuse_first(~np.isfinite(v).all(axis=1),
+                 lambda i: f"coordinates must be finite, got {v[i].tolist()}", source=source)
+
+
+def refuse_zero_length(e: np.ndarray, short: np.ndarray, *, source: str | None = None) -> None:
+    """Refuse the first edge of ``e`` (E, 2) marked in ``short`` (E,) as zero-length."""
+    refuse_first(short, lambda i: f"has zero length (vertices {e[i, 0]} and {e[i, 1]} coincide)",
+                 element="edge", source=source)
+
+
 def validate_arrays(
     vertices_coords: np.ndarray,
     edges_vertices: np.ndarray,
@@ -272,7 +316,7 @@ def validate_arrays(
     faces_vertices: Sequence[Sequence[int]] | None = None,
     *,
     source: str | None = None,
-    rtol: float = 1e-10,
+    rtol: float = COINCIDENT_RTOL,
     allow_coincident: bool = False,
 ) -> None:
     """Check FOLD arrays; raise :class:`~origami.errors.PatternError` naming the element.
@@ -305,62 +349,27 @@ def validate_arrays(
     """
     v, e, a, f = vertices_coords, edges_vertices, edges_assignment, edges_foldAngle
     nv = len(v)
-    finite = np.isfinite(v).all(axis=1)
-    if not finite.all():
-        i = int(np.flatnonzero(~finite)[0])
-        raise PatternError(
-            f"coordinates must be finite, got {v[i].tolist()}", source=source, element=f"vertex {i}"
-        )
+    refuse_finite_coordinates(v, source=source)
     huge = (np.abs(v) > MAX_COORDINATE).any(axis=1) if v.size else np.zeros(0, bool)
-    if huge.any():
-        i = int(np.flatnonzero(huge)[0])
-        raise PatternError(
-            f"coordinates must be at most {MAX_COORDINATE:g} in magnitude (MAX_COORDINATE; "
-            f"lengths and areas would overflow), got {v[i].tolist()}",
-            source=source,
-            element=f"vertex {i}",
-        )
+    refuse_first(huge, lambda i: f"coordinates must be at most {MAX_COORDINATE:g} in magnitude "
+                 f"(MAX_COORDINATE; lengths and areas would overflow), got {v[i].tolist()}",
+                 source=source)
     if len(e):
-        out = (e < 0) | (e >= nv)
-        if out.any():
-            i = int(np.flatnonzero(out.any(axis=1))[0])
-            raise PatternError(
-                f"refers to vertex {e[i].tolist()} but there are {nv} vertices (0..{nv - 1})",
-                source=source,
-                element=f"edge {i}",
-            )
-        loops = e[:, 0] == e[:, 1]
-        if loops.any():
-            i = int(np.flatnonzero(loops)[0])
-            raise PatternError(
-                f"joins vertex {e[i, 0]} to itself", source=source, element=f"edge {i}"
-            )
-    unknown = ~np.isin(a, ASSIGNMENTS)
-    if unknown.any():
-        i = int(np.flatnonzero(unknown)[0])
-        raise PatternError(
-            f"unknown assignment {str(a[i])!r}, expected one of {' '.join(ASSIGNMENTS)}",
-            source=source,
-            element=f"edge {i}",
-        )
+        refuse_first(((e < 0) | (e >= nv)).any(axis=1), lambda i: f"refers to vertex "
+                     f"{e[i].tolist()} but there are {nv} vertices (0..{nv - 1})",
+                     element="edge", source=source)
+        refuse_first(e[:, 0] == e[:, 1], lambda i: f"joins vertex {e[i, 0]} to itself",
+                     element="edge", source=source)
+    refuse_first(~np.isin(a, ASSIGNMENTS), lambda i: f"unknown assignment {str(a[i])!r}, "
+                 f"expected one of {' '.join(ASSIGNMENTS)}", element="edge", source=source)
     bad_angle = np.isinf(f) | (np.abs(np.nan_to_num(f)) > 180.0 + ANGLE_SLACK_DEG)
-    if bad_angle.any():
-        i = int(np.flatnonzero(bad_angle)[0])
-        raise PatternError(
-            f"fold angle {f[i]} is outside [-180, 180] degrees", source=source, element=f"edge {i}"
-        )
+    refuse_first(bad_angle, lambda i: f"fold angle {f[i]} is outside [-180, 180] degrees",
+                 element="edge", source=source)
     scale = float(np.linalg.norm(np.ptp(v, axis=0))) if nv else 0.0
     tol = rtol * scale
     if len(e):
         lengths = np.linalg.norm(v[e[:, 0]] - v[e[:, 1]], axis=1)
-        short = lengths <= tol
-        if short.any():
-            i = int(np.flatnonzero(short)[0])
-            raise PatternError(
-                f"has zero length (vertices {e[i, 0]} and {e[i, 1]} coincide)",
-                source=source,
-                element=f"edge {i}",
-            )
+        refuse_zero_length(e, lengths <= tol, source=source)
         key = np.sort(e, axis=1)
         _, first, counts = np.unique(key, axis=0, return_index=True, return_counts=True)
         if (counts > 1).any():
@@ -400,3 +409,20 @@ def validate_arrays(
                 raise PatternError(
                     f"repeats a vertex: {short_list(face)}", source=source, element=f"face {k}"
                 )
+
+
+def as_xy(vertices_coords, name="vertices_coords") -> np.ndarray:
+    """Fresh (V, 2) float coordinates of a flat drawing (``z`` within ``GEOMETRY_RTOL`` of
+    the size is dropped), refusing coordinates beyond :data:`MAX_COORDINATE`."""
+    v = np.asarray(vertices_coords, dtype=float)
+    if v.ndim != 2 or v.shape[1] not in (2, 3):
+        raise PatternError(f"{name} must have shape (V, 2) or (V, 3), got {v.shape}")
+    if v.shape[1] == 3 and np.isfinite(v).all():
+        scale = float(np.linalg.norm(np.ptp(v, axis=0))) if len(v) else 0.0
+        if len(v) and np.abs(v[:, 2]).max() > scaled(GEOMETRY_RTOL, scale):
+            raise PatternError("planarize needs a flat pattern (z = 0)")
+        v = v[:, :2]
+    refuse_first(~(np.abs(v) <= MAX_COORDINATE).all(axis=1), lambda i: "coordinates must be "
+                 f"finite and at most {MAX_COORDINATE:g} in magnitude (MAX_COORDINATE), got "
+                 f"{v[i].tolist()}")
+    return v.copy()

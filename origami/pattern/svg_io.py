@@ -102,9 +102,9 @@ from pathlib import Path
 import numpy as np
 
 from origami.errors import PatternError
-from origami.pattern.model import MAX_COORDINATE, CreasePattern
+from origami.pattern.cuts import open_cuts as _open_cuts
+from origami.pattern.model import MAX_COORDINATE, CreasePattern, refuse_first
 from origami.pattern.planarize import PatternWarning, planarize
-from origami.pattern.planarize import open_cuts as _open_cuts
 from origami.pattern.svg_colors import COLORS, EXPORT_COLORS, css_opacity, parse_color
 from origami.pattern.svg_limits import (
     MAX_PATH_CHARS,
@@ -219,10 +219,59 @@ def svg_to_pattern(
     >>> round(float(cp.edges_foldAngle[cp.edges_mask("V")][0]), 6)
     82.8
     """
-    import svgelements as se
-
     data, source = _load_text(path_or_text, source)
     check_expansion(data, source)
+    doc = _parse_document(data, source)
+    drawing = _Drawing(doc, source)
+    try:
+        drawing.walk(doc, 1.0)
+    except RecursionError:
+        raise PatternError("groups are nested too deeply to read", source=source) from None
+    problems = drawing.problems()
+    if not drawing.segments:
+        detail = ("; " + "; ".join(problems)) if problems else ""
+        raise PatternError(
+            "no usable line: expected path/line/rect/polygon/polyline elements stroked in "
+            f"black, red, blue, green, yellow or magenta{detail}",
+            source=source,
+        )
+    seg = _drawing_units(np.array(drawing.segments, dtype=float), doc)
+    refuse_first(
+        ~(np.abs(seg) <= MAX_COORDINATE).all(axis=1),
+        lambda k: f"segment {k} has coordinates {seg[k].tolist()}; expected finite numbers of "
+        f"magnitude at most {MAX_COORDINATE:g} (MAX_COORDINATE)",
+        element=lambda k: f"element {drawing.seg_element[k]}",
+        source=source,
+    )
+    verts = seg.reshape(-1, 2)
+    edges = np.arange(len(verts)).reshape(-1, 2)
+    size = float(np.linalg.norm(np.ptp(verts, axis=0)))
+    if size == 0:
+        raise PatternError("all lines have zero length", source=source)
+    if tol is None:
+        tol = SVG_RTOL * size
+    with _named(source):
+        v, e, a, f, rep = planarize(
+            verts, edges, np.array(drawing.seg_assign), np.array(drawing.seg_angle), tol=tol,
+            return_report=True,
+        )
+    if rep.conflicts:
+        problems.append(_conflicts_message(rep.conflicts, drawing.seg_element))
+    if problems:
+        warnings.warn(f"{source or 'SVG'}: " + "; ".join(problems), PatternWarning, stacklevel=2)
+    meta = _svg_metadata(drawing, tol, rep)
+    with _named(source):
+        if open_cuts and (a == "C").any():
+            v, e, a, f, cut = _open_cuts(v, e, a, f, gap=CUT_GAP * size)
+            meta["edges_origami:cut"] = cut.tolist()
+        cp = CreasePattern(v, e, a, f, metadata=meta, source=source)
+        return _with_svg_faces(cp, tol, source)
+
+
+def _parse_document(data: bytes, source: str | None):
+    """The svgelements document of ``data`` (one-line errors with line and column)."""
+    import svgelements as se
+
     try:
         doc = se.SVG.parse(io.BytesIO(data), reify=True)
     except RecursionError:
@@ -238,68 +287,82 @@ def svg_to_pattern(
         raise PatternError(f"malformed SVG{where}: {msg}", source=source) from None
     if not isinstance(doc, se.SVG):
         raise PatternError("the document root is not an <svg> element", source=source)
+    return doc
 
-    segments: list[tuple[float, float, float, float]] = []
-    seg_assign: list[str] = []
-    seg_angle: list[float] = []
-    seg_element: list[int] = []  # document-order index of the element drawing each segment
-    unknown: Counter = Counter()
-    ignored: Counter = Counter()
-    bad_opacity: Counter = Counter()
-    curves = 0
-    shape_count = 0
-    used = Counter()
-    uses = [0]  # <use> elements expanded
 
-    def walk(node, parent_opacity: float) -> None:
-        nonlocal curves, shape_count
+class _Drawing:
+    """The straight segments of a parsed SVG, with what was read, ignored or flattened.
+
+    ``segments`` are ``(x0, y0, x1, y1)`` in the viewport (svgelements') units, with the
+    assignment letter, target angle and drawing-order element index of each.
+    """
+
+    def __init__(self, doc, source: str | None):
+        self.source = source
+        self.size_guess = _doc_size(doc)
+        self.segments: list[tuple[float, float, float, float]] = []
+        self.seg_assign: list[str] = []
+        self.seg_angle: list[float] = []
+        self.seg_element: list[int] = []  # document-order index of the element drawing it
+        self.unknown: Counter = Counter()
+        self.ignored: Counter = Counter()
+        self.bad_opacity: Counter = Counter()
+        self.curves = 0
+        self.shape_count = 0
+        self.used: Counter = Counter()
+        self.uses = 0  # <use> elements expanded
+
+    def walk(self, node, parent_opacity: float) -> None:
+        """Read ``node`` and its children (groups and ``<use>`` copies are descended)."""
+        import svgelements as se
+
         attrs = node.values.get("attributes", {}) if hasattr(node, "values") else {}
-        own = css_opacity(attrs.get("opacity"), "opacity", bad_opacity) if attrs else 1.0
+        own = css_opacity(attrs.get("opacity"), "opacity", self.bad_opacity) if attrs else 1.0
         opacity = parent_opacity * own
         if isinstance(node, se.Use):
             # svgelements inlines the referenced element as the child of the <use>, with the
             # use's x/y and transform composed into it and the use's styles inherited
             if len(node) == 0:
                 href = attrs.get("{http://www.w3.org/1999/xlink}href", attrs.get("href"))
-                ignored[f"<use> of a missing element {href!r}"] += 1
+                self.ignored[f"<use> of a missing element {href!r}"] += 1
                 return
-            uses[0] += 1
+            self.uses += 1
             for child in node:
-                walk(child, opacity)
+                self.walk(child, opacity)
             return
         if isinstance(node, se.Group):
             for child in node:
-                walk(child, opacity)
+                self.walk(child, opacity)
             return
         if not isinstance(node, se.Shape):
             tag = attrs.get("tag") if attrs else None
             if tag in ("text", "image"):
-                ignored[f"<{tag}>"] += 1
+                self.ignored[f"<{tag}>"] += 1
             return
+        self._shape(node, attrs, opacity)
+
+    def _shape(self, node, attrs: dict, opacity: float) -> None:
+        """Read one drawn shape: its assignment from the stroke, its segments."""
+        import svgelements as se
+
+        source = self.source
         tag = attrs.get("tag", type(node).__name__.lower())
         ident = f" id={attrs['id']!r}" if "id" in attrs else ""
-        element = f"element {shape_count} (<{tag}>{ident})"
-        shape_count += 1
+        element = f"element {self.shape_count} (<{tag}>{ident})"
+        self.shape_count += 1
         if type(node).__name__ not in _SHAPES:
-            ignored[f"<{tag}>"] += 1
+            self.ignored[f"<{tag}>"] += 1
             return
         check_geometry_attrs(attrs, element, source)
         stroke = node.values.get("stroke")
         parsed = parse_color(stroke)
         letter = COLORS.get(parsed[0]) if parsed else None
         if letter is None:
-            unknown[str(stroke).strip() if stroke not in (None, "") else "none"] += 1
+            self.unknown[str(stroke).strip() if stroke not in (None, "") else "none"] += 1
             return
-        o = opacity * css_opacity(node.values.get("stroke-opacity"), "stroke-opacity", bad_opacity)
-        o *= parsed[1]
-        if letter == "M":
-            angle = -180.0 * o
-        elif letter == "V":
-            angle = 180.0 * o
-        elif letter in ("F", "J"):
-            angle = 0.0
-        else:
-            angle = math.nan
+        o = opacity * css_opacity(node.values.get("stroke-opacity"), "stroke-opacity",
+                                  self.bad_opacity)
+        angle = _target_angle(letter, o * parsed[1])
         try:
             path = se.Path(node)
             segs = list(path.segments())
@@ -307,57 +370,66 @@ def svg_to_pattern(
             raise PatternError(
                 f"cannot read its geometry: {exc}", source=source, element=element
             ) from None
-        n_before = len(segments)
-        size_guess = _doc_size(doc)
+        n_before = len(self.segments)
         for seg in segs:
             if isinstance(seg, se.Move) or seg.start is None or seg.end is None:
                 continue
             if isinstance(seg, se.Line | se.Close):
                 pts = [seg.start, seg.end]
             else:
-                curves += 1
-                pts = [seg.start, *_flatten_curve(seg, size_guess, element, source)]
-            check_segment_count(len(segments) + len(pts), element, source)
+                self.curves += 1
+                pts = [seg.start, *_flatten_curve(seg, self.size_guess, element, source)]
+            check_segment_count(len(self.segments) + len(pts), element, source)
             for p, q in zip(pts[:-1], pts[1:], strict=True):
-                segments.append((float(p.x), float(p.y), float(q.x), float(q.y)))
-                seg_assign.append(letter)
-                seg_angle.append(angle)
-                seg_element.append(shape_count - 1)
-        if len(segments) > n_before:
-            used[letter] += 1
+                self.segments.append((float(p.x), float(p.y), float(q.x), float(q.y)))
+                self.seg_assign.append(letter)
+                self.seg_angle.append(angle)
+                self.seg_element.append(self.shape_count - 1)
+        if len(self.segments) > n_before:
+            self.used[letter] += 1
 
-    try:
-        walk(doc, 1.0)
-    except RecursionError:
-        raise PatternError("groups are nested too deeply to read", source=source) from None
-    problems = []
-    if unknown:
-        problems.append(
-            "ignored lines with colours it does not know: "
-            + ", ".join(f"{c} x{n}" for c, n in unknown.most_common())
-        )
-    if ignored:
-        problems.append(
-            "ignored elements it does not read: "
-            + ", ".join(f"{c} x{n}" for c, n in ignored.most_common())
-        )
-    if bad_opacity:
-        problems.append(
-            "unreadable opacities taken as 1: "
-            + ", ".join(f"{c} x{n}" for c, n in bad_opacity.most_common())
-        )
-    if curves:
-        problems.append(f"flattened {curves} curved segments into straight chords")
-    if not segments:
-        detail = ("; " + "; ".join(problems)) if problems else ""
-        raise PatternError(
-            "no usable line: expected path/line/rect/polygon/polyline elements stroked in "
-            f"black, red, blue, green, yellow or magenta{detail}",
-            source=source,
-        )
-    seg = np.array(segments, dtype=float)
-    # svgelements maps the root viewBox to the viewport; undo that so the pattern is in the
-    # drawing's own user units, then flip y (SVG y points down)
+    def problems(self) -> list[str]:
+        """What was ignored or approximated, one phrase each (for the warning)."""
+        out = []
+        if self.unknown:
+            out.append(
+                "ignored lines with colours it does not know: "
+                + ", ".join(f"{c} x{n}" for c, n in self.unknown.most_common())
+            )
+        if self.ignored:
+            out.append(
+                "ignored elements it does not read: "
+                + ", ".join(f"{c} x{n}" for c, n in self.ignored.most_common())
+            )
+        if self.bad_opacity:
+            out.append(
+                "unreadable opacities taken as 1: "
+                + ", ".join(f"{c} x{n}" for c, n in self.bad_opacity.most_common())
+            )
+        if self.curves:
+            out.append(f"flattened {self.curves} curved segments into straight chords")
+        return out
+
+
+def _target_angle(letter: str, opacity: float) -> float:
+    """Target fold angle (degrees) of a line of assignment ``letter`` drawn at ``opacity``."""
+    if letter == "M":
+        return -180.0 * opacity
+    if letter == "V":
+        return 180.0 * opacity
+    if letter in ("F", "J"):
+        return 0.0
+    return math.nan
+
+
+def _drawing_units(seg: np.ndarray, doc) -> np.ndarray:
+    """Segments ``(S, 4)`` from viewport units to the drawing's own, y up.
+
+    svgelements maps the root viewBox to the viewport; undo that so the pattern is in the
+    drawing's own user units, then flip y (SVG y points down).
+    """
+    import svgelements as se
+
     vt = getattr(doc, "viewbox_transform", None)
     if vt:
         inv = ~se.Matrix(vt)
@@ -366,42 +438,28 @@ def svg_to_pattern(
         y = inv.b * pts[:, 0] + inv.d * pts[:, 1] + inv.f
         seg = np.column_stack([x, y]).reshape(-1, 4)
     seg[:, [1, 3]] = 0.0 - seg[:, [1, 3]]  # (0.0 - y, not -y: no negative zeros)
-    bad = ~(np.abs(seg) <= MAX_COORDINATE).all(axis=1)
-    if bad.any():
-        k = int(np.flatnonzero(bad)[0])
-        raise PatternError(
-            f"segment {k} has coordinates {seg[k].tolist()}; expected finite numbers of "
-            f"magnitude at most {MAX_COORDINATE:g} (MAX_COORDINATE)",
-            source=source,
-            element=f"element {seg_element[k]}",
-        )
-    verts = seg.reshape(-1, 2)
-    edges = np.arange(len(verts)).reshape(-1, 2)
-    size = float(np.linalg.norm(np.ptp(verts, axis=0)))
-    if size == 0:
-        raise PatternError("all lines have zero length", source=source)
-    if tol is None:
-        tol = SVG_RTOL * size
-    with _named(source):
-        v, e, a, f, rep = planarize(
-            verts, edges, np.array(seg_assign), np.array(seg_angle), tol=tol, return_report=True
-        )
-    if rep.conflicts:
-        shown = ", ".join(
-            f"{ka} over {kb} (elements {seg_element[i]} and {seg_element[j]})"
-            for i, j, ka, kb, *_ in rep.conflicts[:5]
-        )
-        more = f" and {len(rep.conflicts) - 5} more" if len(rep.conflicts) > 5 else ""
-        problems.append(f"{len(rep.conflicts)} overlapping lines disagree, kept {shown}{more}")
-    if problems:
-        warnings.warn(f"{source or 'SVG'}: " + "; ".join(problems), PatternWarning, stacklevel=2)
-    meta = {
+    return seg
+
+
+def _conflicts_message(conflicts: list, seg_element: list[int]) -> str:
+    """The warning phrase for overlapping lines of different assignments."""
+    shown = ", ".join(
+        f"{ka} over {kb} (elements {seg_element[i]} and {seg_element[j]})"
+        for i, j, ka, kb, *_ in conflicts[:5]
+    )
+    more = f" and {len(conflicts) - 5} more" if len(conflicts) > 5 else ""
+    return f"{len(conflicts)} overlapping lines disagree, kept {shown}{more}"
+
+
+def _svg_metadata(drawing: _Drawing, tol: float, rep) -> dict:
+    """FOLD metadata of a pattern read from SVG (``origami:svg`` records what was read)."""
+    return {
         "file_classes": ["singleModel"],
         "frame_classes": ["creasePattern"],
         "origami:svg": {
-            "elements": dict(sorted(used.items())),
-            "uses_expanded": uses[0],
-            "unknown_colors": dict(unknown),
+            "elements": dict(sorted(drawing.used.items())),
+            "uses_expanded": drawing.uses,
+            "unknown_colors": dict(drawing.unknown),
             "tolerance": tol,
             "merged_vertices": rep.merged_vertices,
             "split_edges": rep.splits,
@@ -409,31 +467,30 @@ def svg_to_pattern(
             "conflicts": len(rep.conflicts),
         },
     }
-    with _named(source):
-        if open_cuts and (a == "C").any():
-            v, e, a, f, cut = _open_cuts(v, e, a, f, gap=CUT_GAP * size)
-            meta["edges_origami:cut"] = cut.tolist()
-        cp = CreasePattern(v, e, a, f, metadata=meta, source=source)
-        from origami.pattern.faces import with_faces
 
-        try:
-            return with_faces(cp)
-        except PatternError as exc:
-            if "ends inside a face" not in str(exc):
-                raise
-            where = ""
-            m = re.fullmatch(r"edge (\d+)", exc.element or "")
-            if m and int(m.group(1)) < cp.num_edges:
-                p, q = cp.vertices_coords[cp.edges_vertices[int(m.group(1))], :2]
-                where = (
-                    f" [the line from ({p[0]:.6g}, {0.0 - p[1]:.6g}) to ({q[0]:.6g}, "
-                    f"{0.0 - q[1]:.6g}) in SVG coordinates]"
-                )
-            hint = (
-                f"{where} [SVG merge tolerance {tol:.3g} drawing units; a line that stops "
-                "short of another by more than that is dangling - pass a larger tol to snap it]"
+
+def _with_svg_faces(cp: CreasePattern, tol: float, source: str | None) -> CreasePattern:
+    """``with_faces(cp)``; a dangling line is named in SVG coordinates with a tol hint."""
+    from origami.pattern.faces import with_faces
+
+    try:
+        return with_faces(cp)
+    except PatternError as exc:
+        if "ends inside a face" not in str(exc):
+            raise
+        where = ""
+        m = re.fullmatch(r"edge (\d+)", exc.element or "")
+        if m and int(m.group(1)) < cp.num_edges:
+            p, q = cp.vertices_coords[cp.edges_vertices[int(m.group(1))], :2]
+            where = (
+                f" [the line from ({p[0]:.6g}, {0.0 - p[1]:.6g}) to ({q[0]:.6g}, "
+                f"{0.0 - q[1]:.6g}) in SVG coordinates]"
             )
-            raise PatternError(exc.detail + hint, source=source, element=exc.element) from None
+        hint = (
+            f"{where} [SVG merge tolerance {tol:.3g} drawing units; a line that stops "
+            "short of another by more than that is dangling - pass a larger tol to snap it]"
+        )
+        raise PatternError(exc.detail + hint, source=source, element=exc.element) from None
 
 
 @contextlib.contextmanager

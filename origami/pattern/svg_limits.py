@@ -181,48 +181,44 @@ def check_expansion(data: bytes, source: str | None) -> None:
             size[key] = weight(el) + sum(size[id(c)] for c in kids)
             depth[key] = 1 + max((depth[id(c)] for c in kids), default=0)
             uses[key] = (t is not None) + sum(uses[id(c)] for c in kids)
-            if uses[key] > MAX_SVG_USES:
-                raise PatternError(
-                    f"expands to more than {MAX_SVG_USES} <use> copies (MAX_SVG_USES)",
-                    source=source,
-                    element=f"<{_local(el.tag)}> id={el.get('id')!r}",
-                )
-            if size[key] > MAX_SVG_ELEMENTS:
-                raise PatternError(
-                    f"expands (through <use> references) to more than {MAX_SVG_ELEMENTS} "
-                    "elements and segments (MAX_SVG_ELEMENTS)",
-                    source=source,
-                    element=f"<{_local(el.tag)}> id={el.get('id')!r}",
-                )
-            if depth[key] > MAX_SVG_DEPTH:
-                raise PatternError(
-                    f"groups and <use> references nest more than {MAX_SVG_DEPTH} deep "
-                    "(MAX_SVG_DEPTH)",
-                    source=source,
-                    element=f"<{_local(el.tag)}> id={el.get('id')!r}",
-                )
+            _check_expanded(el, uses[key], size[key], depth[key], source)
             continue
         if key in size:
             continue
         if key in on_stack:
-            raise PatternError(
-                "a <use> refers to an element containing itself",
-                source=source,
-                element=f"<{_local(el.tag)}> id={el.get('id')!r}",
-            )
+            raise _element_error(el, source, _USE_CYCLE)
         on_stack.add(key)
         stack.append((el, True))
         t = target(el)
         for c in ([t] if t is not None else []) + list(el):
             ck = id(c)
             if ck in on_stack:
-                raise PatternError(
-                    "a <use> refers to an element containing itself",
-                    source=source,
-                    element=f"<{_local(c.tag)}> id={c.get('id')!r}",
-                )
+                raise _element_error(c, source, _USE_CYCLE)
             if ck not in size:
                 stack.append((c, False))
+
+
+_USE_CYCLE = "a <use> refers to an element containing itself"
+
+
+def _element_error(el, source: str | None, message: str) -> PatternError:
+    """The error naming XML element ``el`` by its tag and id."""
+    return PatternError(message, source=source, element=f"<{_local(el.tag)}> id={el.get('id')!r}")
+
+
+def _check_expanded(el, uses: int, size: int, depth: int, source: str | None) -> None:
+    """Refuse element ``el`` when its expansion passes one of the limits."""
+    if uses > MAX_SVG_USES:
+        raise _element_error(
+            el, source, f"expands to more than {MAX_SVG_USES} <use> copies (MAX_SVG_USES)")
+    if size > MAX_SVG_ELEMENTS:
+        raise _element_error(
+            el, source, f"expands (through <use> references) to more than {MAX_SVG_ELEMENTS} "
+            "elements and segments (MAX_SVG_ELEMENTS)")
+    if depth > MAX_SVG_DEPTH:
+        raise _element_error(
+            el, source, f"groups and <use> references nest more than {MAX_SVG_DEPTH} deep "
+            "(MAX_SVG_DEPTH)")
 
 
 def check_segment_count(n: int, element: str, source: str | None) -> None:

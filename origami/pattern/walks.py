@@ -1,11 +1,14 @@
 """Boundary walks of a plane straight-line drawing: ordering and the planarity certificate.
 
 Helpers of :func:`origami.pattern.faces.planar_embedding` (its module docstring gives the
-definitions).  :func:`order_walks` and :func:`rotate_to_min` put the half-edges of every
-walk in traversal order from its smallest vertex; :func:`certify_simple` checks that every
-walk is a simple polygon and :func:`check_nesting` that components do not cross and sit in
-holes, which together certify the drawing is plane; :func:`segment_crossings` is the exact
-search that names two crossing edges when the certificate fails.
+definitions).  :func:`rotation_system` gives the successor of every half-edge (edges sorted
+by angle around each vertex), :func:`walk_labels` its cycles (the boundary walks) and
+:func:`outer_walks` the unbounded one of each component.  :func:`order_walks` and
+:func:`rotate_to_min` put the half-edges of every walk in traversal order from its smallest
+vertex.  :func:`certify_areas`, :func:`certify_simple` (every walk is a simple polygon) and
+:func:`check_nesting` (components do not cross and sit in holes) together certify that the
+drawing is plane; :func:`segment_crossings` is the exact search that names two crossing
+edges when the certificate fails.
 
 >>> import numpy as np
 >>> xy = np.array([[0.0, 0], [1, 1], [1, 0], [0, 1]])
@@ -19,9 +22,13 @@ import numpy as np
 
 from origami.errors import PatternError
 from origami.pattern.int_arrays import unique_ints
-from origami.tolerances import DEGENERACY_RTOL
+from origami.tolerances import DEGENERACY_RTOL, SHOELACE_RTOL
 
 __all__ = [
+    "certify_areas",
+    "outer_walks",
+    "rotation_system",
+    "walk_labels",
     "certify_simple",
     "check_nesting",
     "crossing_error",
@@ -228,3 +235,80 @@ def check_nesting(xy, src, order, wstart, area, wcomp, is_outer, is_hole, is_she
                     source=source,
                     element=f"edge {ce}",
                 )
+
+
+def rotation_system(xy: np.ndarray, e: np.ndarray, source: str | None):
+    """Half-edges ``src, dst, twin, next`` of the geometric rotation system.
+
+    Half-edge ``k < E`` is edge ``k`` as stored, ``k + E`` the reverse.  The successor of
+    ``u -> v`` is the half-edge leaving ``v`` just clockwise of ``v -> u``.  Two half-edges
+    leaving a vertex in the same direction (overlapping edges) are refused.
+    """
+    ne, nv = len(e), len(xy)
+    src = np.concatenate([e[:, 0], e[:, 1]])
+    dst = np.concatenate([e[:, 1], e[:, 0]])
+    d = xy[dst] - xy[src]
+    ang = np.arctan2(d[:, 1], d[:, 0])
+    rot = np.lexsort((ang, src))  # half-edges sorted around each vertex, counter-clockwise
+    nh = 2 * ne
+    pos = np.empty(nh, dtype=np.int64)
+    pos[rot] = np.arange(nh)
+    deg = np.bincount(src, minlength=nv)
+    vstart = np.zeros(nv + 1, dtype=np.int64)
+    np.cumsum(deg, out=vstart[1:])
+    # overlapping edges: two half-edges leaving a vertex in the same direction
+    same = (src[rot[1:]] == src[rot[:-1]]) & (ang[rot[1:]] == ang[rot[:-1]])
+    if same.any():
+        k = int(np.flatnonzero(same)[0])
+        i, j = sorted((int(rot[k] % ne), int(rot[k + 1] % ne)))
+        raise PatternError(
+            f"overlaps edge {j} (both leave vertex {int(src[rot[k]])} in the same direction): "
+            "not a planar graph",
+            source=source,
+            element=f"edge {i}",
+        )
+    twin = np.concatenate([np.arange(ne, nh), np.arange(ne)])
+    # successor of u -> v: the half-edge leaving v just clockwise of v -> u
+    vt = dst
+    p = pos[twin] - vstart[vt]
+    nxt = rot[vstart[vt] + (p - 1) % deg[vt]]
+    return src, dst, twin, nxt
+
+
+def walk_labels(nxt: np.ndarray) -> tuple[np.ndarray, int]:
+    """Walk (cycle of ``next``) of every half-edge, numbered by their smallest half-edge."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    nh = len(nxt)
+    perm = coo_matrix((np.ones(nh), (np.arange(nh), nxt)), shape=(nh, nh))
+    n_walks, walk = connected_components(perm, directed=True, connection="weak")
+    walk = walk.astype(np.int64)
+    # renumber walks by their smallest half-edge (deterministic output order)
+    first = np.full(n_walks, nh, dtype=np.int64)
+    np.minimum.at(first, walk, np.arange(nh))
+    renum = np.empty(n_walks, dtype=np.int64)
+    renum[np.argsort(first)] = np.arange(n_walks)
+    return renum[walk], n_walks
+
+
+def outer_walks(area: np.ndarray, wcomp: np.ndarray) -> np.ndarray:
+    """The outer walk of every component: its walk of smallest signed area (mask)."""
+    key = np.lexsort((area, wcomp))
+    first_of_comp = np.ones(len(area), dtype=bool)
+    first_of_comp[1:] = wcomp[key[1:]] != wcomp[key[:-1]]
+    is_outer = np.zeros(len(area), dtype=bool)
+    is_outer[key[first_of_comp]] = True
+    return is_outer
+
+
+def certify_areas(xy, e, area, is_outer, tol, source) -> None:
+    """Bounded walks must have positive area and outer walks non-positive (else a crossing)."""
+    scale = float(np.linalg.norm(np.ptp(xy, axis=0)))
+    area_tol = SHOELACE_RTOL * scale * scale  # round-off level of the shoelace sums
+    bad_area = ~is_outer & (area <= area_tol)
+    if bad_area.any() or (is_outer & (area > area_tol)).any():
+        worst = float(area[np.flatnonzero(bad_area)[0]]) if bad_area.any() else 0.0
+        raise_crossing(xy, e, tol, source,
+                       "the face walks are not those of a plane drawing (a degenerate face "
+                       f"of area {worst:.3g})")

@@ -20,7 +20,7 @@ from scipy.sparse.csgraph import connected_components
 
 from origami.errors import PatternError
 from origami.pattern.fold_io import fold_to_pattern
-from origami.pattern.planarize import _merge_vertices
+from origami.pattern.proximity import merge_vertices as _merge_vertices
 from origami.pattern.svg_io import svg_to_pattern
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -304,7 +304,7 @@ def test_library_registry_round_trip():
 
 
 def test_edges_from_int32_faces_do_not_overflow():
-    from origami.pattern.library import _edges_from_faces
+    from origami.pattern.library_tools import edges_from_faces as _edges_from_faces
 
     faces = np.array([[0, 60000, 70000], [60000, 80000, 70000]], dtype=np.int32)
     edges, counts = _edges_from_faces(faces)
