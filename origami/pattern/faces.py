@@ -47,7 +47,27 @@ from collections.abc import Sequence
 import numpy as np
 
 from origami.errors import PatternError
-from origami.pattern.model import CreasePattern, short_list
+from origami.pattern.int_arrays import (  # noqa: F401  (isin_ints: old import path, mesh.py)
+    isin_ints,
+    unique_ints,
+)
+from origami.pattern.model import (
+    CreasePattern,
+    refuse_finite_coordinates,
+    refuse_first,
+    refuse_zero_length,
+    short_list,
+)
+from origami.pattern.walks import (
+    certify_areas,
+    certify_simple,
+    check_nesting,
+    order_walks,
+    outer_walks,
+    rotate_to_min,
+    rotation_system,
+    walk_labels,
+)
 from origami.tolerances import DEGENERACY_RTOL, GEOMETRY_RTOL
 
 __all__ = [
@@ -139,28 +159,6 @@ class PlanarFaces:
         return int(self.vertex_component.max(initial=-1)) + 1
 
 
-def unique_ints(a: np.ndarray) -> np.ndarray:
-    """Sorted unique values (sort-based: NumPy 2.4's hash-based ``np.unique`` is ~50x
-    slower on 10^5-10^6 integers on this kind of machine)."""
-    s = np.sort(np.asarray(a).reshape(-1))
-    if len(s) < 2:
-        return s
-    keep = np.empty(len(s), dtype=bool)
-    keep[0] = True
-    np.not_equal(s[1:], s[:-1], out=keep[1:])
-    return s[keep]
-
-
-def isin_ints(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``np.isin(a, b)`` for integer arrays, sort-based."""
-    a = np.asarray(a)
-    bs = np.sort(np.asarray(b).reshape(-1))
-    if not len(bs):
-        return np.zeros(a.shape, dtype=bool)
-    idx = np.minimum(np.searchsorted(bs, a), len(bs) - 1)
-    return bs[idx] == a
-
-
 def _flat_xy(vertices_coords, atol: float | None) -> tuple[np.ndarray, float]:
     try:
         v = np.asarray(vertices_coords, dtype=float)
@@ -170,10 +168,7 @@ def _flat_xy(vertices_coords, atol: float | None) -> tuple[np.ndarray, float]:
         v = v.reshape(0, 2)
     if v.ndim != 2 or v.shape[1] not in (2, 3):
         raise PatternError(f"vertices_coords must have shape (V, 2) or (V, 3), got {v.shape}")
-    if not np.isfinite(v).all():
-        i = int(np.flatnonzero(~np.isfinite(v).all(axis=1))[0])
-        raise PatternError(f"coordinates must be finite, got {v[i].tolist()}",
-                           element=f"vertex {i}")
+    refuse_finite_coordinates(v)
     scale = float(np.linalg.norm(np.ptp(v, axis=0))) if len(v) else 0.0
     tol = GEOMETRY_RTOL * scale if atol is None else float(atol)
     if v.shape[1] == 3 and len(v):
@@ -198,94 +193,15 @@ def _check_edges(edges_vertices, nv: int) -> np.ndarray:
     if e.ndim != 2 or e.shape[1] != 2:
         raise PatternError(f"edges_vertices must have shape (E, 2), got {e.shape}")
     whole = np.isfinite(e).all(axis=1) & (e == np.round(e)).all(axis=1)
-    if not whole.all():
-        i = int(np.flatnonzero(~whole)[0])
-        raise PatternError(f"vertex indices must be whole numbers, got {e[i].tolist()}",
-                           element=f"edge {i}")
+    refuse_first(~whole, lambda i: f"vertex indices must be whole numbers, got {e[i].tolist()}",
+                 element="edge")
     e = e.astype(np.int64)
-    bad = (e < 0) | (e >= nv)
-    if bad.any():
-        i = int(np.flatnonzero(bad.any(axis=1))[0])
-        raise PatternError(
-            f"refers to vertex {e[i].tolist()} but there are {nv} vertices", element=f"edge {i}"
-        )
-    loops = e[:, 0] == e[:, 1]
-    if loops.any():
-        i = int(np.flatnonzero(loops)[0])
-        raise PatternError(f"joins vertex {e[i, 0]} to itself", element=f"edge {i}")
+    refuse_first(((e < 0) | (e >= nv)).any(axis=1),
+                 lambda i: f"refers to vertex {e[i].tolist()} but there are {nv} vertices",
+                 element="edge")
+    refuse_first(e[:, 0] == e[:, 1], lambda i: f"joins vertex {e[i, 0]} to itself",
+                 element="edge")
     return e
-
-
-def _segment_crossings(xy: np.ndarray, e: np.ndarray, candidates: np.ndarray | None, tol: float):
-    """Pairs of edges that cross, overlap or touch away from a shared endpoint (exact search)."""
-    import shapely
-
-    idx = np.arange(len(e)) if candidates is None else np.asarray(candidates, dtype=np.int64)
-    lines = shapely.linestrings(np.stack([xy[e[idx, 0]], xy[e[idx, 1]]], axis=1))
-    tree = shapely.STRtree(lines)
-    a, b = tree.query(lines, predicate="dwithin", distance=tol) if tol > 0 else tree.query(
-        lines, predicate="intersects")
-    keep = a < b
-    a, b = idx[a[keep]], idx[b[keep]]
-    shared = (
-        (e[a, 0] == e[b, 0]) | (e[a, 0] == e[b, 1]) | (e[a, 1] == e[b, 0]) | (e[a, 1] == e[b, 1])
-    )
-    out = [(int(i), int(j)) for i, j in zip(a[~shared], b[~shared], strict=True)]
-    if shared.any():
-        # edges sharing an endpoint conflict only when they overlap (collinear, same side)
-        for i, j in zip(a[shared], b[shared], strict=True):
-            common = set(e[i].tolist()) & set(e[j].tolist())
-            c = common.pop()
-            ui = xy[e[i, 1] if e[i, 0] == c else e[i, 0]] - xy[c]
-            uj = xy[e[j, 1] if e[j, 0] == c else e[j, 0]] - xy[c]
-            cross = ui[0] * uj[1] - ui[1] * uj[0]
-            dot = ui @ uj
-            li, lj = np.hypot(*ui), np.hypot(*uj)
-            if dot > 0 and abs(cross) <= max(tol, DEGENERACY_RTOL * li * lj) * max(li, lj):
-                out.append((int(i), int(j)))
-    out.sort()
-    return out
-
-
-def _crossing_error(i: int, j: int, n_pairs: int, source: str | None) -> PatternError:
-    return PatternError(
-        f"crosses or overlaps edge {j} away from a shared vertex ({n_pairs} such pairs): not "
-        "a planar graph; split the edges at their intersections (origami.pattern.planarize)",
-        source=source,
-        element=f"edge {i}",
-    )
-
-
-def _raise_crossing(xy, e, tol, source=None, reason=None) -> None:
-    pairs = _segment_crossings(xy, e, None, tol)
-    if pairs:
-        i, j = pairs[0]
-        raise _crossing_error(i, j, len(pairs), source)
-    if reason is not None:
-        raise PatternError(reason, source=source)
-
-
-def _order_walks(nxt: np.ndarray, walk: np.ndarray, n_walks: int):
-    """Half-edges grouped by walk, each in traversal order from its smallest half-edge."""
-    nh = len(nxt)
-    lengths = np.bincount(walk, minlength=n_walks)
-    roots = np.full(n_walks, nh, dtype=np.int64)
-    np.minimum.at(roots, walk, np.arange(nh))
-    start = np.zeros(n_walks + 1, dtype=np.int64)
-    np.cumsum(lengths, out=start[1:])
-    by_len = np.argsort(-lengths, kind="stable")
-    sorted_len = lengths[by_len]
-    cur = roots[by_len].copy()
-    offs = start[by_len]
-    out = np.empty(nh, dtype=np.int64)
-    max_len = int(sorted_len[0]) if n_walks else 0
-    # number of walks longer than k, for every k (walks are sorted by decreasing length)
-    active_count = np.searchsorted(-sorted_len, -np.arange(max_len), side="left")
-    for k in range(max_len):
-        n = active_count[k]
-        out[offs[:n] + k] = cur[:n]
-        cur[:n] = nxt[cur[:n]]
-    return out, start
 
 
 def planar_embedding(
@@ -329,76 +245,19 @@ def planar_embedding(
     >>> int(pf.is_sheet.sum()), int(pf.is_outer.sum()), pf.walk_area.round(3).tolist()
     (2, 1, [0.5, 0.5, -1.0])
     """
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-
-    xy, tol = _flat_xy(vertices_coords, atol)
-    nv = len(xy)
-    e = _check_edges(edges_vertices, nv)
-    ne = len(e)
-    if ne:
-        short = np.hypot(*(xy[e[:, 1]] - xy[e[:, 0]]).T) <= max(tol, 0.0)
-        if short.any():
-            i = int(np.flatnonzero(short)[0])
-            raise PatternError(f"has zero length (vertices {e[i, 0]} and {e[i, 1]} coincide)",
-                               source=source, element=f"edge {i}")
-    if edges_assignment is not None:
-        a = np.asarray(list(edges_assignment) if isinstance(edges_assignment, str)
-                       else edges_assignment).astype("<U1")
-        if a.shape != (ne,):
-            raise PatternError(f"edges_assignment must have {ne} letters, got {a.shape}")
-    else:
-        a = None
-    if nv:
-        g = coo_matrix((np.ones(ne), (e[:, 0], e[:, 1])), shape=(nv, nv))
-        _, vcomp = connected_components(g, directed=False)
-    else:
-        vcomp = np.zeros(0, dtype=np.int64)
-    vcomp = vcomp.astype(np.int64)
+    xy, tol, e, a = _embedding_inputs(vertices_coords, edges_vertices, edges_assignment, atol,
+                                      source)
+    nv, ne = len(xy), len(e)
+    vcomp = _vertex_components(e, nv)
     if ne == 0:
         z = np.zeros(0, dtype=np.int64)
         zb = np.zeros(0, dtype=bool)
         return PlanarFaces(z, z, z, z, z, np.zeros(1, np.int64), np.zeros(0), z, zb, zb, zb, vcomp)
-
-    src = np.concatenate([e[:, 0], e[:, 1]])
-    dst = np.concatenate([e[:, 1], e[:, 0]])
-    d = xy[dst] - xy[src]
-    ang = np.arctan2(d[:, 1], d[:, 0])
-    rot = np.lexsort((ang, src))  # half-edges sorted around each vertex, counter-clockwise
+    src, dst, twin, nxt = rotation_system(xy, e, source)
     nh = 2 * ne
-    pos = np.empty(nh, dtype=np.int64)
-    pos[rot] = np.arange(nh)
-    deg = np.bincount(src, minlength=nv)
-    vstart = np.zeros(nv + 1, dtype=np.int64)
-    np.cumsum(deg, out=vstart[1:])
-    # overlapping edges: two half-edges leaving a vertex in the same direction
-    same = (src[rot[1:]] == src[rot[:-1]]) & (ang[rot[1:]] == ang[rot[:-1]])
-    if same.any():
-        k = int(np.flatnonzero(same)[0])
-        i, j = sorted((int(rot[k] % ne), int(rot[k + 1] % ne)))
-        raise PatternError(
-            f"overlaps edge {j} (both leave vertex {int(src[rot[k]])} in the same direction): "
-            "not a planar graph",
-            source=source,
-            element=f"edge {i}",
-        )
-    twin = np.concatenate([np.arange(ne, nh), np.arange(ne)])
-    # successor of u -> v: the half-edge leaving v just clockwise of v -> u
-    vt = dst
-    p = pos[twin] - vstart[vt]
-    nxt = rot[vstart[vt] + (p - 1) % deg[vt]]
-
-    perm = coo_matrix((np.ones(nh), (np.arange(nh), nxt)), shape=(nh, nh))
-    n_walks, walk = connected_components(perm, directed=True, connection="weak")
-    walk = walk.astype(np.int64)
-    # renumber walks by their smallest half-edge (deterministic output order)
-    first = np.full(n_walks, nh, dtype=np.int64)
-    np.minimum.at(first, walk, np.arange(nh))
-    renum = np.empty(n_walks, dtype=np.int64)
-    renum[np.argsort(first)] = np.arange(n_walks)
-    walk = renum[walk]
-    order, wstart = _order_walks(nxt, walk, n_walks)
-    order = _rotate_to_min(order, wstart, src)
+    walk, n_walks = walk_labels(nxt)
+    order, wstart = order_walks(nxt, walk, n_walks)
+    order = rotate_to_min(order, wstart, src)
     # shift to a local origin to keep the shoelace sum accurate far from the origin
     x0 = xy.min(axis=0)
     xs, ys = xy[src] - x0, xy[dst] - x0
@@ -406,28 +265,12 @@ def planar_embedding(
     area = np.bincount(walk, weights=cross, minlength=n_walks) / 2.0
     wcomp = vcomp[src[order[wstart[:-1]]]]
     ncomp = int(vcomp.max()) + 1
-    # the outer walk of a component: its walk of smallest signed area
-    key = np.lexsort((area, wcomp))
-    first_of_comp = np.ones(n_walks, dtype=bool)
-    first_of_comp[1:] = wcomp[key[1:]] != wcomp[key[:-1]]
-    is_outer = np.zeros(n_walks, dtype=bool)
-    is_outer[key[first_of_comp]] = True
+    is_outer = outer_walks(area, wcomp)
     lengths = np.diff(wstart)
+    certify_areas(xy, e, area, is_outer, tol, source)
+    certify_simple(xy, e, src, order, wstart, lengths, is_outer, tol, source)
 
-    scale = float(np.linalg.norm(np.ptp(xy, axis=0)))
-    area_tol = 1e-13 * scale * scale  # round-off level of the shoelace sums
     bounded = ~is_outer
-    bad_area = bounded & (area <= area_tol)
-    if bad_area.any() or (is_outer & (area > area_tol)).any():
-        worst = float(area[np.flatnonzero(bad_area)[0]]) if bad_area.any() else 0.0
-        _raise_crossing(xy, e, tol, source,
-                        "the face walks are not those of a plane drawing (a degenerate face "
-                        f"of area {worst:.3g})")
-    _certify_simple(xy, e, src, order, wstart, lengths, is_outer, tol, source)
-
-    left = walk[:ne]
-    right = walk[ne:]
-    # holes
     is_hole = np.zeros(n_walks, dtype=bool)
     if a is not None:
         eb = np.isin(a, _BOUNDARY)
@@ -438,20 +281,9 @@ def planar_embedding(
     is_sheet = bounded & ~is_hole
 
     if ncomp > 1 and len(np.unique(wcomp)) > 1:
-        _check_nesting(xy, src, order, wstart, area, wcomp, is_outer, is_hole, is_sheet, vcomp,
-                       e, source)
-    # an edge with the same sheet face on both sides
-    both = (left == right) & is_sheet[left]
-    if both.any():
-        i = int(np.flatnonzero(both)[0])
-        kind = "" if a is None else f" ({a[i]})"
-        raise PatternError(
-            f"has the same face on both sides{kind}: it ends inside a face (a dangling crease "
-            "or a slit); FOLD faces must be simple polygons, so extend it to another crease "
-            "or the boundary, or remove it",
-            source=source,
-            element=f"edge {i}",
-        )
+        check_nesting(xy, src, order, wstart, area, wcomp, is_outer, is_hole, is_sheet, vcomp,
+                      e, source)
+    _refuse_slits(walk[:ne], walk[ne:], is_sheet, a, source)
     return PlanarFaces(
         src=src, dst=dst, next=nxt, walk=walk, walk_order=order, walk_start=wstart,
         walk_area=area, walk_component=wcomp, is_outer=is_outer, is_hole=is_hole,
@@ -459,130 +291,45 @@ def planar_embedding(
     )
 
 
-def _orient(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-    return (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+def _embedding_inputs(vertices_coords, edges_vertices, edges_assignment, atol, source):
+    """Checked ``xy`` (V, 2), length tolerance, edges (E, 2) int and letters (E,) or None."""
+    xy, tol = _flat_xy(vertices_coords, atol)
+    e = _check_edges(edges_vertices, len(xy))
+    ne = len(e)
+    if ne:
+        short = np.hypot(*(xy[e[:, 1]] - xy[e[:, 0]]).T) <= max(tol, 0.0)
+        refuse_zero_length(e, short, source=source)
+    if edges_assignment is None:
+        return xy, tol, e, None
+    a = np.asarray(list(edges_assignment) if isinstance(edges_assignment, str)
+                   else edges_assignment).astype("<U1")
+    if a.shape != (ne,):
+        raise PatternError(f"edges_assignment must have {ne} letters, got {a.shape}")
+    return xy, tol, e, a
 
 
-def _segments_meet(a, b, c, d) -> np.ndarray:
-    """Conservative: True when segments ab and cd may intersect (touching counts)."""
-    return (_orient(a, b, c) * _orient(a, b, d) <= 0) & (_orient(c, d, a) * _orient(c, d, b) <= 0)
+def _vertex_components(e: np.ndarray, nv: int) -> np.ndarray:
+    """Connected component of every vertex of the graph ``e``: (V,) int64."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    if not nv:
+        return np.zeros(0, dtype=np.int64)
+    g = coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(nv, nv))
+    return connected_components(g, directed=False)[1].astype(np.int64)
 
 
-def _certify_simple(xy, e, src, order, wstart, lengths, is_outer, tol, source) -> None:
-    """Check every walk of 4+ half-edges (and every outer walk) is a simple polygon.
-
-    Triangles of positive area are simple.  Bounded quadrilaterals are simple when neither
-    pair of opposite sides meets (vectorised); longer walks and outer walks go through
-    ``shapely.is_simple``.  A walk that fails is searched for crossings exactly.
-    """
-    import shapely
-
-    quads = np.flatnonzero((lengths == 4) & ~is_outer)
-    bad_walks = []
-    if len(quads):
-        he = order[wstart[quads][:, None] + np.arange(4)]
-        p = [xy[src[he[:, k]]] for k in range(4)]
-        meet = _segments_meet(p[0], p[1], p[2], p[3]) | _segments_meet(p[1], p[2], p[3], p[0])
-        bad_walks.append(quads[meet])
-    walks = np.flatnonzero(((lengths > 4) | is_outer) & (lengths >= 3))
-    if len(walks):
-        ln = lengths[walks]
-        he = order[_ranges(wstart[walks], ln)]
-        ring_id = np.repeat(np.arange(len(walks)), ln)
-        coords = xy[src[he]]
-        ends = np.cumsum(ln)
-        starts = ends - ln
-        coords_closed = np.insert(coords, ends, coords[starts], axis=0)
-        ids_closed = np.insert(ring_id, ends, np.arange(len(walks)))
-        rings = shapely.linestrings(coords_closed, indices=ids_closed)
-        bad_walks.append(walks[~shapely.is_simple(rings)])
-    bad = np.concatenate(bad_walks) if bad_walks else np.zeros(0, dtype=np.int64)
-    if not len(bad):
-        return
-    # A walk that is not simple either has two of its own edges crossing (an error) or
-    # only repeats a vertex or an edge (a pinch or a dangling edge), which keeps the
-    # coverage argument valid.  Self-crossings are between edges of the same walk, so
-    # searching the edges of the non-simple walks is enough.
-    cand = unique_ints(order[_ranges(wstart[bad], lengths[bad])] % len(e))
-    pairs = _segment_crossings(xy, e, cand, tol)
-    if pairs:
-        i, j = pairs[0]
-        raise _crossing_error(i, j, len(pairs), source)
-
-
-def _rotate_to_min(order: np.ndarray, wstart: np.ndarray, src: np.ndarray) -> np.ndarray:
-    """Rotate every walk so that it starts at its smallest vertex (first occurrence)."""
-    lengths = np.diff(wstart)
-    n_walks = len(lengths)
-    if not n_walks:
-        return order
-    starts = wstart[:-1]
-    walk_of = np.repeat(np.arange(n_walks), lengths)
-    v = src[order]
-    vmin = np.minimum.reduceat(v, starts)
-    local = np.arange(len(v)) - starts[walk_of]
-    cand = np.where(v == vmin[walk_of], local, len(v))
-    shift = np.minimum.reduceat(cand, starts)  # position of the smallest vertex in each walk
-    return order[starts[walk_of] + (local + shift[walk_of]) % lengths[walk_of]]
-
-
-def _ranges(starts: np.ndarray, lengths: np.ndarray) -> np.ndarray:
-    """Concatenation of ``arange(s, s + n)`` for every start ``s`` and length ``n``."""
-    total = int(lengths.sum())
-    offs = np.repeat(starts - np.concatenate([[0], np.cumsum(lengths)[:-1]]), lengths)
-    return np.arange(total) + offs
-
-
-def _check_nesting(xy, src, order, wstart, area, wcomp, is_outer, is_hole, is_sheet, vcomp,
-                   e, source) -> None:
-    """Refuse crossings between components; a component inside another must sit in a hole."""
-    import shapely
-
-    comps = np.unique(wcomp)
-    ecomp = vcomp[e[:, 0]]
-    # exact crossing check between components whose bounding boxes overlap
-    nc = int(vcomp.max()) + 1
-    lo = np.full((nc, 2), np.inf)
-    hi = np.full((nc, 2), -np.inf)
-    np.minimum.at(lo, vcomp, xy)
-    np.maximum.at(hi, vcomp, xy)
-    lo, hi = lo[comps], hi[comps]
-    overlap = (lo[:, None, :] <= hi[None, :, :]).all(axis=2) & (
-        lo[None, :, :] <= hi[:, None, :]).all(axis=2)
-    np.fill_diagonal(overlap, False)
-    if not overlap.any():
-        return
-    involved = np.flatnonzero(np.isin(ecomp, comps[overlap.any(axis=1)]))
-    lines = shapely.linestrings(np.stack([xy[e[involved, 0]], xy[e[involved, 1]]], axis=1))
-    a_, b_ = shapely.STRtree(lines).query(lines, predicate="intersects")
-    a_, b_ = involved[a_], involved[b_]
-    diff = ecomp[a_] != ecomp[b_]
-    if diff.any():
-        i, j = sorted((int(a_[diff][0]), int(b_[diff][0])))
-        raise _crossing_error(i, j, int(diff.sum()) // 2, source)
-    # nesting: the innermost bounded walk of another component around a vertex of each one
-    bounded = np.flatnonzero(~is_outer & np.isin(wcomp, comps[overlap.any(axis=1)]))
-    ln = np.diff(wstart)[bounded]
-    he = order[_ranges(wstart[bounded], ln)]
-    rings = shapely.linearrings(xy[src[he]], indices=np.repeat(np.arange(len(bounded)), ln))
-    polys = shapely.polygons(rings)
-    tree = shapely.STRtree(polys)
-    first_vertex = {int(wcomp[w]): int(src[order[wstart[w]]]) for w in np.flatnonzero(is_outer)}
-    for c in comps[overlap.any(axis=1)]:
-        probe = shapely.points(xy[first_vertex[int(c)]])
-        hits = [int(bounded[h]) for h in tree.query(probe, predicate="intersects")
-                if wcomp[bounded[h]] != c]
-        if hits:
-            parent = min(hits, key=lambda w_: area[w_])
-            if not is_hole[parent]:
-                ce = int(np.flatnonzero(ecomp == c)[0])
-                raise PatternError(
-                    "lies inside a face of the sheet without touching its edges (the face "
-                    "would have a hole, which faces_vertices cannot hold): join it to the "
-                    "surrounding creases or boundary, or make the region around it a hole",
-                    source=source,
-                    element=f"edge {ce}",
-                )
+def _refuse_slits(left, right, is_sheet, a, source) -> None:
+    """Refuse an edge with the same sheet face on both sides (a dangling crease, a slit)."""
+    kind = (lambda i: "") if a is None else (lambda i: f" ({a[i]})")
+    refuse_first(
+        (left == right) & is_sheet[left],
+        lambda i: f"has the same face on both sides{kind(i)}: it ends inside a face (a "
+        "dangling crease or a slit); FOLD faces must be simple polygons, so extend it to "
+        "another crease or the boundary, or remove it",
+        element="edge",
+        source=source,
+    )
 
 
 def planar_faces(
