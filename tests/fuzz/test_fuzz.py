@@ -11,7 +11,9 @@ from then on).  Failures of parsers this suite does not fix are kept there with 
 failures with the same signature (exception type and package module).
 
 Budget: ``ORIGAMI_FUZZ_SECONDS`` (default 100) split over the targets; the number of
-inputs tried per target is printed and written to ``benchmarks/out/fuzz_counts.json``.
+inputs tried per target is printed, and written to the JSON file named by
+``ORIGAMI_FUZZ_COUNTS`` when that is set (``benchmarks/out/fuzz_counts.json`` for the README's
+figure; a plain test run leaves every tracked file alone).
 """
 
 from __future__ import annotations
@@ -113,6 +115,18 @@ def test_regression_case(path, replayed):
     assert err is None, f"{path.name}: {err}"
 
 
+def _record_count(counts_file: Path, target: str, doc: dict, seconds: float) -> None:
+    """Merge one target's input count into ``counts_file`` (written atomically)."""
+    from origami.atomic import atomic_write_text
+
+    counts = json.loads(counts_file.read_text()) if counts_file.is_file() else {}
+    counts[target] = {"inputs": doc["count"], "seconds": seconds,
+                      "memory_cap_mb": round(doc["mem_cap_bytes"] / 2**20)}
+    counts["total_inputs"] = sum(v["inputs"] for k, v in counts.items() if k in SHARE)
+    counts_file.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(counts_file, json.dumps(counts, indent=2) + "\n")
+
+
 @pytest.mark.parametrize("target", list(SHARE))
 def test_fuzz(target, tmp_path):
     seconds = max(2.0, BUDGET * SHARE[target])
@@ -128,13 +142,9 @@ def test_fuzz(target, tmp_path):
         pytest.fail(f"the {target} worker died (exit {p.returncode}); input saved to "
                     f"{saved}: {p.stderr[-600:]}")
     doc = _read(res)
-    counts_file = ROOT / "benchmarks" / "out" / "fuzz_counts.json"
-    counts_file.parent.mkdir(exist_ok=True)
-    counts = json.loads(counts_file.read_text()) if counts_file.is_file() else {}
-    counts[target] = {"inputs": doc["count"], "seconds": seconds,
-                      "memory_cap_mb": round(doc["mem_cap_bytes"] / 2**20)}
-    counts["total_inputs"] = sum(v["inputs"] for k, v in counts.items() if k in SHARE)
-    counts_file.write_text(json.dumps(counts, indent=2) + "\n")
+    counts_path = os.environ.get("ORIGAMI_FUZZ_COUNTS")
+    if counts_path:
+        _record_count(Path(counts_path), target, doc, seconds)
     print(f"fuzz {target}: {doc['count']} inputs in {seconds:g} s")
     assert doc["count"] > 0
     known = _known_xfail()
