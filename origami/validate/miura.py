@@ -25,15 +25,18 @@ from scipy.interpolate import CubicSpline
 
 from origami.errors import KinematicsError
 from origami.pattern import library
-from origami.tolerances import CLOSURE_ATOL, GEOMETRY_RTOL
+from origami.tolerances import GEOMETRY_RTOL
 from origami.validate.harness import Motion, run_motion
 from origami.validate.result import Case
 
-__all__ = ["CORNER_DRIVE_TIME", "PATH_END_DEG", "cases", "miura_corner_motion", "miura_motion"]
+__all__ = ["BACK_FRACTION", "BACK_STEPS", "CORNER_DRIVE_TIME", "PATH_END_DEG", "cases",
+           "miura_corner_motion", "miura_motion"]
 
-#: Angles (rad) by which a measured driving angle may precede the path's start and still
-#: count as its start (rounding of the start state).
-ANGLE_ATOL = 1e3 * CLOSURE_ATOL
+#: The corner-driven cases' rigid path also runs back from the start towards flat, to this
+#: fraction of the driven fold's start angle, in :data:`BACK_STEPS` steps: the samples of
+#: the drive's first recoil lie there.
+BACK_FRACTION = 0.5
+BACK_STEPS = 5
 #: Driven-fold angle (degrees) to which the rigid path of the corner-driven cases is followed.
 PATH_END_DEG = 175.0
 
@@ -116,18 +119,21 @@ def miura_corner_motion(name, m, n, alpha_deg=60.0, start_deg=5.0, end_deg=60.0,
     target = sign * math.radians(PATH_END_DEG)
     path = rigid_fold_path(cp, {drive: target}, steps=path_steps,
                            start=np.where(fold, start, np.nan), root_face=face)
-    along = sign * path.fold_angles[:, drive]
+    # ... and back towards flat: when the ramp starts, the driven fold first recoils (the
+    # rest of the sheet lags; measured on 20 x 20: 1e-4 degree below its start angle),
+    # and those samples are states of the same rigid branch
+    back = rigid_fold_path(cp, {drive: sign * BACK_FRACTION * abs(lo)},
+                           steps=BACK_STEPS, start=np.where(fold, start, np.nan),
+                           root_face=face)
+    angles = np.concatenate([back.fold_angles[:0:-1], path.fold_angles])
+    along = sign * angles[:, drive]
     if np.any(np.diff(along) <= 0):
         raise KinematicsError(f"{name}: the rigid path is not monotonic in the driven fold")
     # cubic interpolation between the path's states (its steps are ~1.4 degrees apart)
-    spline = CubicSpline(along, path.fold_angles[:, list(compared)], axis=0,
-                         extrapolate=False)
+    spline = CubicSpline(along, angles[:, list(compared)], axis=0, extrapolate=False)
 
     def predict(drv):
-        u = sign * drv[:, 0]
-        # the first sample is the start state (equal to the path's first up to rounding)
-        u = np.where((u < along[0]) & (u > along[0] - ANGLE_ATOL), along[0], u)
-        return spline(u)
+        return spline(sign * drv[:, 0])
 
     hi = sign * hi_abs
     return Motion(name=name, pattern={"library": "miura_ori", "params": {

@@ -281,15 +281,7 @@ def test_standard_motion_cases(name):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", [
-    "miura_corner_10x10",
-    # Known defect found at integration (17 Dec): with the force-free fold drive merged, the
-    # 20x20 run finishes but none of its 759 samples can be compared with rigid_fold_path
-    # (the drive leaves the range the path covers); it passed (0.058 deg) before that merge.
-    pytest.param("miura_corner_20x20", marks=pytest.mark.xfail(
-        reason="20x20: no sample comparable with rigid_fold_path since the force-free drive "
-               "(integration defect, issue 11)", strict=False)),
-])
+@pytest.mark.parametrize("name", ["miura_corner_10x10", "miura_corner_20x20"])
 def test_large_corner_driven_miura(name):
     """Large sheets driven from a corner follow rigid_fold_path within 0.5 degree."""
     r = C.run_case(name)
