@@ -13,6 +13,7 @@ family                 cases
 ``twist``              the square twist: refused twisting, and its rigid mode
 ``selffold``           fold springs releasing a vertex / a Miura sheet from near flat
 ``softmodes``          soft-mode counts of flat and folded sheets
+``continuum``          the elastic sheet: strip stretch, plate strip (mesh convergence)
 =====================  ===============================================================
 
 How the motion cases are driven (fold springs with ramped rest angles, compared at the
@@ -43,7 +44,7 @@ Adding a case family
 Examples
 --------
 >>> sorted(fast_cases())[:3]
-['degree4_flat_b0', 'degree4_flat_b1', 'degree4_generic_b0']
+['continuum_strip_stretch', 'degree4_flat_b0', 'degree4_flat_b1']
 >>> r = run_case("modes_degree4_flat")
 >>> r.soft_modes, r.predicted_isometries, r.passed
 (8, 8, True)
@@ -73,7 +74,8 @@ __all__ = [
 ]
 
 #: Family modules of :mod:`origami.validate` whose ``cases()`` make up the registry.
-FAMILIES: tuple = ("degree4", "miura", "waterbomb", "twist", "selffold", "softmodes")
+FAMILIES: tuple = ("degree4", "miura", "waterbomb", "twist", "selffold", "softmodes",
+                   "continuum")
 
 
 def _registry(families=FAMILIES) -> dict:

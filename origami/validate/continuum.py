@@ -35,7 +35,8 @@ import numpy as np
 
 __all__ = [
     "convergence_table",
-    "cylinder_energy_ratio",
+    "bending_moduli",
+    "cases",
     "navier_deflection",
     "plate_navier",
     "plate_strip",
@@ -101,14 +102,27 @@ def _scene(fold: dict, young, poisson, thickness, joints) -> dict:
             "sim": {"timestep": 1e-4, "record": ["positions"]}}
 
 
-def static_equilibrium(built, load: np.ndarray, *, iterations: int = 8,
-                       rtol: float = 1e-10) -> np.ndarray:
+def static_equilibrium(built, load: np.ndarray, *, iterations: int = 30,
+                       rtol: float = 1e-5) -> np.ndarray:
     """``qpos`` where MuJoCo's passive force balances the generalised load ``(nv,)``.
 
-    Newton's method with a central finite-difference Jacobian of ``qfrc_passive``; stops
-    when the residual is below ``rtol`` x the load.
+    A chord (modified Newton) iteration: the central finite-difference Jacobian of
+    ``qfrc_passive`` at the start, factored, then reused while the residual at least
+    halves per step, refreshed when it does not (these small-strain cases are nearly
+    linear, so this costs one or two Jacobians); stops when the residual is below
+    ``rtol`` x the load.  The residual's floor is the finite-difference noise of MuJoCo's
+    forces: measured 8e-7 x the load on the plate strips (Newton steps do not lower it),
+    hence ``rtol = 1e-5``, which moves a deflection by about that fraction.
+
+    Raises
+    ------
+    SimulationError
+        When the residual does not fall below ``rtol`` within ``iterations``.
     """
     import mujoco
+    from scipy.linalg import lu_factor, lu_solve
+
+    from origami.errors import SimulationError
 
     m = built.model
     d = mujoco.MjData(m)
@@ -125,17 +139,28 @@ def static_equilibrium(built, load: np.ndarray, *, iterations: int = 8,
         mujoco.mj_fwdVelocity(m, d)
         return d.qfrc_passive.copy()
 
-    for _ in range(iterations):
-        r = passive(q) + f
-        if np.abs(r).max() <= rtol * max(np.abs(f).max(), 1e-300):
-            break
+    def factor(qq):
         jac = np.empty((m.nv, m.nv))
         for j in range(m.nv):
             e = np.zeros(m.nv)
             e[j] = h
-            jac[:, j] = (passive(q + e) - passive(q - e)) / (2 * h)
-        q = q - np.linalg.solve(jac, r)
-    return q
+            jac[:, j] = (passive(qq + e) - passive(qq - e)) / (2 * h)
+        return lu_factor(jac)
+
+    lu = factor(q)
+    limit = rtol * max(np.abs(f).max(), 1e-300)
+    last = np.inf
+    for _ in range(iterations):
+        r = passive(q) + f
+        res = float(np.abs(r).max())
+        if res <= limit:
+            return q
+        if res > 0.5 * last:  # the chord stalls: a Newton step (fresh Jacobian)
+            lu = factor(q)
+        last = res
+        q = q - lu_solve(lu, r)
+    raise SimulationError(f"static equilibrium: residual {res:.3g} above {limit:.3g} after "
+                          f"{iterations} iterations")
 
 
 def _positions(built, q: np.ndarray) -> np.ndarray:
@@ -200,13 +225,16 @@ def plate_strip(n: int, *, length: float = 0.1, width: float = 0.02, young: floa
 
     The strip is the pattern's one rectangular face refined by ``pattern.mesh`` (so every
     interior edge is a face edge and bends with ``D``); the lines ``x = 0`` and ``x = L``
-    are held in z.  Cylindrical bending under the load ``q = rho g t`` per area gives
-    ``w(x) = q x (L^3 - 2 L x^2 + x^3) / (24 D)``; the measured deflections are fitted by
-    ``a w(x)`` (least squares over all vertices) and the case reports ``a - 1``.
+    are held in z.  Under the load ``q = rho g t`` per area, linear plate theory with free
+    long edges gives the beam curve ``w(x) = q x (L^3 - 2 L x^2 + x^3) / (24 D (1 - nu^2))``:
+    the moment ``M`` per width bends the strip to ``w = -M (x^2 - nu y^2) / (2 D (1 -
+    nu^2))``, which meets the free-edge conditions (``M_yy = 0``) exactly, so the strip
+    curls anticlastically and its rigidity is ``D (1 - nu^2) = E t^3 / 12``, not ``D``
+    (``D`` holds where the anticlastic curl is prevented: a wide plate in the nonlinear
+    regime, or supported long edges, :func:`plate_navier`).  The measured deflections are
+    fitted by ``a w(x)`` (least squares over all vertices): ``error = a - 1``, and
+    ``plate_error`` the same against ``D`` (cylindrical bending).
     """
-    from origami.sim.build import build_model
-    from origami.sim.scene import load_scene
-
     h = width / n
     fold = _rectangle_fold(length, width, n)
     doc = _scene(fold, young, poisson, thickness, [])
@@ -221,56 +249,95 @@ def plate_strip(n: int, *, length: float = 0.1, width: float = 0.02, young: floa
               {"vertex": anchor, "type": "pinned"},
               {"vertex": other, "type": "slide", "axes": "x"}]
     doc["joints"] = joints
+    built, got = _self_weight_deflection(doc, gravity)
+    d_plate = young * thickness**3 / (12 * (1 - poisson**2))
+    qa = density * gravity * thickness
+    xx = built.start[:, 0]
+    shape = qa * xx * (length**3 - 2 * length * xx**2 + xx**3) / 24
+    # free long edges: the strip curls anticlastically, rigidity D (1 - nu^2) = E t^3 / 12
+    beam = shape / (d_plate * (1 - poisson**2))
+    plate = shape / d_plate
+    amp = float(got @ beam / (beam @ beam))
+    amp_plate = float(got @ plate / (plate @ plate))
+    mesh = built.mesh
+    mod = bending_moduli(mesh.pattern.vertices_coords, mesh.triangles,
+                         mesh.pattern.edges_vertices)
+    return {"case": "plate_strip", "n": n, "vertices": int(mesh.pattern.num_vertices),
+            "h": h, "max_deflection": float(got.max()), "theory_max": float(beam.max()),
+            "error": amp - 1.0, "plate_error": amp_plate - 1.0,
+            "mesh_cylinder_x": mod["cylinder_x"], "mesh_nu_saddle": mod["nu_saddle"],
+            "mesh_nu_twist": mod["nu_twist"]}
+
+
+def _self_weight_deflection(doc: dict, gravity: float):
+    """Build ``doc``, load every vertex with its weight, solve the static equilibrium:
+    ``(built, deflection (V,))``, downward positive."""
+    from origami.sim.build import build_model
+    from origami.sim.scene import load_scene
+
     built = build_model(load_scene(doc))
     load = np.zeros(built.model.nv)
     for v, dofs in enumerate(built.vertex_qpos):
         for adr, ax in dofs:
             load[adr] -= built.masses[v] * gravity * ax[2]
     q = static_equilibrium(built, load)
-    p = _positions(built, q)
-    got = -(p[:, 2] - built.start[:, 2])
-    d_plate = young * thickness**3 / (12 * (1 - poisson**2))
-    qa = density * gravity * thickness
-    xx = built.start[:, 0]
-    theory = qa * xx * (length**3 - 2 * length * xx**2 + xx**3) / (24 * d_plate)
-    amp = float(got @ theory / (theory @ theory))
-    return {"case": "plate_strip", "n": n, "vertices": int(built.mesh.pattern.num_vertices),
-            "max_deflection": float(got.max()), "theory_max": float(theory.max()),
-            "error": amp - 1.0}
+    return built, -(_positions(built, q)[:, 2] - built.start[:, 2])
 
 
-def cylinder_energy_ratio(nx: int, ny: int, axis: int = 0, *, length: float = 0.1,
-                          width: float = 0.02) -> float:
-    """Bending energy of the strip mesh wrapped on a cylinder, over ``D kappa^2 A / 2``.
+def bending_moduli(vertices, triangles, edges) -> dict:
+    """Energy of the package's face bending under uniform curvature fields, per unit ``D``.
 
-    The package's panel blocks at flat rest are MuJoCo's cotangent blocks (hinge stiffness
-    ``D |e|^2 / (A1 + A2)``, energy ``k (1 - cos theta)``), so this is their energy for a
-    uniform curvature along ``axis`` (0: about y, 1: about x), with ``D = kappa = 1``.
-    Boundary edges carry no bending, so the ratio is below 1 by the half cells along the
-    two boundary lines the curvature crosses: ``1 - 1/nx`` (``1 - 1/ny`` for axis 1).
+    The panel blocks of an elastic sheet are hinges of stiffness ``D |e|^2 / (A1 + A2)``
+    with energy ``k (1 - cos theta)`` (MuJoCo's flat cotangent block, force-free); this is
+    their total energy on the flat mesh lifted to ``z = eps x' K x / 2`` (``eps`` small: the
+    linear regime), divided by ``D eps^2 A / 2``, for four curvature tensors ``K``.  A
+    continuum plate of Poisson ratio ``nu`` gives ``cylinder_x = cylinder_y = 1``,
+    ``saddle`` (``K = diag(1, -1)``) ``= twist`` (``K = [[0, 1], [1, 0]]``) ``= 2 (1 - nu)``;
+    ``nu_saddle``, ``nu_twist`` are the Poisson ratios these imply (``1 - saddle / (2
+    cylinder_x)``).  Boundary edges carry no bending, so on a structured mesh
+    ``cylinder_x = 1 - 1/nx`` (half a cell short at each of the two lines the curvature
+    crosses).
 
-    >>> round(cylinder_energy_ratio(20, 4), 4)
-    0.95
+    Parameters
+    ----------
+    vertices : (V, 2) float
+    triangles : (T, 3) int
+    edges : (E, 2) int
+
+    Examples
+    --------
+    >>> f = strip_fold(0.1, 0.02, 20, 4)
+    >>> r = bending_moduli(f["vertices_coords"], f["faces_vertices"], f["edges_vertices"])
+    >>> round(r["cylinder_x"], 4), round(r["cylinder_y"], 4)
+    (0.95, 0.75)
     """
     from origami.pattern.geometry import edge_triangle_pairs, fold_angles
 
-    f = strip_fold(length, width, nx, ny)
-    x2 = np.array(f["vertices_coords"])
-    tri = np.array(f["faces_vertices"])
-    ev = np.array(f["edges_vertices"])
+    x2 = np.asarray(vertices, dtype=float)[:, :2]
+    tri = np.array(triangles, dtype=np.int64)
+    ev = np.asarray(edges, dtype=np.int64)
     e1, e2 = x2[tri[:, 1]] - x2[tri[:, 0]], x2[tri[:, 2]] - x2[tri[:, 0]]
     cross = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
     tri[cross < 0] = tri[cross < 0][:, [0, 2, 1]]
     area = 0.5 * np.abs(cross)
-    x = np.column_stack([x2, np.zeros(len(x2))])
-    s = x2[:, axis]
-    x[:, axis], x[:, 2] = np.sin(s), 1.0 - np.cos(s)  # radius 1: kappa = 1
     pairs = edge_triangle_pairs(tri, ev)
     inner = (pairs >= 0).all(axis=1)
-    theta = fold_angles(x, tri, ev[inner], pairs[inner])
     l2 = np.sum((x2[ev[inner, 1]] - x2[ev[inner, 0]]) ** 2, axis=1)
     k = l2 / (area[pairs[inner, 0]] + area[pairs[inner, 1]])
-    return float(np.sum(k * (1 - np.cos(theta))) / (0.5 * length * width))
+    xc = x2 - x2.mean(axis=0)
+    size = float(np.ptp(x2, axis=0).max())
+    eps = 1e-4 / size  # curvature x size = 1e-4 rad: linear
+
+    def energy(kap):
+        z = 0.5 * eps * np.einsum("ni,ij,nj->n", xc, np.asarray(kap, dtype=float), xc)
+        theta = fold_angles(np.column_stack([x2, z]), tri, ev[inner], pairs[inner])
+        return float(np.sum(k * (1 - np.cos(theta)))) / (0.5 * eps**2 * area.sum())
+
+    out = {"cylinder_x": energy([[1, 0], [0, 0]]), "cylinder_y": energy([[0, 0], [0, 1]]),
+           "saddle": energy([[1, 0], [0, -1]]), "twist": energy([[0, 1], [1, 0]])}
+    out["nu_saddle"] = 1 - out["saddle"] / (2 * out["cylinder_x"])
+    out["nu_twist"] = 1 - out["twist"] / (2 * out["cylinder_x"])
+    return {key: float(v) for key, v in out.items()}
 
 
 def navier_deflection(x: np.ndarray, y: np.ndarray, a: float, b: float, q: float,
@@ -301,9 +368,6 @@ def plate_navier(n: int, *, side: float = 0.1, young: float = 1e10, poisson: flo
     integrates to zero, so this case measures ``D`` alone (unlike :func:`plate_strip`,
     whose free edges also test that term).
     """
-    from origami.sim.build import build_model
-    from origami.sim.scene import load_scene
-
     fold = strip_fold(side, side, n, n)
     x = np.array(fold["vertices_coords"])
     edge = np.flatnonzero(np.isclose(x[:, 0], 0.0) | np.isclose(x[:, 0], side)
@@ -315,14 +379,7 @@ def plate_navier(n: int, *, side: float = 0.1, young: float = 1e10, poisson: flo
               {"vertex": other, "type": "slide", "axes": "x"}]
     doc = _scene(fold, young, poisson, thickness, joints)
     doc["material"]["density"] = density
-    built = build_model(load_scene(doc))
-    load = np.zeros(built.model.nv)
-    for v, dofs in enumerate(built.vertex_qpos):
-        for adr, ax in dofs:
-            load[adr] -= built.masses[v] * gravity * ax[2]
-    q = static_equilibrium(built, load)
-    p = _positions(built, q)
-    got = -(p[:, 2] - built.start[:, 2])
+    built, got = _self_weight_deflection(doc, gravity)
     d_plate = young * thickness**3 / (12 * (1 - poisson**2))
     theory = navier_deflection(built.start[:, 0], built.start[:, 1], side, side,
                                density * gravity * thickness, d_plate)
@@ -337,3 +394,63 @@ def convergence_table(ns=(2, 4, 8)) -> list[dict]:
     rows = [strip_stretch(n) for n in ns]
     rows += [plate_navier(2 * n) for n in ns]
     return rows
+
+
+# ----------------------------------------------------------------------------- the family
+#: Mesh parameters ``n`` of the registered cases (cells across the width) and their tolerance
+#: (relative error on the finest mesh, issue 11: 5 %).
+STRETCH_MESHES = (2, 4, 8)
+PLATE_MESHES = (2, 4, 8)
+CONTINUUM_RTOL = 0.05
+
+
+def _continuum_result(name, desc, rows, errors, st):
+    from origami.validate.result import CaseResult
+
+    res = CaseResult(case=name, kind="continuum", description=desc, settings=st.to_dict(),
+                     theory="linear plane-stress elasticity / Kirchhoff plate")
+    res.extra["convergence"] = rows
+    res.extra["errors"] = {k: [float(r[k]) for r in rows] for k in errors}
+    res.extra["rtol"] = CONTINUUM_RTOL
+    for k in errors:
+        res.checks[f"{k}_finest_within_rtol"] = abs(float(rows[-1][k])) <= CONTINUUM_RTOL
+    res.passed = all(res.checks.values())
+    return res
+
+
+def cases() -> list:
+    """The continuum cases of the elastic sheet (``kind = "continuum"``): each runs its
+    meshes from coarse to fine and keeps the table in ``extra["convergence"]``.
+
+    >>> [c.name for c in cases()]
+    ['continuum_strip_stretch', 'continuum_plate_strip']
+    """
+    import time
+
+    from origami.validate.result import Case
+
+    def stretch(st):
+        t0 = time.perf_counter()
+        rows = [strip_stretch(n) for n in STRETCH_MESHES]
+        res = _continuum_result("continuum_strip_stretch", d1, rows,
+                                ("young_error", "poisson_error"), st)
+        res.wall_time_s = time.perf_counter() - t0
+        return res
+
+    def plate(st):
+        t0 = time.perf_counter()
+        rows = [plate_strip(n) for n in PLATE_MESHES]
+        res = _continuum_result("continuum_plate_strip", d2, rows, ("error",), st)
+        res.extra["plate_errors"] = [float(r["plate_error"]) for r in rows]
+        res.wall_time_s = time.perf_counter() - t0
+        return res
+
+    d1 = ("elastic strip stretched uniaxially: E and nu measured against F = E t w strain "
+          f"and eps_y = -nu eps_x, meshes n = {STRETCH_MESHES}")
+    d2 = ("elastic plate strip (free long edges) simply supported under its weight: "
+          "deflection against linear plate theory, rigidity D (1 - nu^2) = E t^3/12, "
+          f"meshes n = {PLATE_MESHES}")
+    return [Case("continuum_strip_stretch", "continuum", d1, stretch, tier="fast",
+                 family="continuum"),
+            Case("continuum_plate_strip", "continuum", d2, plate, tier="standard",
+                 family="continuum")]

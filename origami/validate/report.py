@@ -21,7 +21,7 @@ from pathlib import Path
 
 from origami.atomic import atomic_write_text
 
-__all__ = ["extremes_markdown", "to_json", "to_markdown", "write_report"]
+__all__ = ["continuum_rows", "extremes_markdown", "to_json", "to_markdown", "write_report"]
 
 _COLUMNS = ("case", "kind", "max err (deg)", "rms err (deg)", "max strain", "flatness (deg)",
             "soft modes", "predicted", "wall (s)", "steps", "tol (deg)", "pass")
@@ -68,6 +68,8 @@ def to_markdown(results, *, details: bool = True, extremes=None) -> str:
                 notes.append(f"- {r.case}: failed checks: {', '.join(failed)}")
             if r.kind == "not_rigid" and r.theory:
                 notes.append(f"- {r.case}: theory: {r.theory}")
+            if r.kind == "continuum" and r.extra.get("convergence"):
+                notes.append(f"- {r.case}: " + continuum_rows(r))
             if r.kind == "self_folding" and r.extra:
                 e = r.extra
                 quad = _f(e.get('error_vs_quadratic_minimum_deg'), '.3f')
@@ -87,6 +89,23 @@ def to_markdown(results, *, details: bool = True, extremes=None) -> str:
     if extremes:
         out += "\n\n## Stiff and extreme cases\n\n" + extremes_markdown(extremes).rstrip()
     return out + "\n"
+
+
+def continuum_rows(r) -> str:
+    """One line per mesh of a continuum case: ``n``, vertices and each relative error (%).
+
+    >>> from origami.validate.result import CaseResult
+    >>> r = CaseResult(case="c", kind="continuum", extra={"errors": {"error": [0.1, 0.02]},
+    ...     "convergence": [{"n": 2, "vertices": 10}, {"n": 4, "vertices": 30}]})
+    >>> continuum_rows(r)
+    'n=2 (10 vertices): error +10.00 %; n=4 (30 vertices): error +2.00 %'
+    """
+    errs = r.extra.get("errors", {})
+    out = []
+    for i, row in enumerate(r.extra["convergence"]):
+        cells = ", ".join(f"{k} {100 * v[i]:+.2f} %" for k, v in errs.items())
+        out.append(f"n={row['n']} ({row['vertices']} vertices): {cells}")
+    return "; ".join(out)
 
 
 def extremes_markdown(extremes) -> str:
