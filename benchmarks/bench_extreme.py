@@ -15,11 +15,21 @@ was silently raised to ``2 dt`` and the two euler variants agreed to every digit
 Writes ``benchmarks/out/bench_extreme.json`` and ``.md`` (the markdown is the report's
 "stiff and extreme" section, :func:`origami.validate.report.extremes_markdown`).
 
+``--elastic`` (alone: only this section) measures the elastic sheet
+(``material.in_plane = "elastic"``) as Young's modulus grows: per integrator the largest
+stable step on a geometric grid of 1e-5 .. 0.02 s (a 10 x 4-cell strip, 10 cm x 4 cm x
+0.3 mm, pinned along one short side, sagging under gravity for 0.05 s; stable = the
+runner's instability check passed and every position finite), the step the package
+derives for the scene, and for a scene whose derived step would need more than
+``MAX_STEPS`` steps, the refusal message (which must name a remedy).  Written to
+``benchmarks/out/bench_elastic_dt.json``.
+
 Usage::
 
     python benchmarks/bench_extreme.py            # all cases, 3 steps per decade sweep
     python benchmarks/bench_extreme.py --quick    # a few cases, 4 timesteps (~1 min)
     python benchmarks/bench_extreme.py --json out.json
+    python benchmarks/bench_extreme.py --elastic [--quick]   # only the elastic-dt table
 """
 
 from __future__ import annotations
@@ -85,12 +95,90 @@ def sweep_table(case, timesteps, drive_time) -> tuple[str, list]:
     return "\n".join(table) + "\n\n" + "\n".join(summary), rows_out
 
 
+def _elastic_doc(young, integrator, dt, duration):
+    import numpy as np
+
+    from origami.validate.continuum import strip_fold
+
+    fold = strip_fold(0.1, 0.04, 10, 4)
+    x = np.array(fold["vertices_coords"])
+    left = [int(v) for v in np.flatnonzero(np.isclose(x[:, 0], 0.0))]
+    sim = {"duration": duration, "record": ["positions"], "integrator": integrator}
+    if dt is not None:
+        sim["timestep"] = dt
+    return {"version": 1, "pattern": {"fold": fold},
+            "material": {"young": young, "thickness": 3e-4, "density": 800,
+                         "face_rigidity": 1.0, "in_plane": "elastic"},
+            "joints": [{"vertices": left, "type": "pinned"}], "sim": sim}
+
+
+def elastic_dt_table(youngs, integrators=("discrete", "euler"), duration=0.05) -> tuple:
+    """Largest stable step of the elastic strip per E and integrator (module docs)."""
+    import numpy as np
+
+    from origami.errors import OrigamiError, SceneError
+    from origami.sim.build import derive_options
+    from origami.sim.run import Simulation
+    from origami.sim.scene import load_scene
+
+    grid = [float(f"{10 ** (e / 3):.1g}") for e in range(-15, -4)]  # 1e-5 .. 0.02 s
+    rows = []
+    for integ in integrators:
+        for young in youngs:
+            best, first_bad = None, None
+            for dt in grid:
+                t0 = time.process_time()
+                try:
+                    sim = Simulation(load_scene(_elastic_doc(young, integ, dt, duration)))
+                    sim.step(max(1, int(round(duration / dt))))
+                    ok = bool(np.isfinite(sim.data.qpos).all())
+                except OrigamiError:
+                    ok = False
+                if ok:
+                    best = dt
+                elif best is not None:
+                    first_bad = dt
+                    break
+                if time.process_time() - t0 > 60:
+                    break
+            try:
+                derived = float(derive_options(load_scene(
+                    _elastic_doc(young, integ, None, duration))).timestep)
+            except SceneError as exc:
+                derived = str(exc)
+            rows.append({"integrator": integ, "young": young, "largest_stable_dt": best,
+                         "first_unstable_dt": first_bad, "derived_dt": derived})
+            print(f"  {integ:8s} E {young:8.0e} Pa: largest stable dt {best} s, first "
+                  f"unstable {first_bad}, derived {derived}", flush=True)
+    # a scene whose derived step needs hours of steps: the largest E, euler, one hour
+    doc = _elastic_doc(max(youngs), "euler", None, 3600.0)
+    try:
+        derive_options(load_scene(doc))
+        refusal = None
+    except SceneError as exc:
+        refusal = str(exc)
+    print(f"  refusal (euler, largest E, derived step, sim.duration 1 h): {refusal}")
+    return rows, refusal
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--quick", action="store_true", help="a few cases and 4 timesteps")
     p.add_argument("--json", metavar="FILE", help="write all rows as JSON")
+    p.add_argument("--elastic", action="store_true",
+                   help="only the elastic sheet's stable step as E grows")
     args = p.parse_args(argv)
     t0 = time.perf_counter()
+    if args.elastic:
+        import os
+
+        youngs = (1e6, 1e9, 1e12) if args.quick else (1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12)
+        rows, refusal = elastic_dt_table(youngs)
+        doc = {"quick": bool(args.quick), "load": os.getloadavg(), "rows": rows,
+               "refusal_hours": refusal, "cpu_s": time.process_time()}
+        OUT.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(OUT / "bench_elastic_dt.json", json.dumps(doc, indent=2) + "\n")
+        return 0
     names = QUICK_CASES if args.quick else tuple(EXTREMES)
     text, ext_rows = extremes_table(names)
     print("## Extreme cases\n")

@@ -11,27 +11,8 @@ scene), :mod:`~origami.validate.harness` (the spring drive), one module per case
 :mod:`~origami.validate.report`.
 """
 
-from origami.validate.cases import (
-    CASES,
-    CaseResult,
-    Settings,
-    fast_cases,
-    run_case,
-    run_cases,
-    slow_cases,
-    standard_cases,
-)
+from origami.validate import cases as _cases
+from origami.validate.cases import *  # noqa: F403 (the registry's public names)
 from origami.validate.report import to_json, to_markdown
 
-__all__ = [
-    "CASES",
-    "CaseResult",
-    "Settings",
-    "fast_cases",
-    "run_case",
-    "run_cases",
-    "slow_cases",
-    "standard_cases",
-    "to_json",
-    "to_markdown",
-]
+__all__ = [*_cases.__all__, "to_json", "to_markdown"]

@@ -244,11 +244,7 @@ def plate_strip(n: int, *, length: float = 0.1, width: float = 0.02, young: floa
     ends = np.flatnonzero(np.isclose(x[:, 0], 0.0) | np.isclose(x[:, 0], length))
     anchor = int(ends[0])
     other = int(ends[np.argmax(np.abs(x[ends, 0] - x[anchor, 0]))])
-    joints = [{"vertices": [int(v) for v in ends if v not in (anchor, other)], "type": "slide",
-               "axes": "xy"},
-              {"vertex": anchor, "type": "pinned"},
-              {"vertex": other, "type": "slide", "axes": "x"}]
-    doc["joints"] = joints
+    doc["joints"] = _simple_supports(ends, anchor, other)
     built, got = _self_weight_deflection(doc, gravity)
     d_plate = young * thickness**3 / (12 * (1 - poisson**2))
     qa = density * gravity * thickness
@@ -267,6 +263,15 @@ def plate_strip(n: int, *, length: float = 0.1, width: float = 0.02, young: floa
             "error": amp - 1.0, "plate_error": amp_plate - 1.0,
             "mesh_cylinder_x": mod["cylinder_x"], "mesh_nu_saddle": mod["nu_saddle"],
             "mesh_nu_twist": mod["nu_twist"]}
+
+
+def _simple_supports(supported, anchor: int, other: int) -> list:
+    """Joints holding the vertices ``supported`` in z (free in x, y), with ``anchor`` pinned
+    and ``other`` sliding in x only (the in-plane rigid motions removed)."""
+    return [{"vertices": [int(v) for v in supported if v not in (anchor, other)],
+             "type": "slide", "axes": "xy"},
+            {"vertex": int(anchor), "type": "pinned"},
+            {"vertex": int(other), "type": "slide", "axes": "x"}]
 
 
 def _self_weight_deflection(doc: dict, gravity: float):
@@ -373,11 +378,7 @@ def plate_navier(n: int, *, side: float = 0.1, young: float = 1e10, poisson: flo
     edge = np.flatnonzero(np.isclose(x[:, 0], 0.0) | np.isclose(x[:, 0], side)
                           | np.isclose(x[:, 1], 0.0) | np.isclose(x[:, 1], side))
     anchor, other = 0, n  # (0, 0) and (side, 0)
-    joints = [{"vertices": [int(v) for v in edge if v not in (anchor, other)], "type": "slide",
-               "axes": "xy"},
-              {"vertex": anchor, "type": "pinned"},
-              {"vertex": other, "type": "slide", "axes": "x"}]
-    doc = _scene(fold, young, poisson, thickness, joints)
+    doc = _scene(fold, young, poisson, thickness, _simple_supports(edge, anchor, other))
     doc["material"]["density"] = density
     built, got = _self_weight_deflection(doc, gravity)
     d_plate = young * thickness**3 / (12 * (1 - poisson**2))

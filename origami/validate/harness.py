@@ -68,7 +68,7 @@ from origami.validate.result import CaseResult
 from origami.validate.settings import Settings, apply_scene_overrides
 
 __all__ = ["Motion", "modes_for", "run_motion", "scene_doc", "sheet_scale",
-           "smooth", "tune_model"]
+           "smooth", "start_sim", "step_in_chunks", "tune_model"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -247,6 +247,37 @@ def modes_for(doc: dict, cp_positions, *, extra: dict) -> tuple:
     return res.count, int(rep["planar_faces_isometries"]), res
 
 
+def start_sim(doc: dict, st: Settings) -> tuple:
+    """Build the scene ``doc``, apply ``st``'s model settings (:func:`tune_model`):
+    ``(built, Simulation, edge_lookup)``."""
+    built = build_model(load_scene(doc))
+    tune_model(built.model, st)
+    return built, Simulation(built), edge_lookup(built)
+
+
+def step_in_chunks(sim: Simulation, nsteps: int, every: int, before_step: Callable,
+                   record: Callable) -> tuple:
+    """Step ``sim`` ``nsteps`` times, calling ``before_step()`` before each step; check
+    stability and ``record()`` every ``every`` steps and at the end.
+
+    Returns ``(steps done, None)``, or ``(steps done, message)`` when the run went unstable
+    (the :class:`~origami.errors.SimulationError`'s message).
+    """
+    done = 0
+    try:
+        while done < nsteps:
+            n = min(every, nsteps - done)
+            for _ in range(n):
+                before_step()
+                sim.step(1, check=False)
+            done += n
+            sim.check()
+            record()
+    except SimulationError as exc:
+        return done, str(exc)
+    return done, None
+
+
 def _recorder(sim, idx_d, idx_c):
     rec = {"t": [], "d": [], "c": [], "strain": [], "flat": []}
 
@@ -284,16 +315,13 @@ def run_motion(mo: Motion, st: Settings, *, tolerance: float | None, kind: str =
     result = CaseResult(case=mo.name, kind=kind, description=description,
                         tolerance_deg=tolerance, settings=st.to_dict(), theory=theory)
     doc = doc_for(k)
-    built = build_model(load_scene(doc))
-    tune_model(built.model, st)
-    lookup = edge_lookup(built)
+    built, sim, lookup = start_sim(doc, st)
     try:
         idx_d = [lookup[int(e)] for e in mo.driven]
         idx_c = [lookup[int(e)] for e in mo.compared]
     except KeyError as exc:
         raise SimulationError(f"edge {exc.args[0]} is not a fold of the built sheet") from None
     drive = fold_drive(built, mo.driven)  # force-free blocks at every rest angle
-    sim = Simulation(built)
     m = sim.model
 
     def set_drive(s: float) -> None:
@@ -305,19 +333,9 @@ def run_motion(mo: Motion, st: Settings, *, tolerance: float | None, kind: str =
     every = max(1, nsteps // max(int(st.samples), 1))
     rec, record = _recorder(sim, idx_d, idx_c)
     record()
-    done = 0
     t_step, c_step = time.perf_counter(), time.process_time()
-    try:
-        while done < nsteps:
-            n = min(every, nsteps - done)
-            for _ in range(n):
-                set_drive(sim.time / drive_time)
-                sim.step(1, check=False)
-            done += n
-            sim.check()
-            record()
-    except SimulationError as exc:
-        result.error = str(exc)
+    done, result.error = step_in_chunks(sim, nsteps, every,
+                                        lambda: set_drive(sim.time / drive_time), record)
     result.extra["step_time_s"] = time.perf_counter() - t_step
     result.extra["step_cpu_s"] = time.process_time() - c_step
     result.steps = done

@@ -37,9 +37,6 @@ import numpy as np
 
 from origami.errors import SimulationError
 from origami.pattern import library
-from origami.sim.build import build_model
-from origami.sim.run import Simulation
-from origami.sim.scene import load_scene
 from origami.validate.compare import (
     angle_errors,
     classify_branch,
@@ -50,10 +47,10 @@ from origami.validate.harness import (
     Motion,
     calibrate,
     drive_stiffness,
-    edge_lookup,
     scene_doc,
     sheet_scale,
-    tune_model,
+    start_sim,
+    step_in_chunks,
 )
 from origami.validate.result import Case, CaseResult
 from origami.validate.settings import Settings
@@ -67,6 +64,11 @@ SELF_FOLD_SECTORS = (60.0, 100.0, 120.0, 80.0)
 #: not on it, so the quadratic and the cosine energies have different minima
 SELF_FOLD_REST = (100.0, -75.0, 80.0, 70.0)
 
+
+
+def _new_result(name: str, desc: str, st: Settings) -> CaseResult:
+    return CaseResult(case=name, kind="self_folding", description=desc, tolerance_deg=0.5,
+                      settings=st.to_dict(), theory="rigidly foldable")
 
 def _self_folding_case(name="self_folding", rest_deg=SELF_FOLD_REST, note=""):
     desc = ("degree-4 vertex (60,100,120,80) with fold springs released near flat: branch "
@@ -119,13 +121,9 @@ def run_self_folding(st: Settings, desc: str, *, rest_deg=SELF_FOLD_REST,
     lift = 1e-3 * float(st.size)
     doc["shape"] = {"vertices": {str(v): [float(c) * sc for c in cp.vertices_coords[v, :2]]
                                  + [lift] for v in (3, 4)}}
-    result = CaseResult(case=name, kind="self_folding", description=desc,
-                        tolerance_deg=0.5, settings=st.to_dict(), theory="rigidly foldable")
-    built = build_model(load_scene(doc))
-    tune_model(built.model, st)
-    sim = Simulation(built)
+    result = _new_result(name, desc, st)
+    built, sim, lookup = start_sim(doc, st)
     m, d = sim.model, sim.data
-    lookup = edge_lookup(built)
     idx = [lookup[e] for e in range(4)]
     # mass-proportional damping, critical for the spring frequency
     dof_mass = np.zeros(m.nv)
@@ -146,18 +144,11 @@ def run_self_folding(st: Settings, desc: str, *, rest_deg=SELF_FOLD_REST,
         rec_f.append(float(np.degrees(sim.face_flatness().max(initial=0.0))))
 
     record()
-    done = 0
-    try:
-        while done < nsteps:
-            n = min(every, nsteps - done)
-            for _ in range(n):
-                d.qfrc_applied[:] = -c * dof_mass * d.qvel
-                sim.step(1, check=False)
-            done += n
-            sim.check()
-            record()
-    except SimulationError as exc:
-        result.error = str(exc)
+
+    def damp():
+        d.qfrc_applied[:] = -c * dof_mass * d.qvel
+
+    done, result.error = step_in_chunks(sim, nsteps, every, damp, record)
     result.steps = done
     ang = np.array(rec_a)
     final = ang[-1]
@@ -317,13 +308,9 @@ def run_miura_self_folding(st: Settings, desc: str, *, m: int = 3, n: int = 3,
     lift = 1e-4 * float(st.size) * rng.uniform(-1.0, 1.0, cp.num_vertices)
     doc["shape"] = {"vertices": {str(v): [float(c) * sc for c in x[v, :2]] + [float(lift[v])]
                                  for v in range(cp.num_vertices) if v not in face}}
-    result = CaseResult(case=name, kind="self_folding", description=desc,
-                        tolerance_deg=0.5, settings=st.to_dict(), theory="rigidly foldable")
-    built = build_model(load_scene(doc))
-    tune_model(built.model, st)
-    sim = Simulation(built)
+    result = _new_result(name, desc, st)
+    built, sim, lookup = start_sim(doc, st)
     mj, d = sim.model, sim.data
-    lookup = edge_lookup(built)
     idx = [lookup[int(e)] for e in fold]
     dof_mass = np.zeros(mj.nv)
     for v, dofs in enumerate(built.vertex_qpos):
