@@ -6,8 +6,8 @@ One face is pinned (its vertices sit on the world body, removing the rigid-body 
 every fold is a free hinge except the *driven* folds, which are torsional springs whose
 rest angle is ramped slowly (a smooth ``(1 - cos)`` ramp over ``drive_time``) through the
 motion by rewriting their bending coefficients before every step
-(:func:`origami.sim.build.fold_bending_block`, computed directly for each driven fold: a
-block is ``cos(theta0) B_c + sin(theta0) B_s``).  A spring drive is internal to the sheet,
+(:func:`origami.sim.build.fold_drive`: the block force-free at the current rest angle,
+:func:`origami.sim.bending.force_free_blocks`).  A spring drive is internal to the sheet,
 needs no external actuator and is exact for any fold direction.  The sheet starts at rest in
 the theory's state at the first driving angle (a little off the flat state, so that the
 branch is chosen), gravity is off, contact is off.
