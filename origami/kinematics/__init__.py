@@ -9,74 +9,61 @@ Pure numpy/scipy/sympy: importing this package never imports mujoco.
 (8, 8, True)
 """
 
-from origami.kinematics.branches import (
-    BranchResult,
-    pattern_second_order_branches,
-    second_order_branches,
-    second_order_constraints,
-)
-from origami.kinematics.counting import dof_report, pattern_isometry_count
-from origami.kinematics.energy import (
-    branch_energy_minimum,
-    continuum_fold_parameters,
-    fold_energy,
-    fold_energy_gradient,
-    fold_energy_hessian,
-    position_energy,
-    select_branch,
-)
-from origami.kinematics.folding import FoldPath, rigid_fold_path, rigid_state
-from origami.kinematics.miura import miura_cell_dimensions, miura_fold_angles, miura_positions
-from origami.kinematics.positions import fold_angles_from_positions, positions_from_fold_angles
-from origami.kinematics.rigidity import (
-    IsometryCount,
-    RankWarning,
-    isometry_basis,
-    isometry_count,
-    nontrivial_flexes,
-    rigid_motions,
-    rigidity_matrix,
-)
-from origami.kinematics.vertex import (
-    closure_product,
-    closure_residual,
-    degree4_branches,
-    degree4_fold_angles,
-    vertex_configuration_space,
-)
+import importlib
+import importlib.util
 
-__all__ = [
-    "BranchResult",
-    "FoldPath",
-    "IsometryCount",
-    "RankWarning",
-    "branch_energy_minimum",
-    "closure_product",
-    "closure_residual",
-    "continuum_fold_parameters",
-    "degree4_branches",
-    "degree4_fold_angles",
-    "dof_report",
-    "fold_angles_from_positions",
-    "fold_energy",
-    "fold_energy_gradient",
-    "fold_energy_hessian",
-    "isometry_basis",
-    "isometry_count",
-    "miura_cell_dimensions",
-    "miura_fold_angles",
-    "miura_positions",
-    "nontrivial_flexes",
-    "pattern_isometry_count",
-    "pattern_second_order_branches",
-    "position_energy",
-    "positions_from_fold_angles",
-    "rigid_fold_path",
-    "rigid_motions",
-    "rigid_state",
-    "rigidity_matrix",
-    "second_order_branches",
-    "second_order_constraints",
-    "select_branch",
-    "vertex_configuration_space",
-]
+#: Where each public name lives.  The submodules are imported on first use (PEP 562):
+#: ``origami dof`` needs the counting modules only, and importing all of them (energy
+#: pulls in ``scipy.optimize``) cost about 1 s of CPU per call.
+_LOCATIONS = {
+    "BranchResult": "origami.kinematics.branches",
+    "FoldPath": "origami.kinematics.folding",
+    "IsometryCount": "origami.kinematics.rigidity",
+    "RankWarning": "origami.kinematics.rigidity",
+    "branch_energy_minimum": "origami.kinematics.energy",
+    "closure_product": "origami.kinematics.vertex",
+    "closure_residual": "origami.kinematics.vertex",
+    "continuum_fold_parameters": "origami.kinematics.energy",
+    "degree4_branches": "origami.kinematics.vertex",
+    "degree4_fold_angles": "origami.kinematics.vertex",
+    "dof_report": "origami.kinematics.counting",
+    "fold_angles_from_positions": "origami.kinematics.positions",
+    "fold_energy": "origami.kinematics.energy",
+    "fold_energy_gradient": "origami.kinematics.energy",
+    "fold_energy_hessian": "origami.kinematics.energy",
+    "isometry_basis": "origami.kinematics.rigidity",
+    "isometry_count": "origami.kinematics.rigidity",
+    "miura_cell_dimensions": "origami.kinematics.miura",
+    "miura_fold_angles": "origami.kinematics.miura",
+    "miura_positions": "origami.kinematics.miura",
+    "nontrivial_flexes": "origami.kinematics.rigidity",
+    "pattern_isometry_count": "origami.kinematics.counting",
+    "pattern_second_order_branches": "origami.kinematics.branches",
+    "position_energy": "origami.kinematics.energy",
+    "positions_from_fold_angles": "origami.kinematics.positions",
+    "rigid_fold_path": "origami.kinematics.folding",
+    "rigid_motions": "origami.kinematics.rigidity",
+    "rigid_state": "origami.kinematics.folding",
+    "rigidity_matrix": "origami.kinematics.rigidity",
+    "second_order_branches": "origami.kinematics.branches",
+    "second_order_constraints": "origami.kinematics.branches",
+    "select_branch": "origami.kinematics.energy",
+    "vertex_configuration_space": "origami.kinematics.vertex",
+}
+
+__all__ = sorted(_LOCATIONS)
+
+
+def __getattr__(name: str):
+    module = _LOCATIONS.get(name)
+    if module is None:  # a submodule (``origami.kinematics.rank``) not imported yet
+        if importlib.util.find_spec(f"{__name__}.{name}") is None:
+            raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+        return importlib.import_module(f"{__name__}.{name}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value  # later look-ups skip this function
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -51,6 +51,8 @@ cycles) and flags patterns that violate them instead of applying a wrong formula
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 from origami.errors import KinematicsError, PatternError
@@ -125,25 +127,27 @@ def triangulate_faces(vertices, faces) -> tuple[np.ndarray, np.ndarray, list[lis
     >>> t.tolist(), parent.tolist(), polys
     ([[0, 1, 2], [0, 2, 3]], [0, 0], [[0, 1, 2, 3]])
     """
-    from origami.pattern.mesh import triangulate
-    from origami.pattern.model import CreasePattern
+    from origami.pattern.mesh import face_triangles
 
     x = np.asarray(vertices, dtype=float)
-    faces = [[int(v) for v in f] for f in faces]
-    for k, f in enumerate(faces):
-        if len(f) < 3:
-            raise KinematicsError(f"face {k}: has {len(f)} vertices, expected at least 3")
-    sides = [(f[i], f[(i + 1) % len(f)]) for f in faces for i in range(len(f))]
-    edges = np.unique(np.sort(np.array(sides, dtype=np.int64).reshape(-1, 2), axis=1), axis=0)
-    sheet = CreasePattern(x, edges, np.full(len(edges), "U"), faces_vertices=faces,
-                          validate=False)
+    lengths = np.fromiter(map(len, faces), dtype=np.int64, count=len(faces))
+    short = np.flatnonzero(lengths < 3)
+    if len(short):
+        k = int(short[0])
+        raise KinematicsError(f"face {k}: has {lengths[k]} vertices, expected at least 3")
+    # the triangles only: no crease pattern is built (two were, 0.7 s at 10^4 faces)
     try:
-        tri = triangulate(sheet)
+        tris, parent = face_triangles(x, faces)
     except PatternError as exc:
         raise KinematicsError(f"cannot triangulate the faces: {exc}") from None
-    tris = np.array(tri.faces_vertices, dtype=np.int64).reshape(-1, 3)
-    parent = np.asarray(tri.metadata["origami:faces_parent"], dtype=np.int64)
-    polygons = [f for f in faces if len(f) > 3]
+    big = np.flatnonzero(lengths > 3)
+    if len(big) and np.all(lengths[big] == lengths[big[0]]):
+        # one polygon size (a quad mesh): one C-level conversion instead of a loop
+        flat = np.fromiter(itertools.chain.from_iterable(faces[k] for k in big.tolist()),
+                           dtype=np.int64, count=int(lengths[big].sum()))
+        polygons = flat.reshape(len(big), -1).tolist()
+    else:
+        polygons = [[int(v) for v in faces[k]] for k in big.tolist()]
     return tris, parent, polygons
 
 
@@ -339,7 +343,7 @@ def sheet_bars(cp) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[list[int]]]
         tris = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
         polygons: list[list[int]] = []
     else:
-        tris, _parent, polygons = triangulate_faces(x, [list(f) for f in faces])
+        tris, _parent, polygons = triangulate_faces(x, faces)
     nv = max(len(x), 1)
     ev = np.sort(np.asarray(cp.edges_vertices, dtype=np.int64).reshape(-1, 2), axis=1)
     cut = np.asarray(cp.edges_assignment) == "C"

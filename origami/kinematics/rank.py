@@ -65,7 +65,6 @@ from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 from origami.errors import KinematicsError
 
@@ -363,6 +362,8 @@ def _positive_definite_gram(b: sp.spmatrix, tau: float, backend: str) -> tuple[b
     perm = np.random.default_rng(0).permutation(k)
     gram = sp.csc_matrix(gram[perm][:, perm])
     try:
+        import scipy.sparse.linalg as spla  # SuperLU backend only (0.4 s import)
+
         lu = spla.splu(
             gram,
             permc_spec="MMD_AT_PLUS_A",
@@ -491,6 +492,8 @@ def _gram_factor(a: sp.spmatrix, sigma: float, backend: str):
 
         return factor, certify
     gram = sp.csc_matrix(a.T @ a) + sigma * sp.identity(n, format="csc")
+    import scipy.sparse.linalg as spla  # SuperLU backend only
+
     lu = spla.splu(gram, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
                    options={"SymmetricMode": True})
 

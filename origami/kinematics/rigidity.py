@@ -378,13 +378,15 @@ def planarity_matrix(vertices, groups) -> sp.csr_matrix:
     """
     x, _ = check_arrays(vertices, np.zeros((0, 2), dtype=np.int64))
     nv = len(x)
-    groups = [np.asarray(g, dtype=np.int64).reshape(-1) for g in groups]
-    sizes = np.array([len(g) for g in groups], dtype=np.int64)
+    if not isinstance(groups, list | tuple):
+        groups = list(groups)
+    sizes = np.fromiter(map(len, groups), dtype=np.int64, count=len(groups))
     row_blocks, col_blocks, val_blocks, order_blocks = [], [], [], []
     # vectorised over all groups of one size (a Miura-ori is one batch of quads)
     for k in np.unique(sizes[sizes >= 4]):
         ids = np.flatnonzero(sizes == k)
-        g = np.stack([groups[i] for i in ids])  # (G, k)
+        # one conversion of the whole batch (not one array per group)
+        g = np.array([groups[i] for i in ids.tolist()], dtype=np.int64).reshape(len(ids), k)
         bad = (g < 0) | (g >= nv)
         if bad.any():
             gi = int(ids[np.flatnonzero(bad.any(axis=1))[0]])
@@ -541,7 +543,7 @@ def isometry_count(
     if nv == 0:
         return IsometryCount(0, 0, 0.0, np.inf, False, "empty", {}, 0, 0, True, 0, 0.0)
     r = rigidity_matrix(x, e, normalize=True)
-    groups = [list(g) for g in (planar_groups or []) if len(g) >= 4]
+    groups = [g for g in (planar_groups or []) if len(g) >= 4]
     pm = planarity_matrix(x, groups) if groups else sp.csr_matrix((0, 3 * nv))
     full = sp.vstack([r, pm], format="csr")
     nrows = full.shape[0]

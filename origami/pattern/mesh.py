@@ -37,7 +37,7 @@ from origami.pattern.faces import isin_ints, unique_ints
 from origami.pattern.model import CreasePattern
 from origami.tolerances import DEGENERACY_RTOL, GEOMETRY_RTOL
 
-__all__ = ["face_normals", "triangle_quality", "triangulate"]
+__all__ = ["face_normals", "face_triangles", "triangle_quality", "triangulate"]
 
 
 def _flatten(faces) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -348,7 +348,7 @@ def _mesh_face(p2: np.ndarray, h: float, max_area, min_angle, max_points: int, c
                 t = cand
     r = None
     if t is None:
-        base = _cdt_polygon(p2, cp, k, tol)
+        base = _cdt_polygon(p2, cp.source, k, tol)
         r = _Refiner(p2, base, sides)
         for q in interior:
             r.insert(q)
@@ -483,75 +483,141 @@ def triangulate(
         meta = dict(cp.metadata)
         meta["origami:faces_parent"] = []
         return dataclasses.replace(cp, faces_vertices=[], metadata=meta, validate=False)
-    flat, lengths, starts = _flatten(faces)
+    if refine:
+        normals = _checked_normals(x, faces, scale, cp.source)
+        return _triangulate_refined(cp, normals, max_area, min_angle, split_edges, tol,
+                                    max_points)
+    tris, parent = _face_triangles(x, faces, scale, tol, cp.source)
+    return _assemble(cp, x, cp.edges_vertices, cp.edges_assignment, cp.edges_foldAngle, tris,
+                     parent, _face_edge_keys(faces, len(x)), None)
+
+
+def face_triangles(vertices, faces, *, atol: float | None = None,
+                   source: str | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The triangles :func:`triangulate` makes of polygon faces, as arrays (no pattern).
+
+    The same triangles in the same order as ``triangulate`` (without refinement) puts in
+    ``faces_vertices``, for callers that only need them (counting): no crease pattern is
+    built.
+
+    Parameters
+    ----------
+    vertices : (V, 3) or (V, 2) float
+    faces : sequence of vertex cycles (CCW), each with at least 3 vertices
+    atol : float, optional
+        Length tolerance (planarity); default ``GEOMETRY_RTOL`` times the diameter of the
+        vertex bounding box.
+    source : str, optional
+        Named in error messages.
+
+    Returns
+    -------
+    triangles : (T, 3) int
+        Counter-clockwise, grouped by face in face order.
+    parent : (T,) int
+        The face of every triangle.
+
+    Raises
+    ------
+    PatternError
+        A degenerate, non-planar or non-simple face (naming it).
+
+    Examples
+    --------
+    >>> t, parent = face_triangles([[0, 0], [1, 0], [1, 1], [0, 1]], [[0, 1, 2, 3]])
+    >>> t.tolist(), parent.tolist()
+    ([[0, 1, 2], [0, 2, 3]], [0, 0])
+    """
+    x = np.asarray(vertices, dtype=float)
+    if x.ndim == 2 and x.shape[1] == 2:
+        x = np.column_stack([x, np.zeros(len(x))])
+    scale = float(np.linalg.norm(np.ptp(x, axis=0))) if len(x) else 0.0
+    tol = GEOMETRY_RTOL * scale if atol is None else float(atol)
+    if not len(faces):
+        return np.zeros((0, 3), dtype=np.int64), np.zeros(0, dtype=np.int64)
+    return _face_triangles(x, faces, scale, tol, source)
+
+
+def _checked_normals(x, faces, scale, source):
+    """Newell normals, refusing a face of (nearly) zero area."""
     normals = face_normals(x, faces)
     nn = np.linalg.norm(normals, axis=1)
     degenerate = nn <= 2e-13 * scale * scale  # round-off level of the Newell sums
     if degenerate.any():
         k = int(np.flatnonzero(degenerate)[0])
         raise PatternError(f"has (nearly) zero area {nn[k] / 2:.3g}: cannot triangulate",
-                           source=cp.source, element=f"face {k}")
-    if refine:
-        return _triangulate_refined(cp, normals, max_area, min_angle, split_edges, tol,
-                                    max_points)
-    out_tris: list[np.ndarray] = []
-    out_parent: list[np.ndarray] = []
+                           source=source, element=f"face {k}")
+    return normals
 
-    # triangles: unchanged
+
+def _quad_triangles(x, q, n, scale, source, quad_idx):
+    """Both triangles of every quad (Q, 4): the inside diagonal with the Delaunay criterion.
+
+    ``n`` (Q, 3) are the unit normals.  Returns ``(t1, t2)``, each (Q, 3).
+    """
+    pa, pb, pc, pd = (x[q[:, i]] for i in range(4))
+    area_tol = 1e-13 * scale * scale
+    # one set of corner vectors for all orientations and angles (was: recomputed per call)
+    ab, bc, cd, da = pb - pa, pc - pb, pd - pc, pa - pd
+    ac, bd = pc - pa, pd - pb
+
+    def orient(u, v):  # (u x v) . n
+        return np.einsum("ij,ij->i", np.cross(u, v), n)
+
+    ok_ac = (orient(ab, ac) > area_tol) & (orient(ac, -da) > area_tol)
+    ok_bd = (orient(bc, bd) > area_tol) & (orient(bd, -ab) > area_tol)
+    if not (ok_ac | ok_bd).all():
+        k = int(quad_idx[np.flatnonzero(~(ok_ac | ok_bd))[0]])
+        raise PatternError("is not a simple polygon (no diagonal lies inside it)",
+                           source=source, element=f"face {k}")
+
+    def angle(u, v):  # angle between u and v
+        return np.arctan2(np.linalg.norm(np.cross(u, v), axis=1), np.einsum("ij,ij->i", u, v))
+
+    sum_bd = angle(bc, -ab) + angle(da, -cd)
+    sum_ac = angle(ab, -da) + angle(cd, -bc)
+    use_ac = ok_ac & (~ok_bd | (sum_bd <= sum_ac))
+    t1 = np.where(use_ac[:, None], q[:, [0, 1, 2]], q[:, [1, 2, 3]])
+    t2 = np.where(use_ac[:, None], q[:, [0, 2, 3]], q[:, [1, 3, 0]])
+    return t1, t2
+
+
+def _face_triangles(x, faces, scale, tol, source):
+    """(triangles, parent) of faces: triangles kept, quads split, polygons by GEOS CDT."""
+    flat, lengths, starts = _flatten(faces)
+    normals = _checked_normals(x, faces, scale, source)
+    nn = np.linalg.norm(normals, axis=1)
+    nf = len(lengths)
     tri_idx = np.flatnonzero(lengths == 3)
-    if len(tri_idx):
-        out_tris.append(flat[starts[tri_idx][:, None] + np.arange(3)])
-        out_parent.append(tri_idx)
-    # quadrilaterals: vectorised Delaunay diagonal
     quad_idx = np.flatnonzero(lengths == 4)
+    poly_idx = np.flatnonzero(lengths > 4)
+    # triangles per face: 1 for a triangle, 2 for a quad, k - 2 otherwise; the output is
+    # written in place, grouped by face in face order (no final sort)
+    per = np.maximum(lengths - 2, 0)
+    first = np.zeros(nf + 1, dtype=np.int64)
+    np.cumsum(per, out=first[1:])
+    tris = np.empty((int(first[-1]), 3), dtype=np.int64)
+    parent = np.repeat(np.arange(nf, dtype=np.int64), per)
+    if len(tri_idx):
+        tris[first[tri_idx]] = flat[starts[tri_idx][:, None] + np.arange(3)]
     if len(quad_idx):
         q = flat[starts[quad_idx][:, None] + np.arange(4)]
         n = normals[quad_idx] / nn[quad_idx, None]
-        pa, pb, pc, pd = (x[q[:, i]] for i in range(4))
-        _check_planar(cp, quad_idx, q, x, n, tol)
-
-        def orient(p1, p2, p3):
-            return np.einsum("ij,ij->i", np.cross(p2 - p1, p3 - p1), n)
-
-        area_tol = 1e-13 * scale * scale
-        ok_ac = (orient(pa, pb, pc) > area_tol) & (orient(pa, pc, pd) > area_tol)
-        ok_bd = (orient(pb, pc, pd) > area_tol) & (orient(pb, pd, pa) > area_tol)
-        if not (ok_ac | ok_bd).all():
-            k = int(quad_idx[np.flatnonzero(~(ok_ac | ok_bd))[0]])
-            raise PatternError("is not a simple polygon (no diagonal lies inside it)",
-                               source=cp.source, element=f"face {k}")
-
-        def angle(p0, p1, p2):  # angle at p0
-            u, v = p1 - p0, p2 - p0
-            return np.arctan2(np.linalg.norm(np.cross(u, v), axis=1), np.einsum("ij,ij->i", u, v))
-
-        sum_bd = angle(pb, pc, pa) + angle(pd, pa, pc)
-        sum_ac = angle(pa, pb, pd) + angle(pc, pd, pb)
-        use_ac = ok_ac & (~ok_bd | (sum_bd <= sum_ac))
-        t1 = np.where(use_ac[:, None], q[:, [0, 1, 2]], q[:, [1, 2, 3]])
-        t2 = np.where(use_ac[:, None], q[:, [0, 2, 3]], q[:, [1, 3, 0]])
-        out_tris += [t1, t2]
-        out_parent += [quad_idx, quad_idx]
-    # general polygons: GEOS constrained Delaunay in the face plane
-    poly_idx = np.flatnonzero(lengths > 4)
+        _check_planar(source, scale, quad_idx, q, x, n, tol)
+        t1, t2 = _quad_triangles(x, q, n, scale, source, quad_idx)
+        tris[first[quad_idx]] = t1
+        tris[first[quad_idx] + 1] = t2
     if len(poly_idx):
         pf = [faces[k] for k in poly_idx]
         u, v, n = _face_frames(x, pf, normals[poly_idx])
         for row, k in enumerate(poly_idx):
             f = np.array(faces[k], dtype=np.int64)
             rel = x[f] - x[f[0]]
-            _check_planar_poly(cp, k, rel, n[row], tol)
+            _check_planar_poly(source, scale, k, rel, n[row], tol)
             p2 = np.column_stack([rel @ u[row], rel @ v[row]])
-            t = _cdt_polygon(p2, cp, k, tol)
-            out_tris.append(f[t])
-            out_parent.append(np.full(len(t), k))
-    tris = np.vstack(out_tris)
-    parent = np.concatenate(out_parent)
-    order = np.argsort(parent, kind="stable")
-    tris, parent = tris[order], parent[order]
-
-    return _assemble(cp, x, cp.edges_vertices, cp.edges_assignment, cp.edges_foldAngle, tris,
-                     parent, _face_edge_keys(faces, len(x)), None)
+            t = _cdt_polygon(p2, source, k, tol)
+            tris[first[k]:first[k] + len(t)] = f[t]
+    return tris, parent
 
 
 def _assemble(cp, coords, base_e, base_a, base_f, tris, parent, side_keys, edges_parent):
@@ -575,8 +641,9 @@ def _assemble(cp, coords, base_e, base_a, base_f, tris, parent, side_keys, edges
     meta["origami:faces_parent"] = np.asarray(parent).tolist()
     if edges_parent is not None:
         meta["origami:edges_parent"] = list(edges_parent) + [-1] * len(e_new)
-    return CreasePattern(coords, edges, assign, fold, tris.tolist(), metadata=meta,
-                         source=cp.source, validate=False)
+    # an int array (not a list of lists): the pattern converts it to tuples in one C call
+    return CreasePattern(coords, edges, assign, fold, np.asarray(tris, dtype=np.int64),
+                         metadata=meta, source=cp.source, validate=False)
 
 
 def _triangulate_refined(cp, normals, max_area, min_angle, split_edges, tol, max_points):
@@ -643,7 +710,7 @@ def _triangulate_refined(cp, normals, max_area, min_angle, split_edges, tol, max
             gf += ch[:-1]
         gf = np.array(gf, dtype=np.int64)
         rel = allx[gf] - x[f[0]]
-        _check_planar_poly(cp, k, rel, n[k], tol)
+        _check_planar_poly(cp.source, cp.scale, k, rel, n[k], tol)
         p2 = np.column_stack([rel @ u[k], rel @ v[k]])
         pts, tl = _mesh_face(p2, float(h_face[k]), max_area, min_angle, max_points, cp, k, tol)
         extra = pts[len(gf):]
@@ -670,25 +737,25 @@ def _face_edge_keys(faces, nall: int) -> np.ndarray:
     return unique_ints(lo * nall + hi)
 
 
-def _check_planar(cp, quad_idx, q, x, n, tol):
+def _check_planar(source, scale, quad_idx, q, x, n, tol):
     d = np.abs(np.einsum("ijk,ik->ij", x[q] - x[q[:, :1]], n))
-    bad = d.max(axis=1) > max(tol, GEOMETRY_RTOL * cp.scale) * 1e3
+    bad = d.max(axis=1) > max(tol, GEOMETRY_RTOL * scale) * 1e3
     if bad.any():
         k = int(quad_idx[np.flatnonzero(bad)[0]])
         off = float(d.max(axis=1)[np.flatnonzero(bad)[0]])
         raise PatternError(f"is not planar (a vertex is {off:.3g} off its plane): cannot "
                            "triangulate it in its plane",
-                           source=cp.source, element=f"face {k}")
+                           source=source, element=f"face {k}")
 
 
-def _check_planar_poly(cp, k, rel, n, tol):
+def _check_planar_poly(source, scale, k, rel, n, tol):
     d = np.abs(rel @ n) / np.linalg.norm(n)
-    if d.max() > max(tol, GEOMETRY_RTOL * cp.scale) * 1e3:
+    if d.max() > max(tol, GEOMETRY_RTOL * scale) * 1e3:
         raise PatternError(f"is not planar (a vertex is {d.max():.3g} off its plane): cannot "
-                           "triangulate it in its plane", source=cp.source, element=f"face {k}")
+                           "triangulate it in its plane", source=source, element=f"face {k}")
 
 
-def _cdt_polygon(p2: np.ndarray, cp, k: int, tol: float) -> np.ndarray:
+def _cdt_polygon(p2: np.ndarray, source, k: int, tol: float) -> np.ndarray:
     """Constrained Delaunay triangles of a simple polygon, as local vertex indices (CCW)."""
     import shapely
     from scipy.spatial import cKDTree
@@ -696,13 +763,13 @@ def _cdt_polygon(p2: np.ndarray, cp, k: int, tol: float) -> np.ndarray:
     poly = shapely.Polygon(p2)
     if not poly.is_valid:
         raise PatternError(f"is not a simple polygon ({shapely.is_valid_reason(poly)})",
-                           source=cp.source, element=f"face {k}")
+                           source=source, element=f"face {k}")
     geoms = shapely.get_parts(shapely.constrained_delaunay_triangles(poly))
     coords = shapely.get_coordinates(geoms)  # 4 per triangle (closed ring)
     tree = cKDTree(p2)
     dist, idx = tree.query(coords)
     if dist.max(initial=0) > max(tol, 1e-12):
-        raise PatternError("constrained Delaunay added a vertex", source=cp.source,
+        raise PatternError("constrained Delaunay added a vertex", source=source,
                            element=f"face {k}")
     t = idx.reshape(-1, 4)[:, :3]
     area = _cross2(p2[t[:, 1]] - p2[t[:, 0]], p2[t[:, 2]] - p2[t[:, 0]])
