@@ -55,10 +55,32 @@ LIMITS = {
 
 
 MIURA_KINDS = ("miura-folded", "miura-flat")
+#: The shared real patterns: $ORIGAMI_PATTERNS, else ``<repo>/../shared/patterns`` (the tests'
+#: convention), else one level further up (a worktree under ``wt/``).
+PATTERNS = os.environ.get("ORIGAMI_PATTERNS") or next(
+    (p for p in (os.path.join(ROOT, "..", "shared", "patterns"),
+                 os.path.join(ROOT, "..", "..", "shared", "patterns")) if os.path.isdir(p)),
+    os.path.join(ROOT, "..", "shared", "patterns"))
+
+
+def _maze_files() -> list[str]:
+    """Folded-maze FOLD files among the shared patterns (none may be present)."""
+    if not os.path.isdir(PATTERNS):
+        return []
+    return sorted(os.path.join(PATTERNS, f) for f in os.listdir(PATTERNS)
+                  if "maze" in f.lower() and f.lower().endswith(".fold"))
 
 
 def _sheet(cells: int, kind: str):
     from origami.pattern import library
+
+    if kind.startswith("file:"):
+        from origami.kinematics.counting import sheet_bars
+        from origami.pattern.cli import load_pattern
+
+        cp = load_pattern(kind[5:])
+        x, _t, bars, polys = sheet_bars(cp)
+        return x, bars, 0, polys, cp
 
     if kind in MIURA_KINDS:
         from origami.kinematics.counting import sheet_bars
@@ -112,6 +134,9 @@ def worker(method: str, cells: int, kind: str) -> dict:
         count = isometry_count(x, e, **kw).count
     elif method == "panels":
         count = isometry_count(x, e, planar_groups=polys).count
+    elif method == "dof" and kind.startswith("file:"):
+        rep = dof_report(cp)
+        count, expected = rep["isometries"], None  # no theory for a file: dense in the tests
     elif method == "dof":
         rep = dof_report(cp)
         count = rep["planar_faces_isometries"]
@@ -131,7 +156,7 @@ def worker(method: str, cells: int, kind: str) -> dict:
     return {
         "method": method, "kind": kind, "V": nv, "E": len(e), "seconds": dt,
         "count": count, "expected": expected,
-        "correct": None if count is None else count == expected,
+        "correct": None if count is None or expected is None else count == expected,
         "py_peak_mb": py_peak / 2**20, "rss_peak_mb": rss, "rss_growth_mb": rss - base_rss,
     }
 
@@ -163,14 +188,50 @@ def _blas() -> list[str]:
             for i in threadpool_info() if i.get("user_api") == "blas"]
 
 
-def _slopes(rows):
+def _slopes(rows, field="seconds", floor=0.0):
+    """Log-log slopes of ``field`` against V between consecutive sizes (values above floor)."""
     out = {}
     for key in sorted({(r["method"], r["kind"]) for r in rows}):
-        pts = sorted((r["V"], r["seconds"]) for r in rows
-                     if (r["method"], r["kind"]) == key and "seconds" in r and r["seconds"] > 0)
+        pts = sorted((r["V"], r[field]) for r in rows
+                     if (r["method"], r["kind"]) == key and r.get(field) is not None
+                     and r[field] > floor)
         out[key] = [math.log(t2 / t1) / math.log(v2 / v1)
                     for (v1, t1), (v2, t2) in zip(pts, pts[1:], strict=False)]
     return out
+
+
+def _overall_slope(rows, key, field, floor):
+    """One least-squares log-log slope over all sizes (the memory growth exponent)."""
+    pts = [(r["V"], r[field]) for r in rows if (r["method"], r["kind"]) == key
+           and r.get(field) is not None and r[field] > floor]
+    if len(pts) < 2:
+        return None
+    lv = [math.log(v) for v, _ in pts]
+    lm = [math.log(m) for _, m in pts]
+    mv, mm = sum(lv) / len(lv), sum(lm) / len(lm)
+    den = sum((a - mv) ** 2 for a in lv)
+    return sum((a - mv) * (b - mm) for a, b in zip(lv, lm, strict=True)) / den if den else None
+
+
+def cli_ratio(cells: int, fold: float, repeats: int = 2) -> dict:
+    """CPU seconds of whole ``origami dof`` and ``origami info`` calls, interleaved."""
+    import resource
+
+    exe = os.path.join(os.path.dirname(sys.executable), "origami")
+    args = ["miura_ori", "-p", f"m={cells}", "-p", f"n={cells}"]
+    if fold:
+        args += ["-p", f"fold_angle={fold}"]
+    times: dict[str, list[float]] = {"info": [], "dof": []}
+    for _ in range(repeats):
+        for cmd in ("info", "dof"):
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
+            subprocess.run([exe, cmd, *args, "--json"], check=True, capture_output=True)
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            times[cmd].append((after.ru_utime - before.ru_utime)
+                              + (after.ru_stime - before.ru_stime))
+    info, dof = min(times["info"]), min(times["dof"])
+    return {"V": (cells + 1) ** 2, "fold_angle": fold, "info_cpu": info, "dof_cpu": dof,
+            "ratio": dof / info, "load": list(os.getloadavg())}
 
 
 def main(argv=None) -> int:
@@ -181,6 +242,8 @@ def main(argv=None) -> int:
     p.add_argument("--miura-methods", default="auto,panels,dof,dense",
                    help="methods of the Miura rows (folded and flat)")
     p.add_argument("--timeout", type=float, default=300.0, help="seconds per case")
+    p.add_argument("--no-cli", dest="cli", action="store_false",
+                   help="skip the whole-CLI dof/info CPU ratio")
     p.add_argument("--worker", nargs=3, metavar=("METHOD", "CELLS", "KIND"),
                    help=argparse.SUPPRESS)
     args = p.parse_args(argv)
@@ -236,6 +299,36 @@ def main(argv=None) -> int:
     print("\ngrowth exponents (time ~ V^k between consecutive sizes):")
     for (method, kind), ks in _slopes(rows).items():
         print(f"  {method:8} {kind:8} " + " ".join(f"{k:5.2f}" for k in ks))
+    # memory: one least-squares exponent over V >= 10^3 (peak RSS growth of the case, which
+    # sees CHOLMOD's C allocations, and the tracemalloc peak of the Python/numpy side)
+    big = [r for r in rows if r.get("V", 0) >= 900 and "seconds" in r]
+    mem_exp: dict[str, dict[str, float | None]] = {}
+    print("\nmemory growth exponents (peak ~ V^k, least squares over V >= 10^3):")
+    for key in sorted({(r["method"], r["kind"]) for r in big}):
+        rss = _overall_slope(big, key, "rss_growth_mb", 1.0)
+        py = _overall_slope(big, key, "py_peak_mb", 1.0)
+        mem_exp[f"{key[0]} {key[1]}"] = {"rss": rss, "tracemalloc": py}
+        fmt = lambda v: "  -  " if v is None else f"{v:5.2f}"  # noqa: E731
+        print(f"  {key[0]:8} {key[1]:12} rss {fmt(rss)}  tracemalloc {fmt(py)}")
+    cli_rows = []
+    if args.cli:
+        print("\nwhole CLI calls, CPU seconds (min of 2, interleaved): origami dof / origami info")
+        for cells in ([99] if args.quick else [99, 315]):
+            for fold in (40.0, 0.0):
+                c = cli_ratio(cells, fold)
+                cli_rows.append(c)
+                print(f"  miura {c['V']:7d} fold {fold:4.0f}: dof {c['dof_cpu']:.2f} s, info "
+                      f"{c['info_cpu']:.2f} s, ratio {c['ratio']:.2f} (load {c['load'][0]:.1f})",
+                      flush=True)
+    maze_rows = []
+    for path in _maze_files():
+        r = run_case("dof", 0, "file:" + path, args.timeout)
+        maze_rows.append(r)
+        rows.append(r)
+        print(f"folded maze {os.path.basename(path)}: " + (r.get("error") or
+              f"V={r['V']} count {r['count']} in {r['seconds']:.3f} s"))
+    if not maze_rows:
+        print(f"no maze FOLD file in {PATTERNS}: the folded-maze row is absent")
     # same-run ratios at the largest common size with the dense reference
     ratios: list[str] = []
     for kind in ("generic", "flat"):
@@ -266,6 +359,7 @@ def main(argv=None) -> int:
     if args.json:
         slopes = {f"{m} {k}": ks for (m, k), ks in _slopes(rows).items()}
         doc = {"rows": rows, "growth_exponents": slopes, "ratios": ratios, "blas": _blas(),
+               "memory_growth_exponents": mem_exp, "cli": cli_rows,
                "load_average_end": list(load)}
         tmp = args.json + ".tmp"
         with open(tmp, "w") as fh:
@@ -287,6 +381,15 @@ def main(argv=None) -> int:
         lines += ["", "growth exponents: " + "; ".join(
             f"{k}: " + " ".join(f"{v:.2f}" for v in ks) for k, ks in slopes.items())]
         lines += [f"- {r}" for r in ratios]
+        lines += ["", "memory growth exponents (V >= 10^3): " + "; ".join(
+            f"{k}: rss {v['rss'] if v['rss'] is None else round(v['rss'], 2)}, tracemalloc "
+            f"{v['tracemalloc'] if v['tracemalloc'] is None else round(v['tracemalloc'], 2)}"
+            for k, v in mem_exp.items())]
+        lines += [f"- CLI miura V={c['V']} fold {c['fold_angle']:.0f}: dof {c['dof_cpu']:.2f} s "
+                  f"CPU, info {c['info_cpu']:.2f} s, ratio {c['ratio']:.2f} (load "
+                  f"{c['load'][0]:.1f})" for c in cli_rows]
+        if not maze_rows:
+            lines.append(f"- folded maze: no maze FOLD file in {PATTERNS} (row absent)")
         tmp = md + ".tmp"
         with open(tmp, "w") as fh:
             fh.write("\n".join(lines) + "\n")

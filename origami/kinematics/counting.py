@@ -270,9 +270,11 @@ def locally_flat_interior_vertices(vertices, triangles, *, atol: float = GEOMETR
     n = np.cross(x[t[:, 1]] - x[t[:, 0]], x[t[:, 2]] - x[t[:, 0]])
     n /= np.linalg.norm(n, axis=1, keepdims=True)
     te = np.sort(np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]), axis=1)
-    u, c = np.unique(te, axis=0, return_counts=True)
+    u, c = np.unique(te[:, 0] * nv + te[:, 1], return_counts=True)  # 1-D keys: fast
     boundary = np.zeros(nv, dtype=bool)
-    boundary[u[c == 1].ravel()] = True
+    ub = u[c == 1]
+    boundary[ub // nv] = True
+    boundary[ub % nv] = True
     owner = np.repeat(np.arange(len(t)), 3)
     verts = t.ravel()
     ref = np.full(nv, -1, dtype=np.int64)
@@ -290,7 +292,8 @@ def _edge_connected_blocks(triangles) -> int:
     if not len(t):
         return 0
     te = np.sort(np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]), axis=1)
-    _, inv = np.unique(te, axis=0, return_inverse=True)
+    nv = int(t.max()) + 1
+    _, inv = np.unique(te[:, 0] * nv + te[:, 1], return_inverse=True)  # 1-D keys: fast
     owner = np.tile(np.arange(len(t)), 3)
     # bipartite graph triangle -- edge; its components restricted to triangles
     ntri = len(t)
@@ -485,7 +488,7 @@ def dof_report(cp, *, bars=None, rtol: float | None = None, method: str = "auto"
         pres = _planar_faces_count(x, bars_arr, polygons, rtol, method)
         planar_iso, planar_nontriv = pres.count, pres.nontrivial
         planar_method = pres.method
-        planar_constraints = int(sum(len(p) - 3 for p in polygons))
+        planar_constraints = int(sum(map(len, polygons)) - 3 * len(polygons))
         ambiguous = bool(res.ambiguous or pres.ambiguous)
     else:
         planar_iso, planar_nontriv, planar_method = res.count, res.nontrivial, res.method

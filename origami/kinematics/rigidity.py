@@ -543,7 +543,10 @@ def isometry_count(
     if nv == 0:
         return IsometryCount(0, 0, 0.0, np.inf, False, "empty", {}, 0, 0, True, 0, 0.0)
     r = rigidity_matrix(x, e, normalize=True)
-    groups = [g for g in (planar_groups or []) if len(g) >= 4]
+    groups = list(planar_groups) if planar_groups is not None else []
+    glen = np.fromiter(map(len, groups), dtype=np.int64, count=len(groups))
+    if not np.all(glen >= 4):  # triangles (and smaller) need no planarity row
+        groups = [groups[i] for i in np.flatnonzero(glen >= 4).tolist()]
     pm = planarity_matrix(x, groups) if groups else sp.csr_matrix((0, 3 * nv))
     full = sp.vstack([r, pm], format="csr")
     nrows = full.shape[0]
