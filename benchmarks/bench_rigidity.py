@@ -1,5 +1,8 @@
 """Isometry counts vs size: certified sparse paths against dense SVD and pyrigi.
 
+Times are CPU seconds of the worker process (``time.process_time``, all its threads), the
+wall time is kept as ``wall`` in the JSON: on a shared machine wall time measures the load.
+
 Every measurement runs in its own subprocess so that the peak resident memory
 (``resource.getrusage(...).ru_maxrss``, which also sees CHOLMOD's C allocations) and the
 Python-level peak (``tracemalloc``) belong to that case alone.  Sheets are
@@ -124,6 +127,7 @@ def worker(method: str, cells: int, kind: str) -> dict:
     base_rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     tracemalloc.start()
     t0 = time.perf_counter()
+    c0 = time.process_time()
     count = None
     if method == "build":
         rigidity_matrix(x, e, normalize=True)
@@ -149,12 +153,13 @@ def worker(method: str, cells: int, kind: str) -> dict:
         count = 3 * nv - int(f.rigidity_matrix_rank(numerical=True))
     else:
         raise SystemExit(f"unknown method {method}")
-    dt = time.perf_counter() - t0
+    wall = time.perf_counter() - t0
+    dt = time.process_time() - c0  # CPU seconds: the machine is shared (wall in "wall")
     _, py_peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     return {
-        "method": method, "kind": kind, "V": nv, "E": len(e), "seconds": dt,
+        "method": method, "kind": kind, "V": nv, "E": len(e), "seconds": dt, "wall": wall,
         "count": count, "expected": expected,
         "correct": None if count is None or expected is None else count == expected,
         "py_peak_mb": py_peak / 2**20, "rss_peak_mb": rss, "rss_growth_mb": rss - base_rss,
@@ -368,16 +373,17 @@ def main(argv=None) -> int:
         md = os.path.splitext(args.json)[0] + ".md"
         lines = [f"load average at the end: {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}; "
                  f"BLAS: {', '.join(_blas())}", "",
-                 "| method | kind | V | E | seconds | count | ok | rss MB |",
-                 "|---|---|---|---|---|---|---|---|"]
+                 "| method | kind | V | E | CPU s | wall s | count | ok | rss MB | py MB |",
+                 "|---|---|---|---|---|---|---|---|---|---|"]
         for r in rows:
             if "error" in r:
-                lines.append(f"| {r['method']} | {r['kind']} | {r['V']} | | {r['error']} | | | |")
+                lines.append(f"| {r['method']} | {r['kind']} | {r['V']} | | {r['error']} | | | | "
+                             "| |")
                 continue
             ok = "-" if r["correct"] is None else ("yes" if r["correct"] else "NO")
             lines.append(f"| {r['method']} | {r['kind']} | {r['V']} | {r['E']} | "
-                         f"{r['seconds']:.4f} | {r['count']} | {ok} | "
-                         f"{r['rss_growth_mb']:.1f} |")
+                         f"{r['seconds']:.4f} | {r['wall']:.3f} | {r['count']} | {ok} | "
+                         f"{r['rss_growth_mb']:.1f} | {r['py_peak_mb']:.1f} |")
         lines += ["", "growth exponents: " + "; ".join(
             f"{k}: " + " ".join(f"{v:.2f}" for v in ks) for k, ks in slopes.items())]
         lines += [f"- {r}" for r in ratios]

@@ -143,8 +143,9 @@ def triangulate_faces(vertices, faces) -> tuple[np.ndarray, np.ndarray, list[lis
     big = np.flatnonzero(lengths > 3)
     if len(big) and np.all(lengths[big] == lengths[big[0]]):
         # one polygon size (a quad mesh): one C-level conversion instead of a loop
-        flat = np.fromiter(itertools.chain.from_iterable(faces[k] for k in big.tolist()),
-                           dtype=np.int64, count=int(lengths[big].sum()))
+        chosen = faces if len(big) == len(faces) else (faces[k] for k in big.tolist())
+        flat = np.fromiter(itertools.chain.from_iterable(chosen), dtype=np.int64,
+                           count=int(lengths[big].sum()))
         polygons = flat.reshape(len(big), -1).tolist()
     else:
         polygons = [[int(v) for v in faces[k]] for k in big.tolist()]
