@@ -42,12 +42,13 @@ that is right.  This module decides ranks three ways:
     ``|R u| = |R_S w| >= sigma_min(R_S)``.  ``R_S`` is certified like the row case, on
     ``R_S^T R_S - tau I``.
 
-Backends: CHOLMOD through scikit-sparse (``sksparse.cholmod``) when importable, otherwise
-SciPy's SuperLU in symmetric mode without pivoting (``diag_pivot_thresh=0``, minimum-degree
-ordering of ``A + A^T`` after a seeded random symmetric permutation that breaks the
-ordering's ties on regular meshes); then the factorisation is ``L D L^T`` with
-``D = diag(U)`` and the matrix is positive definite exactly when every pivot is positive
-and no row interchange happened (both are checked).
+Backends (:mod:`origami.kinematics.factorize`): CHOLMOD through scikit-sparse
+(``sksparse.cholmod``) when importable, otherwise SciPy's SuperLU in symmetric mode
+without pivoting (``diag_pivot_thresh=0``, minimum-degree ordering of ``A + A^T`` after a
+seeded random symmetric permutation that breaks the ordering's ties on regular meshes);
+then the factorisation is ``L D L^T`` with ``D = diag(U)`` and the matrix is positive
+definite exactly when every pivot is positive and no row interchange happened (both are
+checked).
 
 Methods that square ``R`` cannot resolve singular values below about ``1e-8 sigma_max``;
 a certificate is only issued above the shift, so a near-degenerate state fails the
@@ -57,16 +58,19 @@ never counted wrongly.
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
-import functools
-import importlib.util
 from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
 
 from origami.errors import KinematicsError
+from origami.kinematics.factorize import (
+    cholesky_backend,
+    gram_factor,
+    positive_definite_gram,
+    single_blas_thread,
+)
 
 __all__ = [
     "DEFAULT_AMBIGUOUS_MARGIN",
@@ -82,53 +86,6 @@ __all__ = [
     "sigma_max_estimate",
     "single_blas_thread",
 ]
-
-try:  # optional: BLAS threads only slow down the small dense problems of this package
-    from threadpoolctl import ThreadpoolController as _ThreadpoolController
-except ImportError:  # pragma: no cover - depends on the environment
-    _ThreadpoolController = None
-
-_CONTROLLER: list = []
-
-
-def _blas_controller():
-    """One cached threadpoolctl controller (building one scans every loaded library:
-    45 ms measured, paid on every decorated call before).  CHOLMOD is imported first so
-    that the system BLAS it links (OpenBLAS when installed) is limited too."""
-    if _ThreadpoolController is None:  # pragma: no cover - depends on the environment
-        return None
-    if not _CONTROLLER:
-        if importlib.util.find_spec("sksparse") is not None:
-            with contextlib.suppress(ImportError):
-                import sksparse.cholmod  # noqa: F401
-        _CONTROLLER.append(_ThreadpoolController())
-    return _CONTROLLER[0]
-
-
-def single_blas_thread(func):
-    """Run ``func`` with one BLAS thread when threadpoolctl is available.
-
-    The dense parts here are small or tall-and-skinny (a few hundred columns at most); on
-    a loaded 2-core machine a multithreaded SVD of a 147 x 112 matrix took 60 times longer
-    than a single-threaded one, and QR of a 30000 x 16 block 0.6 s instead of 0.01 s.
-
-    Examples
-    --------
-    >>> single_blas_thread(lambda: 1 + 1)()
-    2
-    """
-
-    @functools.wraps(func)
-    def wrapper(*args, **kwargs):
-        controller = _blas_controller()
-        ctx = (controller.limit(limits=1, user_api="blas") if controller is not None
-               else contextlib.nullcontext())
-        with ctx:
-            return func(*args, **kwargs)
-
-    return wrapper
-
-
 #: Results whose margin ``sigma_r / tol`` is below this are flagged ambiguous.
 DEFAULT_AMBIGUOUS_MARGIN = 100.0
 #: Relative shift (in singular-value units) of the certified Cholesky factorisations.
@@ -324,62 +281,6 @@ def _rank_from_singular_values(s, shape, rtol, ambiguous_margin, method) -> Rank
     )
 
 
-def cholesky_backend() -> str:
-    """``"cholmod"`` when scikit-sparse is importable, else ``"superlu"``.
-
-    Examples
-    --------
-    >>> cholesky_backend() in ("cholmod", "superlu")
-    True
-    """
-    return "cholmod" if importlib.util.find_spec("sksparse") is not None else "superlu"
-
-
-def _positive_definite_gram(b: sp.spmatrix, tau: float, backend: str) -> tuple[bool, dict]:
-    """Is ``B B^T - tau I`` positive definite?  (``b`` is (k, n); the Gram is k x k.)"""
-    k = b.shape[0]
-    info: dict[str, Any] = {"backend": backend}
-    if k == 0:
-        return True, info
-    if backend == "cholmod":
-        from sksparse.cholmod import CholmodNotPositiveDefiniteError, analyze_AAt
-
-        bc = sp.csc_matrix(b)
-        try:
-            factor = analyze_AAt(bc)
-            factor.cholesky_AAt_inplace(bc, beta=-tau)
-            # simplicial factorisations report a failed pivot only when the factor is used
-            d = factor.D()
-            info["factor_nnz"] = int(factor.L().nnz) if k <= 20_000 else None
-        except CholmodNotPositiveDefiniteError:
-            return False, info
-        ok = bool(np.all(np.isfinite(d)) and np.all(d > 0))
-        return ok, info
-    gram = sp.csc_matrix(b @ b.T) - tau * sp.identity(k, format="csc")
-    # A seeded random symmetric permutation first: SuperLU's minimum-degree ordering ties
-    # badly on regular meshes (47 s instead of 0.5 s measured on a 10^4-vertex grid);
-    # inertia is invariant under symmetric permutations.
-    perm = np.random.default_rng(0).permutation(k)
-    gram = sp.csc_matrix(gram[perm][:, perm])
-    try:
-        import scipy.sparse.linalg as spla  # SuperLU backend only (0.4 s import)
-
-        lu = spla.splu(
-            gram,
-            permc_spec="MMD_AT_PLUS_A",
-            diag_pivot_thresh=0.0,
-            options={"SymmetricMode": True},
-        )
-    except RuntimeError:  # exactly singular pivot
-        return False, info
-    pivots = lu.U.diagonal()
-    no_interchange = bool(np.array_equal(lu.perm_r, lu.perm_c))
-    info["factor_nnz"] = int(lu.L.nnz + lu.U.nnz)
-    info["no_row_interchange"] = no_interchange
-    ok = no_interchange and bool(np.all(np.isfinite(pivots)) and np.all(pivots > 0))
-    return ok, info
-
-
 def certified_full_row_rank(
     matrix: sp.spmatrix,
     *,
@@ -424,7 +325,7 @@ def certified_full_row_rank(
         return None
     backend = backend or cholesky_backend()
     tau = (shift * smax) ** 2
-    ok, info = _positive_definite_gram(a, tau, backend)
+    ok, info = positive_definite_gram(a, tau, backend)
     if not ok:
         return None
     tol = rank_tolerance((m, n), smax, rtol)
@@ -435,77 +336,6 @@ def certified_full_row_rank(
         m, n - m, tol, smax, lower, None, margin, 0.0, bool(margin < ambiguous_margin),
         "cholesky-rows", info,
     )
-
-
-def _lower_gram(a: sp.spmatrix) -> sp.csc_matrix:
-    """Lower triangle of ``A^T A`` (CSC) with every diagonal entry stored (zeros kept)."""
-    n = a.shape[1]
-    g = sp.tril(sp.csc_matrix(a.T @ a), format="coo")
-    idx = np.arange(n)
-    g = sp.coo_matrix((np.concatenate([g.data, np.zeros(n)]),
-                       (np.concatenate([g.row, idx]), np.concatenate([g.col, idx]))),
-                      shape=(n, n))
-    g = g.tocsc()
-    g.sum_duplicates()
-    return g
-
-
-def _gram_factor(a: sp.spmatrix, sigma: float, backend: str):
-    """``(solve, certify)`` for ``a`` (m, n) and ``sigma > 0``.
-
-    ``solve(b)`` solves ``(A^T A + sigma I) x = b``; ``certify(pinned, tau)`` decides
-    whether ``A_S^T A_S - tau I`` is positive definite, ``A_S`` being ``A`` without the
-    ``pinned`` columns, returning ``(ok, info)`` like :func:`_positive_definite_gram`.
-
-    With CHOLMOD both factorisations share one symbolic analysis (ordering and supernodal
-    structure of ``A^T A``): the certificate factors ``G' - tau I`` where ``G'`` is
-    ``A^T A`` with the pinned rows and columns replaced by those of ``(1 + tau) I``, stored
-    in the same pattern.  ``G' - tau I`` is block diagonal (``A_S^T A_S - tau I`` and
-    ``I``), so by Sylvester's law of inertia it is positive definite exactly when
-    ``A_S^T A_S - tau I`` is: the certificate is the one of the deleted-column matrix.
-    """
-    a = sp.csr_matrix(a)
-    n = a.shape[1]
-    if backend == "cholmod":
-        from sksparse.cholmod import CholmodNotPositiveDefiniteError, analyze
-
-        g = _lower_gram(a)
-        # AMD: CHOLMOD's default also tries METIS on large meshes, whose analysis cost
-        # more than its smaller fill saves over the two factorisations (measured at
-        # 10^5 vertices: 6.1 s analysis + 2 x 5.2 s against 0.7 s + 2 x 7 s)
-        factor = analyze(g, ordering_method="amd")
-        factor.cholesky_inplace(g, beta=sigma)
-
-        def certify(pinned, tau):
-            info: dict[str, Any] = {"backend": backend, "symbolic_analysis": "shared"}
-            pin = np.zeros(n, dtype=bool)
-            pin[np.asarray(pinned, dtype=np.int64)] = True
-            cols = np.repeat(np.arange(n), np.diff(g.indptr))
-            rows = g.indices
-            data = g.data.copy()
-            data[pin[rows] | pin[cols]] = 0.0
-            data[pin[rows] & (rows == cols)] = 1.0 + tau
-            g2 = sp.csc_matrix((data, g.indices, g.indptr), shape=g.shape)
-            try:
-                factor.cholesky_inplace(g2, beta=-tau)
-                d = factor.D()
-            except CholmodNotPositiveDefiniteError:
-                return False, info
-            return bool(np.all(np.isfinite(d)) and np.all(d > 0)), info
-
-        return factor, certify
-    gram = sp.csc_matrix(a.T @ a) + sigma * sp.identity(n, format="csc")
-    import scipy.sparse.linalg as spla  # SuperLU backend only
-
-    lu = spla.splu(gram, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-                   options={"SymmetricMode": True})
-
-    def certify_superlu(pinned, tau):
-        keep = np.setdiff1d(np.arange(n), pinned)
-        return _positive_definite_gram(sp.csr_matrix(sp.csc_matrix(a)[:, keep].T), tau,
-                                       backend)
-
-    return lu.solve, certify_superlu
 
 
 @single_blas_thread
@@ -567,7 +397,7 @@ def certified_nullity(
     c = shift * smax
     tol = rank_tolerance((m, n), smax, rtol)
     try:
-        solve, certify = _gram_factor(a, c * c, backend)
+        solve, certify = gram_factor(a, c * c, backend)
     except Exception:  # noqa: BLE001 - a failed factorisation proves nothing
         return None
     rng = np.random.default_rng(seed)
@@ -715,7 +545,7 @@ def certified_full_column_rank(
         return None
     backend = backend or cholesky_backend()
     tau = (shift * smax) ** 2
-    ok, info = _positive_definite_gram(sp.csr_matrix(sub_a.T), tau, backend)
+    ok, info = positive_definite_gram(sp.csr_matrix(sub_a.T), tau, backend)
     if not ok:
         return None
     tol = rank_tolerance((m, n), smax, rtol)
