@@ -372,9 +372,14 @@ def validate_arrays(
                 element=f"edge {int(dup[1])}",
             )
     if nv > 1 and not allow_coincident:
-        from scipy.spatial import cKDTree
+        r = max(tol, 0.0) if tol > 0 else 0.0
+        if nv <= 256:  # [speed] all pairs in NumPy: importing scipy.spatial costs more
+            d2 = ((v[:, None, :] - v[None, :, :]) ** 2).sum(axis=2)
+            pairs = np.argwhere(np.triu(d2 <= r * r, k=1))
+        else:
+            from scipy.spatial import cKDTree
 
-        pairs = cKDTree(v).query_pairs(max(tol, 0.0) if tol > 0 else 0.0, output_type="ndarray")
+            pairs = cKDTree(v).query_pairs(r, output_type="ndarray")
         if len(pairs):
             i, j = sorted(pairs[0].tolist())
             raise PatternError(

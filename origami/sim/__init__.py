@@ -5,23 +5,44 @@
 >>> built = build_model(load_scene(builtin_scene_path("main_scene")))
 >>> built.model.nflex >= 1
 True
+
+The public names are imported on first use (PEP 562): ``import origami.sim.scene`` (the
+scene documents, which do not need MuJoCo) does not import the model builder, the runner
+or MuJoCo itself.
 """
 
-from origami.sim import _gl  # noqa: F401  (must run before mujoco is imported)
-from origami.sim.build import BuiltModel, build_model, build_spec, derive_options
-from origami.sim.run import SimResult, Simulation, simulate
-from origami.sim.scene import Scene, builtin_scenes, load_scene, scene_to_dict
+from __future__ import annotations
 
-__all__ = [
-    "BuiltModel",
-    "Scene",
-    "SimResult",
-    "Simulation",
-    "build_model",
-    "build_spec",
-    "builtin_scenes",
-    "derive_options",
-    "load_scene",
-    "scene_to_dict",
-    "simulate",
-]
+import importlib
+
+from origami.sim import _gl  # noqa: F401  (must run before mujoco is imported)
+
+#: Public name -> the module that defines it.
+_LAZY = {
+    "BuiltModel": "origami.sim.build",
+    "build_model": "origami.sim.build",
+    "build_spec": "origami.sim.build",
+    "derive_options": "origami.sim.build",
+    "SimResult": "origami.sim.run",
+    "Simulation": "origami.sim.run",
+    "simulate": "origami.sim.run",
+    "Scene": "origami.sim.scene",
+    "builtin_scenes": "origami.sim.scene",
+    "load_scene": "origami.sim.scene",
+    "scene_to_dict": "origami.sim.scene",
+}
+
+__all__ = sorted(_LAZY)
+
+
+def __getattr__(name: str):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'origami.sim' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))

@@ -46,8 +46,42 @@ def sheet_fold_angles(positions: np.ndarray, triangles: np.ndarray, edges: np.nd
     >>> tri = np.array([[0, 1, 2], [1, 0, 3]])
     >>> np.degrees(sheet_fold_angles(x, tri, np.array([[0, 1]]), np.array([[0, 1]])))
     array([90.])
+
+    Notes
+    -----
+    The formula of :func:`origami.pattern.geometry.hinge_angles` (``atan2(-(n_l x n_r) . e,
+    n_l . n_r)`` with unit normals ``n`` and unit edge direction ``e``), evaluated with a few
+    whole-array operations on the triangles of ``pairs`` only: it runs every record and
+    every check of a simulation, where :func:`~origami.pattern.geometry.fold_angles`
+    (normals of all triangles, ``np.cross``) cost several times more on small sheets.  A
+    test compares the two.
     """
-    return fold_angles(positions, triangles, edges, pairs)
+    p = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    if not len(p) or (p < 0).any():
+        return fold_angles(positions, triangles, edges, pairs)
+    x = np.asarray(positions, dtype=float)
+    e = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
+    t = np.asarray(triangles, dtype=np.int64)
+    tl, tr = t[p[:, 0]], t[p[:, 1]]
+    nl = _unit(_cross(x[tl[:, 1]] - x[tl[:, 0]], x[tl[:, 2]] - x[tl[:, 0]]))
+    nr = _unit(_cross(x[tr[:, 1]] - x[tr[:, 0]], x[tr[:, 2]] - x[tr[:, 0]]))
+    ev = _unit(x[e[:, 1]] - x[e[:, 0]])
+    s = -(_cross(nl, nr) * ev).sum(axis=1)
+    c = (nl * nr).sum(axis=1)
+    return np.arctan2(s, c)
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product of (n, 3) arrays."""
+    out = np.empty_like(a)
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
+
+
+def _unit(a: np.ndarray) -> np.ndarray:
+    return a / np.sqrt((a * a).sum(axis=1))[:, None]
 
 
 def check_start_shape(positions, edges, triangles, *, rtol: float = GEOMETRY_RTOL) -> None:

@@ -80,11 +80,12 @@ from origami.sim.measure import (
 )
 from origami.sim.scene import Scene, load_scene
 
-__all__ = ["CHECK_WALL_S", "SimResult", "Simulation", "read_results", "simulate"]
+__all__ = ["CHECK_WALL_S", "SimResult", "Simulation", "read_results", "signal_values", "simulate"]
 
 #: Longest stretch of wall time (s) stepped between two stability checks.
 CHECK_WALL_S = 0.2
 _MAX_CHUNK = 1 << 20
+_CTRL_BLOCK = 4096  # steps whose controls are evaluated at once
 _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 _MANIFEST = "manifest.json"
 _MAX_MESSAGE = 300
@@ -117,6 +118,60 @@ _WARNINGS = {
     int(mujoco.mjtWarning.mjWARN_BADQACC): "bad qacc (MuJoCo would reset the state)",
     int(mujoco.mjtWarning.mjWARN_BADCTRL): "bad ctrl (NaN/Inf)",
 }
+
+
+def signal_values(signal: Callable[[float], float], times: np.ndarray) -> np.ndarray:
+    """``signal(t)`` for every ``t`` in ``times``, vectorised for the scene's signal kinds.
+
+    The same arithmetic as :meth:`origami.sim.scene.signals.Signal.__call__` (so the same
+    values to the last bit; a test compares them), array-wise for ``constant``, ``ramp`` and
+    ``piecewise``; ``sine`` evaluates :func:`math.sin` per time (NumPy's ``sin`` may differ
+    in the last bit); anything else (library callables) is called once per time.
+
+    Parameters
+    ----------
+    signal : callable(t) -> float
+        A :class:`~origami.sim.scene.signals.Signal` or any callable.
+    times : (n,) float
+
+    Returns
+    -------
+    (n,) float
+
+    Examples
+    --------
+    >>> from origami.sim.scene.signals import Signal
+    >>> ramp = Signal("ramp", {"from": 0.0, "to": 1.0, "start": 1.0, "end": 3.0})
+    >>> signal_values(ramp, np.array([0.0, 2.0, 4.0])).tolist()
+    [0.0, 0.5, 1.0]
+    """
+    t = np.asarray(times, dtype=float)
+    kind = getattr(signal, "kind", None)
+    p = getattr(signal, "params", None)
+    if kind == "constant":
+        return np.full(t.shape, float(p.get("value", 0.0)))
+    if kind == "ramp":
+        t0, t1 = float(p.get("start", 0.0)), float(p["end"])
+        a, b = float(p.get("from", 0.0)), float(p["to"])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            mid = a + (b - a) * (t - t0) / (t1 - t0)
+        return np.where(t <= t0, a, np.where(t >= t1, b, mid))
+    if kind == "piecewise":
+        times_p, values = p["times"], p["values"]
+        if p.get("interp", "linear") == "step":
+            k = np.searchsorted(times_p, t, side="right") - 1
+            return np.asarray(values, dtype=float)[np.maximum(k, 0)]
+        return np.interp(t, times_p, values).astype(float)
+    if kind == "sine":
+        start = float(p.get("start", 0.0))
+        off = float(p.get("offset", 0.0))
+        w = 2.0 * math.pi * float(p["frequency"])
+        amp, ph = float(p["amplitude"]), math.radians(float(p.get("phase", 0.0)))
+        arg = w * (t - start) + ph
+        out = off + amp * np.fromiter(map(math.sin, arg.tolist()), dtype=float, count=len(t))
+        return np.where(t < start, off, out)
+    return np.fromiter((float(signal(float(x))) for x in t.tolist()), dtype=float,
+                       count=len(t))
 
 
 class Simulation:
@@ -219,23 +274,36 @@ class Simulation:
 
     def _advance(self, n: int) -> None:
         m, d = self.model, self.data
+        n = int(n)
         if not self._signals:
-            mujoco.mj_step(m, d, int(n))
-        else:
-            for _ in range(int(n)):
-                self._apply_ctrl()
+            mujoco.mj_step(m, d, n)
+            return
+        # the controls of a block of steps are evaluated at once (signal_values), then
+        # applied before each step: the same values as calling _apply_ctrl every step
+        dt = float(m.opt.timestep)
+        ctrl = d.ctrl
+        while n > 0:
+            k = min(n, _CTRL_BLOCK)
+            steps = np.full(k, dt)
+            steps[0] = d.time
+            times = np.cumsum(steps)  # sequential sums: MuJoCo's own time += timestep
+            u = np.empty((k, len(self._signals)))
+            for i, s in enumerate(self._signals):
+                u[:, i] = self._held[i] if i in self._held else signal_values(s, times)
+            for row in u:
+                ctrl[:] = row
                 mujoco.mj_step(m, d)
+            n -= k
 
     def _warning_counts(self) -> np.ndarray:
-        return np.array([w.number for w in self.data.warning])
+        return self.data.warning.number.copy()
 
     def _clear_warnings(self) -> None:
         """Zero MuJoCo's warning counters.  They are the only reliable signal: MuJoCo's own
         reset after a bad acceleration zeroes them before counting that warning, so a
         count compared with an older non-zero count can miss it; and MuJoCo only reports
         the text of a warning whose counter was zero."""
-        for w in self.data.warning:
-            w.number = 0
+        self.data.warning.number[:] = 0
         self._warn0 = self._warning_counts()
 
     def step(self, n: int = 1, *, check: bool = True) -> None:

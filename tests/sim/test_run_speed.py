@@ -1,0 +1,82 @@
+"""The runner's fast paths against their slow references: block-evaluated actuator signals
+against calling the signal every step, the few-operation fold angles against
+:func:`origami.pattern.geometry.fold_angles`, and importing the scene without MuJoCo."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+
+import mujoco
+import numpy as np
+import pytest
+
+from origami.pattern.geometry import fold_angles as geometry_fold_angles
+from origami.sim.measure import sheet_fold_angles
+from origami.sim.run import Simulation, signal_values
+from origami.sim.scene import builtin_scene_path, load_scene
+from origami.sim.scene.signals import Signal
+
+SIGNALS = [
+    Signal("constant", {"value": 0.7}),
+    Signal("ramp", {"from": -1.0, "to": 2.0, "start": 0.013, "end": 0.0371}),
+    Signal("ramp", {"from": 1.0, "to": 3.0, "start": 0.02, "end": 0.02}),
+    Signal("piecewise", {"times": [0, 0.01, 0.03], "values": [0, 2, -1], "interp": "linear"}),
+    Signal("piecewise", {"times": [0, 0.01, 0.03], "values": [0, 2, -1], "interp": "step"}),
+    Signal("sine", {"amplitude": 0.3, "frequency": 7.0, "phase": 30.0, "offset": 0.1,
+                    "start": 0.005}),
+    Signal("callable", {}, func=lambda t: math.cos(3 * t) ** 2),
+]
+
+
+@pytest.mark.parametrize("sig", SIGNALS, ids=lambda s: s.kind)
+def test_signal_values_equal_the_signal_bit_for_bit(sig):
+    times = np.cumsum(np.r_[0.0, np.full(4999, 1e-5)])
+    got = signal_values(sig, times)
+    want = np.array([sig(float(t)) for t in times])
+    np.testing.assert_array_equal(got, want)
+
+
+def test_block_controls_step_exactly_like_per_step_controls():
+    """The runner's block-evaluated controls give the trajectory of the reference loop
+    (the signal called at ``d.time`` before every single ``mj_step``), bit for bit."""
+    scene = load_scene(builtin_scene_path("main_scene")).replace(sim={"duration": 0.05})
+    sim = Simulation(scene)
+    n = 400
+    sim.step(n)
+    ref = Simulation(sim.built)
+    m, d = ref.model, ref.data
+    for _ in range(n):
+        for i, s in enumerate(ref._signals):
+            d.ctrl[i] = s(float(d.time))
+        mujoco.mj_step(m, d)
+    assert sim.model.nu > 0
+    np.testing.assert_array_equal(sim.data.qpos, d.qpos)
+    np.testing.assert_array_equal(sim.data.ctrl, d.ctrl)
+    assert sim.time == d.time
+
+
+def test_sheet_fold_angles_match_geometry_on_random_shapes():
+    rng = np.random.default_rng(7)
+    x = rng.normal(size=(40, 3))
+    tri = rng.integers(0, 40, size=(60, 3))
+    tri = tri[(tri[:, 0] != tri[:, 1]) & (tri[:, 1] != tri[:, 2]) & (tri[:, 0] != tri[:, 2])]
+    pairs = rng.integers(0, len(tri), size=(200, 2))
+    edges = tri[pairs[:, 0], :2]
+    got = sheet_fold_angles(x, tri, edges, pairs)
+    want = geometry_fold_angles(x, tri, edges, pairs)
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
+    # an edge without a second triangle falls back to the reference (NaN there)
+    pairs[3, 1] = -1
+    got = sheet_fold_angles(x, tri, edges, pairs)
+    assert np.isnan(got[3]) and np.isfinite(np.delete(got, 3)).all()
+
+
+def test_importing_scenes_does_not_import_mujoco_or_scipy():
+    code = ("import sys; import origami.sim.scene as s; "
+            "s.load_scene(s.builtin_scene_path('main_scene')); "
+            "print('mujoco' in sys.modules, 'scipy' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.split()
+    assert out == ["False", "False"]
