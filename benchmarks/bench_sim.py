@@ -321,6 +321,20 @@ def raw_flat_sheet(built: BuiltModel, flat: SheetMesh) -> mujoco.MjModel:
     return spec.compile()
 
 
+def _model_structure(m: mujoco.MjModel) -> dict:
+    """What sets the cost of a step besides the state: element counts and solver options."""
+    counts = ("nq", "nv", "nbody", "njnt", "ngeom", "nu", "nsensor", "neq", "nflex",
+              "nflexvert", "nflexedge", "nflexelem", "ntendon", "nefm0L")
+    opts = ("timestep", "integrator", "solver", "iterations", "tolerance", "ls_iterations",
+            "cone", "jacobian", "disableflags", "enableflags", "noslip_iterations")
+    out = {k: int(getattr(m, k)) for k in counts}
+    out.update({k: float(getattr(m.opt, k)) for k in opts})
+    out["flex_contype"] = m.flex_contype.tolist()
+    out["dof_damping"] = float(np.abs(m.dof_damping).max(initial=0.0))
+    out["eq_solref"] = m.eq_solref.tolist()
+    return out
+
+
 def _cg_iterations(m, d, n: int) -> float:
     """Mean solver iterations per step over ``n`` steps (stepped one by one, not timed)."""
     total = 0
@@ -362,6 +376,7 @@ def baseline_table(sizes, steps_for, rounds: int = 5) -> list[dict]:
             states[key] = mujoco.MjData(mm)
             mujoco.mj_copyData(states[key], mm, d)
         rates: dict[str, list[float]] = {"package": [], "raw": []}
+        paired = []  # package/raw of each round: both measured back to back, same load
         for r in range(rounds):
             order = ("package", "raw") if r % 2 == 0 else ("raw", "package")
             for key in order:
@@ -370,19 +385,25 @@ def baseline_table(sizes, steps_for, rounds: int = 5) -> list[dict]:
                 c0 = time.process_time()
                 mujoco.mj_step(mm, d, n)
                 rates[key].append(n / max(time.process_time() - c0, 1e-9))
+            paired.append(rates["package"][-1] / rates["raw"][-1])
         iters = {}
         for key, mm in models.items():
             d = datas[key]
             mujoco.mj_copyData(d, mm, states[key])
             iters[key] = _cg_iterations(mm, d, min(n, 50))
         pkg, rw = statistics.median(rates["package"]), statistics.median(rates["raw"])
+        ratio = statistics.median(paired)
         row = {"vertices": (m_ + 1) ** 2, "package_steps_per_s": round(pkg, 1),
-               "raw_steps_per_s": round(rw, 1), "ratio": round(pkg / rw, 3),
+               "raw_steps_per_s": round(rw, 1), "ratio": round(ratio, 3),
+               "ratio_of_medians": round(pkg / rw, 3),
+               "ratio_min": round(min(paired), 3), "ratio_max": round(max(paired), 3),
+               "same_structure": _model_structure(built.model) == _model_structure(raw),
                "package_cg_iterations": round(iters["package"], 2),
                "raw_cg_iterations": round(iters["raw"], 2), "build_s": round(build_s, 3),
                "dt_derived": dt_derived, "steps": n, "rounds": rounds}
         rows.append(row)
-        print(f"{row['vertices']:5d} package {pkg:9.1f}  raw {rw:9.1f}  ratio {pkg / rw:5.2f}  "
+        print(f"{row['vertices']:5d} package {pkg:9.1f}  raw {rw:9.1f}  ratio {ratio:5.2f} "
+              f"({min(paired):.2f}..{max(paired):.2f})  "
               f"CG it {iters['package']:5.1f} / {iters['raw']:4.1f}  build {build_s:6.2f} s  "
               f"derived dt {dt_derived:.0e} s", flush=True)
     return rows
@@ -563,13 +584,65 @@ def elastic_dt_table(youngs=(1e6, 1e8, 1e9, 1e10, 1e12),
     return rows
 
 
+def command_timing(repeats: int = 3) -> dict:
+    """The default ``origami simulate`` (the seed-paper main scene): the whole command's wall
+    and CPU time (a child process, ``--no-render`` and with the final image), and the
+    real-time factor of the run itself from CPU time (``simulate`` in this process) next to
+    the command's own wall-clock figure (its ``summary.json``).  The README's real-time
+    factor comes from this file."""
+    import resource
+    import statistics
+    import subprocess
+    import tempfile
+
+    from origami.sim.run import simulate
+    from origami.sim.scene import builtin_scene_path
+
+    out: dict = {}
+    for label, extra in (("no_render", ["--no-render"]), ("with_render", [])):
+        walls, cpus, rtf_wall = [], [], []
+        for _ in range(repeats):
+            with tempfile.TemporaryDirectory() as tmp:
+                r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+                w0 = time.perf_counter()
+                subprocess.run([sys.executable, "-m", "origami", "simulate", "-o", tmp,
+                                *extra], check=True, capture_output=True)
+                walls.append(time.perf_counter() - w0)
+                r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+                cpus.append(r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime)
+                with open(os.path.join(tmp, "summary.json"), encoding="utf-8") as fh:
+                    rtf_wall.append(json.load(fh)["realtime_factor"])
+        out[label] = {"wall_s": round(statistics.median(walls), 3),
+                      "cpu_s": round(statistics.median(cpus), 3),
+                      "wall_all": [round(w, 3) for w in walls],
+                      "cpu_all": [round(c, 3) for c in cpus],
+                      "summary_realtime_factor_wall": statistics.median(rtf_wall)}
+        print(f"  origami simulate ({label}): wall {out[label]['wall_s']:.2f} s, CPU "
+              f"{out[label]['cpu_s']:.2f} s (medians of {repeats})", flush=True)
+    scene = load_scene(builtin_scene_path("main_scene"))
+    cpu = []
+    for _ in range(repeats):
+        c0 = time.process_time()
+        res = simulate(scene)
+        cpu.append(time.process_time() - c0)
+    dur = float(res.summary["duration"])
+    out["main_scene"] = {"duration_s": dur, "steps": res.summary["steps"],
+                         "timestep": res.summary["timestep"],
+                         "simulate_cpu_s": round(statistics.median(cpu), 3),
+                         "realtime_factor_cpu": round(dur / statistics.median(cpu), 2)}
+    print(f"  main_scene: {dur:g} s simulated in {statistics.median(cpu):.2f} s CPU "
+          f"(build, run, records, checks): real-time factor {dur / statistics.median(cpu):.2f}",
+          flush=True)
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="small sizes, fewer steps")
     ap.add_argument("--sections",
-                    default="baseline,elastic,build,dt,accuracy,sizes,lean,folds,faces",
+                    default="baseline,elastic,build,dt,accuracy,sizes,lean,folds,faces,command",
                     help="comma-separated subset of baseline,elastic,build,dt,accuracy,sizes,lean,"
-                         "folds,faces")
+                         "folds,faces,command")
     ap.add_argument("--baseline-sizes", default=None,
                     help="Miura cells per side for the baseline table (default 9,20,31 "
                          "or 9,20 with --quick; 50,70 add 2601 and 5041 vertices)")
@@ -595,7 +668,7 @@ def main(argv=None) -> int:
               "time, interleaved medians):")
         out["baseline"] = baseline_table(
             bsizes, lambda nv: 1000 if nv < 200 else (200 if nv < 1100 else 40),
-            rounds=3 if args.quick else 5)
+            rounds=3 if args.quick else 9)
     if "elastic" in sections:
         print("elastic sheet: largest stable step as E grows (discrete integrator):")
         out["elastic_dt"] = elastic_dt_table()
@@ -626,6 +699,10 @@ def main(argv=None) -> int:
     if "faces" in sections:
         print("face rigidity: cost and accuracy (Miura 10x10 falling; 3x3 Miura servo-driven):")
         out["face_rigidity"] = face_rigidity_cost(9, 200 if args.quick else 1000)
+    if "command" in sections:
+        print("the default origami simulate command (main scene):")
+        out["command"] = command_timing(2 if args.quick else 3)
+    out["load_after"] = os.getloadavg()
     if args.json:
         os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)
         with open(args.json, "w", encoding="utf-8") as fh:
