@@ -134,9 +134,11 @@ class BuildPlan:
     options : DerivedOptions
     layout : {"single", "per_face"}
     joint_names : tuple of str
-    vertex_bodies : tuple
-        Spec body of each vertex, None for a pinned vertex (on the world body).
-    vertex_joints : tuple of tuple of (spec joint, (3,) axis)
+    vertex_body_ids : (V,) int
+        Body id of each vertex in the compiled model, -1 for a pinned vertex (on the world
+        body).  The vertex bodies are the first bodies and their joints the first joints,
+        in vertex order (:func:`_vertex_block`), so ids are known before compiling.
+    vertex_joint_ids : tuple of tuple of (joint id, (3,) axis)
     flexes, hinges : tuple of spec flexes
         Sheet flexes (one, or one per face) and the per-face layout's hinge flexes.
     hinge_edges : (H,) int
@@ -153,8 +155,8 @@ class BuildPlan:
     options: DerivedOptions
     layout: str
     joint_names: tuple
-    vertex_bodies: tuple
-    vertex_joints: tuple
+    vertex_body_ids: np.ndarray
+    vertex_joint_ids: tuple
     flexes: tuple
     hinges: tuple
     hinge_edges: np.ndarray
@@ -209,7 +211,8 @@ def build_spec(scene: Scene, *, layout: str | None = None):
     fold_rest = fold_rest_angles(scene, mesh, start_angles)
     dt = opts.timestep
     scale = max(mesh.pattern.scale, 1e-9)
-    spec = mujoco.MjSpec()
+    spec, joint_names, vertex_body_ids, vertex_joint_ids = _vertex_block(
+        kinds, x0, masses, vertex_inertias(mesh, masses))
     spec.modelname = scene.name
     o = spec.option
     o.timestep = dt
@@ -246,30 +249,10 @@ def build_spec(scene: Scene, *, layout: str | None = None):
         g.contype, g.conaffinity = _GROUND_BITS
         ground = g
 
-    # vertex bodies and joints
+    # vertex bodies and joints: _vertex_block, above (the first bodies and joints)
     radius = scene.contact.radius or max(mat.thickness / 2, 1e-3 * scale)
-    inertias = vertex_inertias(mesh, masses)
-    names_by_vertex: list[str] = []
-    joint_names: list[str] = []
-    vertex_bodies: list = []  # spec body of each vertex (None: pinned, on the world body)
-    vertex_joints: list = []  # (spec joint, axis) of each vertex
-    for v, (kind, axes) in enumerate(kinds):
-        if kind == "pinned":
-            names_by_vertex.append("world")
-            vertex_bodies.append(None)
-            vertex_joints.append(())
-            continue
-        m = float(masses[v])
-        b = spec.worldbody.add_body(name=f"v{v}", pos=x0[v].tolist(), mass=m, ipos=[0, 0, 0],
-                                    inertia=[float(inertias[v])] * 3)
-        joints = []
-        for a, ax in axes:
-            j = b.add_joint(name=f"v{v}_{a}", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=list(ax))
-            joint_names.append(f"v{v}_{a}")
-            joints.append((j, np.array(ax, dtype=float)))
-        names_by_vertex.append(f"v{v}")
-        vertex_bodies.append(b)
-        vertex_joints.append(tuple(joints))
+    names_by_vertex = ["world" if kind == "pinned" else f"v{v}"
+                       for v, (kind, _) in enumerate(kinds)]
 
     sheet_bits = _SHEET_BITS if (scene.contact.sheet and contact) else (0, 0)
     if scene.contact.self_collision != "none":
@@ -368,12 +351,70 @@ def build_spec(scene: Scene, *, layout: str | None = None):
             act.forcerange = list(a.forcerange)
 
     plan = BuildPlan(mesh=mesh, start=x0, masses=masses, options=opts, layout=layout,
-                     joint_names=tuple(joint_names), vertex_bodies=tuple(vertex_bodies),
-                     vertex_joints=tuple(vertex_joints), flexes=tuple(flexes),
+                     joint_names=tuple(joint_names), vertex_body_ids=vertex_body_ids,
+                     vertex_joint_ids=vertex_joint_ids, flexes=tuple(flexes),
                      hinges=tuple(hinges), hinge_edges=np.array(hinge_edges, dtype=np.int64),
                      fold_k=fold_k, fold_rest=fold_rest, start_angles=start_angles,
                      object_bodies=object_bodies, object_geoms=object_geoms, ground=ground)
     return spec, plan
+
+
+def _vertex_block(kinds, x0: np.ndarray, masses: np.ndarray, inertias: np.ndarray):
+    """A new MjSpec holding one body per moving vertex and its slide joints.
+
+    The bodies and joints are written as one MJCF block and parsed by MuJoCo: the same
+    elements as ``add_body``/``add_joint`` calls (a test compares the compiled models byte
+    for byte), but one call instead of four per vertex, which was the Python-bound part of
+    building a large sheet.  Numbers are written with ``repr`` (exact round trip).
+
+    Returns
+    -------
+    spec : mujoco.MjSpec
+    joint_names : list of str
+    vertex_body_ids : (V,) int
+        Body id of each vertex, -1 for pinned vertices (they sit on the world body).
+    vertex_joint_ids : tuple of tuple of (int, (3,) float)
+    """
+    parts = ["<mujoco><worldbody>"]
+    joint_names: list[str] = []
+    body_ids = np.full(len(kinds), -1, dtype=np.int64)
+    joint_ids: list = []
+    nb = nj = 0
+    for v, (kind, axes) in enumerate(kinds):
+        if kind == "pinned":
+            joint_ids.append(())
+            continue
+        nb += 1
+        body_ids[v] = nb
+        p = x0[v].tolist()  # Python floats: repr is the shortest exact form
+        i = float(inertias[v])
+        parts.append(f'<body name="v{v}" pos="{p[0]!r} {p[1]!r} {p[2]!r}"><inertial pos="0 0 0" '
+                     f'mass="{float(masses[v])!r}" diaginertia="{i!r} {i!r} {i!r}"/>')
+        joints = []
+        for a, ax in axes:
+            ax = np.array(ax, dtype=float)
+            c = ax.tolist()
+            parts.append(f'<joint name="v{v}_{a}" type="slide" '
+                         f'axis="{c[0]!r} {c[1]!r} {c[2]!r}"/>')
+            joint_names.append(f"v{v}_{a}")
+            joints.append((nj, ax))
+            nj += 1
+        parts.append("</body>")
+        joint_ids.append(tuple(joints))
+    parts.append("</worldbody></mujoco>")
+    spec = mujoco.MjSpec.from_string("".join(parts))
+    return spec, joint_names, body_ids, tuple(joint_ids)
+
+
+def _check_vertex_ids(m: mujoco.MjModel, body_ids: np.ndarray, joint_ids) -> None:
+    """The compiled model names the first and last vertex body and joint as planned."""
+    moving = np.flatnonzero(body_ids >= 0)
+    for v in moving[[0, -1]] if len(moving) else ():
+        if mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"v{v}") != body_ids[v]:
+            raise AssertionError(f"vertex {v}: body id differs from the build plan")
+        for j, _ in joint_ids[v]:
+            if not mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j).startswith(f"v{v}_"):
+                raise AssertionError(f"vertex {v}: joint {j} differs from the build plan")
 
 
 def mujoco_stretch_parameters(young: float, poisson: float) -> tuple[float, float]:
@@ -455,10 +496,10 @@ def build_model(scene: Scene, *, layout: str | None = None) -> BuiltModel:
         text = "; ".join(line.strip() for line in str(exc).splitlines() if line.strip())
         raise SceneError(f"MuJoCo rejected the model: {text}") from None
     mesh = plan.mesh
-    vertex_body = np.array([-1 if b is None else b.id for b in plan.vertex_bodies],
-                           dtype=np.int64)
-    vertex_qpos = [[(int(m.jnt_qposadr[j.id]), ax) for j, ax in joints]
-                   for joints in plan.vertex_joints]
+    vertex_body = plan.vertex_body_ids
+    _check_vertex_ids(m, vertex_body, plan.vertex_joint_ids)
+    vertex_qpos = [[(int(m.jnt_qposadr[j]), ax) for j, ax in joints]
+                   for joints in plan.vertex_joint_ids]
     flex_ids = np.array([f.id for f in plan.flexes], dtype=np.int64)
     hinge_ids = np.array([f.id for f in plan.hinges], dtype=np.int64)
     d_face = scene.material.bending_rigidity * scene.material.face_rigidity
