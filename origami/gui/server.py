@@ -11,7 +11,8 @@ with status 400, 403, 404, 409 or 413)
 =====================  =====================================================================
 ``GET  /api/state``    the design, its triangulation, 3D preview, warnings and sim status
 ``POST /api/edit``     ``{"op": ..., ...}``: one edit (:meth:`Design.apply`); returns
-                       ``{"result", "state"}``
+                       ``{"result", "state"}``; with ``?since=R`` (the page has revision R)
+                       ``{"result", "delta"}`` (:func:`origami.gui.delta.state_delta`)
 ``GET  /api/dof``      live DOF readout of the sheet (:func:`origami.kinematics.counting.
                        dof_report`)
 ``GET  /api/files``    pattern and scene files in the folder the server started in
@@ -241,13 +242,20 @@ def create_app(session: GuiSession, *, allowed_hosts: tuple[str, ...] = LOCAL_HO
 
     async def post_edit(request: Request) -> Response:
         body = await _json_body(request)
+        # ?since=R: the page has the state at revision R and takes a delta (a few records
+        # instead of ~200 KB on a 441-vertex sheet); without it the whole state
+        since = request.query_params.get("since")
+        try:
+            since = int(since) if since is not None else None
+        except ValueError:
+            raise HttpError(400, f"'since' must be a revision number, got {since!r}") from None
 
         def run():
             with session.lock:
                 result = session.design.apply(body)
                 if body.get("op") == "clear":  # New: the old run is not this design's
                     session.sim.stop(forget=True)
-                return {"result": result, "state": session.state()}
+                return {"result": result, **session.state_reply(since)}
 
         try:
             return JSONResponse(await asyncio.to_thread(run))

@@ -61,7 +61,8 @@ class GuiSession:
         self.root = Path(root).resolve()
         self.design = design or Design()
         self.lock = threading.RLock()
-        self._derived: tuple[int, dict] | None = None
+        self._derived: tuple[int, dict, str] | None = None  # revision, derived, geometry key
+        self._sent: dict | None = None  # the last state built for a page (delta base)
         self._dof: tuple[int, dict] | None = None
         self._dof_lock = threading.Lock()  # one count at a time (the cores are shared)
         #: How many DOF counts ran and how many requests were superseded by a newer design.
@@ -318,5 +319,22 @@ class GuiSession:
             s["derived"] = self.derived()
             s["sim"] = self.sim.status()
             s["root"] = str(self.root)
+            self._sent = s
             return s
+
+    def state_reply(self, since: int | None) -> dict[str, Any]:
+        """``{"delta": ...}`` from the state at revision ``since`` to now, or ``{"state": ...}``.
+
+        A page that has the state at revision ``since`` (the last one built, by an edit
+        reply or ``GET /api/state``) gets only the changes (:func:`origami.gui.delta.
+        state_delta`); any other page the whole state.
+        """
+        from origami.gui.delta import state_delta
+
+        with self.lock:
+            old = self._sent
+            new = self.state()
+            if old is None or since is None or since != old.get("revision"):
+                return {"state": new}
+            return {"delta": state_delta(old, new)}
 

@@ -3,6 +3,7 @@
 // the user points at and posts {op: ...} edits.  Page state is exposed as window.__app.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { mergeState } from './state_delta.js'; // guiperf: edit replies carry deltas
 
 const KIND_COLORS = { B: '#000000', M: '#d62728', V: '#1f4fd6', F: '#b8a000', C: '#2ca02c',
   U: '#c020c0', J: '#bbbbbb' };
@@ -68,10 +69,17 @@ async function api(path, body) {
 
 async function edit(request) {
   try {
-    const reply = await api('/api/edit', request);
+    // guiperf: ask for the changes since the revision this page has, not the whole state
+    const since = app.state ? `?since=${app.state.revision}` : '';
+    const reply = await api('/api/edit' + since, request);
     const notices = (reply.result && reply.result.notices) || [];
     showMessage(notices.join(' '), notices.length ? 'notice' : '');
-    setState(reply.state);
+    if (reply.delta) {
+      const merged = mergeState(app.state, reply.delta);
+      if (merged) setState(merged); else await refresh(); // another reply came in between
+    } else {
+      setState(reply.state);
+    }
     return reply.result;
   } catch (e) {
     return null;
@@ -91,6 +99,7 @@ function byId(list) {
 }
 
 function setState(s) {
+  const prev = app.state;
   app.state = s;
   app.index = {
     vertices: byId(s.vertices), edges: byId(s.edges), faces: byId(s.faces),
@@ -114,7 +123,10 @@ function setState(s) {
   updateInspector();
   updateScenePanel();
   updateWarnings();
-  if (app.sim.source === 'design') show3dDesign();
+  // guiperf: an edit that left the preview, ground and objects alone keeps the 3D sheet
+  const same3d = prev && s.derived === prev.derived && s.ground === prev.ground &&
+    s.objects === prev.objects;
+  if (app.sim.source === 'design') { if (same3d) updateSelection3d(); else show3dDesign(); }
   scheduleDof();
 }
 
