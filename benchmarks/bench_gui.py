@@ -33,7 +33,10 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))  # run from a clone without installing
+# --src DIR measures another checkout (e.g. the main branch, for the "before" numbers)
+_SRC = sys.argv[sys.argv.index("--src") + 1] if "--src" in sys.argv[:-1] else str(ROOT)
+sys.path.insert(0, _SRC)  # run from a clone without installing
+os.environ["PYTHONPATH"] = _SRC  # the server's DOF worker process imports the same code
 
 
 def _free_port() -> int:
@@ -84,31 +87,36 @@ def serve_forever(name: str, port: int, in_process_dof: bool) -> None:
     session = designs()[name]
     if in_process_dof:
         session.dof_workers = 0
+    import origami
+
     stop = threading.Event()
-    stats = {"counts": []}
+    # counts as (start, end) wall clock times, to tell how much of the edits a count overlapped
+    stats = {"counts": [], "origami": origami.__file__}
 
     def dof_loop():
         while not stop.is_set():
             with session.lock:
                 session._dof = None  # as after an edit of the sheet: count again
-            t0 = time.perf_counter()
+            t0 = time.time()
             session.dof()
-            stats["counts"].append(time.perf_counter() - t0)
-            Path(os.environ["BENCH_GUI_DOF"]).write_text(json.dumps(stats["counts"]))
+            stats["counts"].append((t0, time.time()))
+            stats["dof_stats"] = dict(session.dof_stats)
+            Path(os.environ["BENCH_GUI_DOF"]).write_text(json.dumps(stats))
 
     threading.Thread(target=dof_loop, daemon=True).start()
     uvicorn.run(create_app(session), host="127.0.0.1", port=port, log_level="warning")
 
 
-def measure(name: str, edits: int, warm: float, in_process_dof: bool) -> dict:
+def measure(name: str, edits: int, warm: float, in_process_dof: bool,
+            src: str = _SRC) -> dict:
     import subprocess
 
     import httpx
 
     port = _free_port()
     dof_file = Path(tempfile.mkdtemp()) / "dof.json"
-    env = {**os.environ, "BENCH_GUI_DOF": str(dof_file)}
-    cmd = [sys.executable, __file__, "--serve", name, "--port", str(port)]
+    env = {**os.environ, "BENCH_GUI_DOF": str(dof_file), "PYTHONPATH": src}
+    cmd = [sys.executable, __file__, "--serve", name, "--port", str(port), "--src", src]
     if in_process_dof:
         cmd.append("--in-process-dof")
     proc = subprocess.Popen(cmd, env=env)
@@ -136,17 +144,26 @@ def measure(name: str, edits: int, warm: float, in_process_dof: bool) -> dict:
         fold = next(e["id"] for e in st["edges"] if e["kind"] in ("M", "V"))
         x_off = max(float(v["x"]) for v in st["vertices"]) + 10.0
         lat = {"add_vertex": [], "undo": [], "set_fold_target": []}
-        f0, t_start = fr["frames"], time.perf_counter()
+        sizes = []
+        rev = st["revision"]
+        f0, t_start, wall0 = fr["frames"], time.perf_counter(), time.time()
         for i in range(edits):
             for kind, body in (("add_vertex", {"op": "add_vertex", "x": x_off + i, "y": 0.0}),
                                ("undo", {"op": "undo"}),
                                ("set_fold_target", {"op": "set_edges", "ids": [fold],
                                                     "target": 10.0 + i})):
                 t1 = time.perf_counter()
-                client.post("/api/edit", json=body).raise_for_status()
+                # as the page does: ask for the changes since the revision it has (a server
+                # without deltas ignores the parameter and sends the whole state)
+                r = client.post(f"/api/edit?since={rev}", json=body)
+                r.raise_for_status()
+                reply = r.json()
                 lat[kind].append(time.perf_counter() - t1)
+                sizes.append(len(r.content))
+                rev = reply["result"]["revision"]
             time.sleep(0.05)  # a user does not edit back to back
         elapsed = time.perf_counter() - t_start
+        wall1 = time.time()
         frames = fr["frames"] - f0
         sim = client.get("/api/state").json()["sim"]
         stop.set()
@@ -155,19 +172,25 @@ def measure(name: str, edits: int, warm: float, in_process_dof: bool) -> dict:
     finally:
         proc.terminate()
         proc.wait(timeout=20)
-    counts = json.loads(dof_file.read_text()) if dof_file.exists() else []
+    stats = json.loads(dof_file.read_text()) if dof_file.exists() else {"counts": []}
+    spans = stats["counts"]
+    counts = [b - a for a, b in spans]
+    # fraction of the edit window during which a DOF count was running (the goal's condition)
+    busy = sum(max(0.0, min(b, wall1) - max(a, wall0)) for a, b in spans) / (wall1 - wall0)
     allv = np.concatenate([np.asarray(v) for v in lat.values()])
     return {"design": name, "vertices": len(st["vertices"]), "edits": int(allv.size),
             "edit_p50_ms": round(1e3 * float(np.percentile(allv, 50)), 1),
             "edit_p95_ms": round(1e3 * float(np.percentile(allv, 95)), 1),
             "per_edit_p95_ms": {k: round(1e3 * float(np.percentile(v, 95)), 1)
                                 for k, v in lat.items()},
+            "reply_bytes_median": int(np.median(sizes)),
             "frames_per_s": round(frames / elapsed, 1), "sim_rtf": sim.get("rtf"),
             "run_start_s": round(start_s, 2),
-            "dof_counts_done": len(counts),
+            "dof_counts_done": len(counts), "dof_busy_fraction": round(busy, 2),
+            "dof_stats": stats.get("dof_stats"), "origami": stats.get("origami"),
             "dof_count_s_median": round(float(np.median(counts)), 3) if counts else None,
             "seconds": round(elapsed, 2), "loadavg": [round(x, 2) for x in os.getloadavg()],
-            "dof": "in process" if in_process_dof else "worker process"}
+            "dof": "in process" if in_process_dof else "worker process", "src": src}
 
 
 def designs():
@@ -184,6 +207,19 @@ def designs():
     return {"fig1": fig1, "miura441": miura}
 
 
+def _summary(results: list[dict]) -> list[dict]:
+    """Median over rounds of each (design, code): edit p50/p95, frames/s, reply size."""
+    rows = []
+    for name in dict.fromkeys(r["design"] for r in results):
+        for code in dict.fromkeys(r["code"] for r in results):
+            rs = [r for r in results if r["design"] == name and r["code"] == code]
+            if rs:
+                rows.append({"design": name, "code": code, "rounds": len(rs), **{
+                    k: float(np.median([r[k] for r in rs]))
+                    for k in ("edit_p50_ms", "edit_p95_ms", "frames_per_s",
+                              "reply_bytes_median", "run_start_s")}})
+    return rows
+
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -191,6 +227,11 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "out" / "bench_gui.json"))
     ap.add_argument("--in-process-dof", action="store_true",
                     help="count DOF in the server's process (the old way), for comparison")
+    ap.add_argument("--src", default=str(ROOT),
+                    help="the checkout to measure (default this one; e.g. /work/main)")
+    ap.add_argument("--before", help="also measure this checkout (e.g. /work/main), "
+                    "interleaved with --src")
+    ap.add_argument("--rounds", type=int, default=1, help="rounds of every measurement")
     ap.add_argument("--serve", help=argparse.SUPPRESS)
     ap.add_argument("--port", type=int, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
@@ -198,15 +239,24 @@ def main(argv=None) -> int:
         serve_forever(args.serve, args.port, args.in_process_dof)
         return 0
     edits = 8 if args.quick else 30
+    # --before DIR: the same measurement of another checkout, interleaved design by design
+    # and round by round (the machine's load drifts; back-to-back pairs compare fairly)
+    codes = [("after", args.src)] + ([("before", args.before)] if args.before else [])
     results = []
-    for name in ("fig1", "miura441"):
-        res = measure(name, edits, 3.0 if args.quick else 5.0, args.in_process_dof)
-        print(json.dumps(res))
-        results.append(res)
+    for rnd in range(args.rounds):
+        for name in ("fig1", "miura441"):
+            for label, src in codes if rnd % 2 == 0 else codes[::-1]:
+                res = measure(name, edits, 3.0 if args.quick else 5.0, args.in_process_dof,
+                              src)
+                res.update(code=label, round=rnd)
+                print(json.dumps(res), flush=True)
+                results.append(res)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({"results": results, "goal": {"edit_p95_ms": 100,
-                                                            "frames_per_s": 20}}, indent=1))
+    out.write_text(json.dumps({"results": results, "summary": _summary(results),
+                               "goal": {"edit_p95_ms": 100, "frames_per_s": 20}}, indent=1))
+    for row in _summary(results):
+        print(row)
     return 0
 
 

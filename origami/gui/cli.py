@@ -29,11 +29,6 @@ class GuiError(OrigamiError):
     'port 8765: in use'
     """
 
-    def __init__(self, message: str, *, element: str | None = None, key: str | None = None):
-        self.element = element
-        self.key = key
-        super().__init__(f"{element}: {message}" if element else message)
-
 
 def parse_param(item: str) -> tuple[str, object]:
     """``NAME=VALUE`` of a library pattern parameter (VALUE is JSON, else a string).

@@ -52,7 +52,9 @@ def state_delta(old: dict[str, Any], new: dict[str, Any]) -> dict[str, Any]:
             continue
         if key in RECORD_KEYS and isinstance(prev, list):
             before = {r["id"]: r for r in prev}
-            changed = [r for r in value if before.get(r["id"], _MISSING) != r]
+            # records built once per document are the same objects: no need to compare
+            changed = [r for r in value
+                       if (b := before.get(r["id"], _MISSING)) is not r and b != r]
             ids = {r["id"] for r in value}
             removed = [i for i in before if i not in ids]
             if changed or removed:

@@ -103,13 +103,14 @@ def compute_dof(design: Design, derived: dict[str, Any]) -> dict[str, Any]:
 
     Examples
     --------
-    >>> from origami.pattern.model import CreasePattern
-    >>> d = Design(CreasePattern([[0, 0], [1, 0], [1, 1], [0, 1]],
-    ...                          [[0, 1], [1, 2], [2, 3], [3, 0], [0, 2]], "BBBBV",
-    ...                          faces_vertices=[[0, 1, 2], [0, 2, 3]]))
+    Two square panels on one valley fold, triangulated into four triangles: besides the
+    fold, each panel may bend along its added diagonal (unless faces are kept planar).
+
+    >>> from origami.pattern.library import single_crease
+    >>> d = Design(single_crease())
     >>> r = compute_dof(d, compute_derived(d))
-    >>> r["isometries"], r["nontrivial"], r["predicted"]
-    (7, 1, 7)
+    >>> r["isometries"], r["nontrivial"], r["predicted"], r["planar_faces_nontrivial"]
+    (9, 3, 9, 1)
     """
     prepared = dof_input(design, derived)
     return prepared if isinstance(prepared, dict) else dof_run(*prepared)

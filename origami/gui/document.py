@@ -189,18 +189,12 @@ class DesignBase:
         op = request.get("op")
         if op not in self.OPS:
             raise DesignError(f"unknown edit op {op!r}, expected one of {', '.join(self.OPS)}")
-        if op == "undo":
-            if not self._undo:
-                raise DesignError("nothing to undo")
-            self._redo.append(self.doc)
-            self.doc = self._undo.pop()
-            self.revision += 1
-            return {"ok": True, "revision": self.revision, "notices": []}
-        if op == "redo":
-            if not self._redo:
-                raise DesignError("nothing to redo")
-            self._undo.append(self.doc)
-            self.doc = self._redo.pop()
+        if op in ("undo", "redo"):
+            back, forth = (self._undo, self._redo) if op == "undo" else (self._redo, self._undo)
+            if not back:
+                raise DesignError(f"nothing to {op}")
+            forth.append(self.doc)
+            self.doc = back.pop()
             self.revision += 1
             return {"ok": True, "revision": self.revision, "notices": []}
         work = copy_doc(self.doc)
@@ -353,12 +347,14 @@ class DesignBase:
             out[i] = rec["pos"] if rec["pos"] is not None else (rec["x"], rec["y"], 0.0)
         return out
 
-    def geometry_key(self) -> str:
-        """A digest of everything the sheet's triangulation and start shape depend on.
+    def geometry_key(self) -> tuple:
+        """A key of everything the sheet's triangulation and start shape depend on.
 
         The vertices and edges on faces (kinds, target angles), the faces and the scene
         sections; joints, pins, actuators, objects, ground, settings and whatever is drawn
-        off the sheet do not change it.
+        off the sheet do not change it.  Keys compare equal exactly when these are equal
+        (a tuple of plain values: building it costs a few milliseconds on a 441-vertex
+        sheet, where a JSON digest of the same values cost several times more).
 
         Examples
         --------
@@ -373,23 +369,22 @@ class DesignBase:
         >>> d.geometry_key() == k
         False
         """
-        import hashlib
         import json
 
         doc = self.doc
+        faces = doc["faces"]
         # only what is on a face: a vertex or edge drawn beside the sheet changes nothing
-        on = {v for f in doc["faces"].values() for v in f["cycle"]}
-        verts = doc["vertices"]
-        parts = [
-            sorted((k, verts[k]["x"], verts[k]["y"], verts[k]["pos"]) for k in on),
-            sorted((k, e["a"], e["b"], e["kind"], e["angle"]) for k, e in doc["edges"].items()
-                   if e["a"] in on and e["b"] in on),
-            sorted((k, f["cycle"]) for k, f in doc["faces"].items()),
-            doc["scene"],
+        on = {v for f in faces.values() for v in f["cycle"]}
+        verts, edges = doc["vertices"], doc["edges"]
+        return (
+            tuple((k, verts[k]["x"], verts[k]["y"], _frozen(verts[k]["pos"]))
+                  for k in sorted(on)),
+            tuple((k, e["a"], e["b"], e["kind"], _frozen(e["angle"]))
+                  for k, e in sorted(edges.items()) if e["a"] in on and e["b"] in on),
+            tuple((k, tuple(f["cycle"])) for k, f in sorted(faces.items())),
+            json.dumps(doc["scene"], sort_keys=True, default=str),
             doc["name"],
-        ]
-        text = json.dumps(parts, sort_keys=True, default=str)
-        return hashlib.sha256(text.encode()).hexdigest()
+        )
 
     def has_positions(self) -> bool:
         """True when some vertex has a 3D start position of its own."""
@@ -427,12 +422,14 @@ class DesignBase:
         out = []
         if not doc["faces"]:
             return out
-        index = self._edge_index(doc)
+        # edges keyed by their ordered ends (cheaper to build than frozensets)
+        index = {(e["a"], e["b"]) if e["a"] < e["b"] else (e["b"], e["a"]): eid
+                 for eid, e in doc["edges"].items()}
         count: dict[int, int] = {}
         for f in doc["faces"].values():
             c = f["cycle"]
-            for i in range(len(c)):
-                eid = index[frozenset((c[i], c[(i + 1) % len(c)]))]
+            for a, b in zip(c, c[1:] + c[:1], strict=True):
+                eid = index[(a, b) if a < b else (b, a)]
                 count[eid] = count.get(eid, 0) + 1
         loose = [eid for eid in doc["edges"] if eid not in count]
         if loose:
@@ -449,16 +446,20 @@ class DesignBase:
                        + ", ".join(map(str, inner_b[:10])))
         return out
 
-    def to_json(self) -> dict[str, Any]:
-        """The design as plain JSON types, for the page (ids, not indices)."""
+    def _sheet_json(self) -> dict[str, Any]:
+        """Vertex, edge and face records and the warnings of :attr:`doc`, cached per document.
+
+        A committed document is never changed (an edit works on a copy; undo and redo swap
+        documents), so these are built once per document object: an undo, or an edit that
+        only places a joint, reuses them instead of rebuilding ~2000 records of a 441-vertex
+        sheet.  The records returned are shared: callers must not change them.
+        """
         doc = self.doc
-        objpos = self.object_positions()
-        return {
-            "revision": self.revision,
-            "name": doc["name"],
-            "can_undo": self.can_undo,
-            "can_redo": self.can_redo,
-            "settings": dict(doc["settings"]),
+        cache = self.__dict__.setdefault("_json_cache", {})
+        hit = cache.get(id(doc))
+        if hit is not None and hit[0] is doc:
+            return hit[1]
+        out = {
             "vertices": [{"id": vid, "x": v["x"], "y": v["y"], "pos": v["pos"]}
                          for vid, v in sorted(doc["vertices"].items())],
             "edges": [{"id": eid, "a": e["a"], "b": e["b"], "kind": e["kind"],
@@ -466,6 +467,27 @@ class DesignBase:
                       for eid, e in sorted(doc["edges"].items())],
             "faces": [{"id": fid, "cycle": list(f["cycle"]), "seed": f["seed"]}
                       for fid, f in sorted(doc["faces"].items())],
+            "warnings": self.warnings(),
+        }
+        cache[id(doc)] = (doc, out)  # the document itself is kept: its id is not reused
+        while len(cache) > 4:  # this document and the few an undo or redo returns to
+            del cache[next(iter(cache))]
+        return out
+
+    def to_json(self) -> dict[str, Any]:
+        """The design as plain JSON types, for the page (ids, not indices)."""
+        doc = self.doc
+        objpos = self.object_positions()
+        sheet = self._sheet_json()
+        return {
+            "revision": self.revision,
+            "name": doc["name"],
+            "can_undo": self.can_undo,
+            "can_redo": self.can_redo,
+            "settings": dict(doc["settings"]),
+            "vertices": sheet["vertices"],
+            "edges": sheet["edges"],
+            "faces": sheet["faces"],
             "joints": [{"id": jid, "vertex": j["vertex"], "axis": j["axis"],
                         "axes": j["axes"]}
                        for jid, j in sorted(doc["joints"].items())],
@@ -475,6 +497,10 @@ class DesignBase:
             "scene": dict(doc["scene"]),
             "objects": [{"id": oid, **o, "center": objpos[oid]}
                         for oid, o in sorted(doc["objects"].items())],
-            "warnings": self.warnings(),
+            "warnings": sheet["warnings"],
         }
 
+
+def _frozen(x: Any) -> Any:
+    """``x`` with lists turned into tuples (comparable, hashable)."""
+    return tuple(_frozen(y) for y in x) if isinstance(x, list | tuple) else x

@@ -105,17 +105,20 @@ def main() -> None:
     sys.stdout = sys.stderr  # anything printed must not corrupt the answers
     from origami.gui.derived import dof_run
 
-    write_message(out, "ready")
-    while True:
-        try:
-            prepared = read_message(inp)
-        except EOFError:
-            return
-        try:
-            answer = ("ok", dof_run(*prepared))
-        except Exception as exc:  # noqa: BLE001 - sent back and raised in the server
-            answer = ("error", exc)
-        write_message(out, answer)
+    try:
+        write_message(out, "ready")
+        while True:
+            try:
+                prepared = read_message(inp)
+            except EOFError:
+                return
+            try:
+                answer = ("ok", dof_run(*prepared))
+            except Exception as exc:  # noqa: BLE001 - sent back and raised in the server
+                answer = ("error", exc)
+            write_message(out, answer)
+    except BrokenPipeError:  # the server ended first (e.g. while this worker started)
+        return
 
 
 if __name__ == "__main__":

@@ -76,8 +76,12 @@ class GraphOps:
         doc["vertices"][vid] = {"x": x, "y": y, "pos": None}
         if doc["edges"]:
             eids = list(doc["edges"])
-            a = np.array([self._xy(doc, doc["edges"][e]["a"]) for e in eids])
-            b = np.array([self._xy(doc, doc["edges"][e]["b"]) for e in eids])
+            verts = doc["vertices"]
+            # one array from plain lists (an array per edge end cost ~10 ms at 1200 edges)
+            a = np.array([(verts[e["a"]]["x"], verts[e["a"]]["y"])
+                          for e in doc["edges"].values()], dtype=float)
+            b = np.array([(verts[e["b"]]["x"], verts[e["b"]]["y"])
+                          for e in doc["edges"].values()], dtype=float)
             # distance from p to each segment
             d = b - a
             t = np.einsum("ij,ij->i", p - a, d) / np.einsum("ij,ij->i", d, d)
@@ -309,11 +313,18 @@ class GraphOps:
         lo, hi = pts.min(axis=0), pts.max(axis=0)
         tol = self._tol(doc)
         xy = {v: (r["x"], r["y"]) for v, r in doc["vertices"].items()}
-        # only faces whose bounding box meets the edit's (or that hold the moved vertex)
-        polys = {fid: np.array([xy[v] for v in f["cycle"]]) for fid, f in doc["faces"].items()}
-        near = [fid for fid, poly in polys.items()
-                if moved in doc["faces"][fid]["cycle"]
-                or ((poly.min(axis=0) <= hi + tol).all() and (poly.max(axis=0) >= lo - tol).all())]
+        # only faces whose bounding box meets the edit's (or that hold the moved vertex);
+        # the boxes in plain Python: an array per face cost more than the test itself
+        (x0, y0), (x1, y1) = lo - tol, hi + tol
+        near = []
+        for fid, f in doc["faces"].items():
+            c = f["cycle"]
+            xs, ys = [xy[v][0] for v in c], [xy[v][1] for v in c]
+            if moved in c or (min(xs) <= x1 and max(xs) >= x0 and min(ys) <= y1
+                              and max(ys) >= y0):
+                near.append(fid)
+        polys = {fid: np.array([xy[v] for v in doc["faces"][fid]["cycle"]], dtype=float)
+                 for fid in near}
         if not near:
             self._drop_dangling(doc)
             return

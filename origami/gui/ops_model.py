@@ -11,10 +11,8 @@ loader on the design's own scene (:meth:`origami.gui.scene_bridge.SceneBridge._c
 Examples
 --------
 >>> from origami.gui.state import Design
->>> from origami.pattern.model import CreasePattern
->>> d = Design(CreasePattern([[0, 0], [1, 0], [1, 1], [0, 1]],
-...                          [[0, 1], [1, 2], [2, 3], [3, 0], [0, 2]], "BBBBV",
-...                          faces_vertices=[[0, 1, 2], [0, 2, 3]]))
+>>> from origami.pattern.library import single_crease
+>>> d = Design(single_crease())  # two panels on one valley fold
 >>> j = d.apply({"op": "add_joint", "vertices": [2], "axes": "z"})["ids"][0]
 >>> a = d.apply({"op": "add_actuator", "joint": j, "type": "velocity", "kv": 3.0})["id"]
 >>> {k: d.doc["actuators"][a][k] for k in ("type", "kv")}

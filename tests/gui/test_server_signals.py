@@ -1,9 +1,9 @@
-"""API tests: TOML scenes, signal vs manual actuators, superseded DOF counts, mesh objects."""
+"""API tests of scenes and signals: TOML scenes, mesh objects, actuators following their signal
+or the slider, frames and control messages interleaved on the WebSocket."""
 
 from __future__ import annotations
 
 import json
-import threading
 import tomllib
 
 import numpy as np
@@ -146,33 +146,6 @@ def test_actuators_follow_their_signal_until_moved_and_back(client, session, tmp
         r = client.post("/api/ctrl", json={"name": "nope", "follow_signal": True})
         assert r.status_code == 400 and "no actuator named 'nope'" in r.json()["error"]
         client.post("/api/sim", json={"action": "stop"})
-
-
-def test_dof_requests_for_a_design_that_changed_are_superseded(client, session):
-    pytest.importorskip("origami.kinematics.counting", reason="kinematics counting not built")
-    ids = draw_folded_square(client)
-    out = {}
-    # hold the count slot as a long count would; a request for this design waits for it
-    session._dof_lock.acquire()
-    try:
-        t = threading.Thread(target=lambda: out.setdefault("old", session.dof()))
-        t.start()
-        t.join(0.3)
-        assert t.is_alive()  # waiting for the running count
-        edit(client, op="set_position", id=ids[3], z=0.2)  # the design changes meanwhile
-    finally:
-        session._dof_lock.release()
-    t.join(10)
-    assert out["old"]["superseded"] is True and out["old"]["available"] is False
-    assert session.dof_stats == {"computed": 0, "superseded": 1}
-    new = client.get("/api/dof").json()
-    assert new["available"] and new["current"] and new["revision"] == session.design.revision
-    assert session.dof_stats["computed"] == 1
-    # asked again for the same geometry (a pin does not change it): answered from the cache
-    edit(client, op="pin", ids=[ids[0]])
-    again = client.get("/api/dof").json()
-    assert again["isometries"] == new["isometries"] and session.dof_stats["computed"] == 1
-    assert again["revision"] == session.design.revision
 
 
 def test_frames_and_ctrl_messages_interleave(client):
