@@ -193,6 +193,41 @@ def measure(name: str, edits: int, warm: float, in_process_dof: bool,
             "dof": "in process" if in_process_dof else "worker process", "src": src}
 
 
+def cpu_per_edit(name: str, edits: int) -> dict:
+    """CPU seconds of the server's own work per edit, in this process (no HTTP, no load
+    sensitivity): apply the edit, build the reply (a delta where the code has them) and
+    encode it as JSON, as ``POST /api/edit`` does.  Run with ``--cpu`` in a process per
+    checkout (``--src``)."""
+    session = designs()[name]
+    session.dof_workers = 0
+    st = session.state()
+    fold = next(e["id"] for e in st["edges"] if e["kind"] in ("M", "V"))
+    x_off = max(float(v["x"]) for v in st["vertices"]) + 10.0
+    delta = hasattr(session, "state_reply")
+    out: dict[str, list[float]] = {"add_vertex": [], "undo": [], "set_fold_target": []}
+    size = []
+    for i in range(edits + 2):
+        for kind, body in (("add_vertex", {"op": "add_vertex", "x": x_off + i, "y": 0.0}),
+                           ("undo", {"op": "undo"}),
+                           ("set_fold_target", {"op": "set_edges", "ids": [fold],
+                                                "target": 10.0 + i})):
+            rev = session.design.revision
+            t0 = time.process_time()
+            result = session.design.apply(body)
+            reply = ({"result": result, **session.state_reply(rev)} if delta
+                     else {"result": result, "state": session.state()})
+            text = json.dumps(reply, separators=(",", ":"))
+            if i >= 2:  # the first rounds fill caches
+                out[kind].append(time.process_time() - t0)
+                size.append(len(text))
+    allv = np.concatenate([np.asarray(v) for v in out.values()])
+    return {"design": name, "src": _SRC, "deltas": delta, "edits": int(allv.size),
+            "cpu_ms_median": round(1e3 * float(np.median(allv)), 2),
+            "cpu_ms_per_edit": {k: round(1e3 * float(np.median(v)), 2) for k, v in out.items()},
+            "reply_bytes_median": int(np.median(size)),
+            "loadavg": [round(x, 2) for x in os.getloadavg()]}
+
+
 def designs():
     from origami.gui.session import GuiSession
     from origami.pattern.library import miura_ori
@@ -232,6 +267,7 @@ def main(argv=None) -> int:
     ap.add_argument("--before", help="also measure this checkout (e.g. /work/main), "
                     "interleaved with --src")
     ap.add_argument("--rounds", type=int, default=1, help="rounds of every measurement")
+    ap.add_argument("--cpu-only", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--serve", help=argparse.SUPPRESS)
     ap.add_argument("--port", type=int, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
@@ -239,6 +275,24 @@ def main(argv=None) -> int:
         serve_forever(args.serve, args.port, args.in_process_dof)
         return 0
     edits = 8 if args.quick else 30
+    if args.cpu_only:
+        print(json.dumps([cpu_per_edit(n, edits) for n in ("fig1", "miura441")]))
+        return 0
+    import subprocess
+
+    # CPU per edit of each checkout, in a process of its own (before and after in turn)
+    cpu = []
+    for src in [args.src] + ([args.before] if args.before else []):
+        run = subprocess.run([sys.executable, __file__, "--cpu-only", "--src", src]
+                             + (["--quick"] if args.quick else []),
+                             capture_output=True, text=True, env={**os.environ,
+                                                                  "PYTHONPATH": src})
+        if run.returncode != 0:
+            raise RuntimeError(run.stderr)
+        for row in json.loads(run.stdout.strip().splitlines()[-1]):
+            row["code"] = "after" if src == args.src else "before"
+            print(json.dumps(row), flush=True)
+            cpu.append(row)
     # --before DIR: the same measurement of another checkout, interleaved design by design
     # and round by round (the machine's load drifts; back-to-back pairs compare fairly)
     codes = [("after", args.src)] + ([("before", args.before)] if args.before else [])
@@ -253,7 +307,8 @@ def main(argv=None) -> int:
                 results.append(res)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({"results": results, "summary": _summary(results),
+    out.write_text(json.dumps({"cpu_per_edit": cpu, "results": results,
+                               "summary": _summary(results),
                                "goal": {"edit_p95_ms": 100, "frames_per_s": 20}}, indent=1))
     for row in _summary(results):
         print(row)
