@@ -14,7 +14,14 @@ edge's target angle (the sheet is triangulated and its start shape solved again)
 (issue 14): p95 < 100 ms for edits and >= 20 frames/s, while a DOF count runs.  Wall times
 on a shared machine are noisy: the load (``os.getloadavg``) is written next to them.
 
+Edits ask for a delta (``?since=R``) as the page does; a server without deltas ignores it.
+``--before DIR`` measures another checkout (the main branch) too, interleaved design by
+design and round by round; ``cpu_per_edit`` in the output is the server's own CPU time per
+edit (apply, reply, JSON), measured in a process per checkout: unlike the wall-clock
+round trips it hardly depends on the machine's load.
+
     python benchmarks/bench_gui.py --quick
+    python benchmarks/bench_gui.py --before /work/main --rounds 2
 """
 
 from __future__ import annotations
