@@ -7,7 +7,7 @@ import json
 import time
 
 from gui_helpers import edit
-from test_server_signals_dof import _ramp_scene, _until
+from test_server_signals import _ramp_scene, _until  # guiperf: file renamed
 
 WS = "ws://127.0.0.1:8765/ws"
 
