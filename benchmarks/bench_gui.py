@@ -108,7 +108,10 @@ def serve_forever(name: str, port: int, in_process_dof: bool) -> None:
             session.dof()
             stats["counts"].append((t0, time.time()))
             stats["dof_stats"] = dict(session.dof_stats)
-            Path(os.environ["BENCH_GUI_DOF"]).write_text(json.dumps(stats))
+            out = Path(os.environ["BENCH_GUI_DOF"])
+            tmp = out.with_suffix(".tmp")
+            tmp.write_text(json.dumps(stats))
+            tmp.replace(out)  # never half-written when the measurement reads it
 
     threading.Thread(target=dof_loop, daemon=True).start()
     uvicorn.run(create_app(session), host="127.0.0.1", port=port, log_level="warning")

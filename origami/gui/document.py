@@ -247,17 +247,24 @@ class DesignBase:
         return {"ids": ids}
 
     # ---------------------------------------------------------------- exports
+    def _numbered(self, doc, vids: list[int], eids: list[int]) -> tuple[list, ...]:
+        """FOLD arrays (coords, edges, kinds, fold angles, faces) of the vertices ``vids`` and
+        edges ``eids``, numbered in that order."""
+        vindex = {v: i for i, v in enumerate(vids)}
+        verts, recs = doc["vertices"], doc["edges"]
+        coords = [[verts[v]["x"], verts[v]["y"]] for v in vids]
+        edges = [[vindex[recs[e]["a"]], vindex[recs[e]["b"]]] for e in eids]
+        kinds = [recs[e]["kind"] for e in eids]
+        angles = [self._fold_angle(recs[e]) for e in eids]
+        faces = [[vindex[v] for v in doc["faces"][f]["cycle"]] for f in sorted(doc["faces"])]
+        return coords, edges, kinds, angles, faces
+
     def _graph_pattern(self, doc=None):
         """The whole drawing as a CreasePattern, with the id lists of its numbering."""
         doc = self.doc if doc is None else doc
         vids = sorted(doc["vertices"])
         eids = sorted(doc["edges"])
-        vindex = {v: i for i, v in enumerate(vids)}
-        coords = [[doc["vertices"][v]["x"], doc["vertices"][v]["y"]] for v in vids]
-        edges = [[vindex[doc["edges"][e]["a"]], vindex[doc["edges"][e]["b"]]] for e in eids]
-        kinds = [doc["edges"][e]["kind"] for e in eids]
-        angles = [self._fold_angle(doc["edges"][e]) for e in eids]
-        faces = [[vindex[v] for v in doc["faces"][f]["cycle"]] for f in sorted(doc["faces"])]
+        coords, edges, kinds, angles, faces = self._numbered(doc, vids, eids)
         cp = CreasePattern(np.array(coords, dtype=float).reshape(-1, 2),
                            np.array(edges, dtype=np.int64).reshape(-1, 2),
                            np.array(kinds, dtype="<U1"), np.array(angles, dtype=float),
@@ -317,12 +324,7 @@ class DesignBase:
             used_e.update(index[frozenset((c[i], c[(i + 1) % len(c)]))] for i in range(len(c)))
         vids = sorted(used_v)
         eids = sorted(used_e)
-        vindex = {v: i for i, v in enumerate(vids)}
-        coords = [[doc["vertices"][v]["x"], doc["vertices"][v]["y"]] for v in vids]
-        edges = [[vindex[doc["edges"][e]["a"]], vindex[doc["edges"][e]["b"]]] for e in eids]
-        kinds = [doc["edges"][e]["kind"] for e in eids]
-        angles = [self._fold_angle(doc["edges"][e]) for e in eids]
-        faces = [[vindex[v] for v in doc["faces"][f]["cycle"]] for f in sorted(doc["faces"])]
+        coords, edges, kinds, angles, faces = self._numbered(doc, vids, eids)
         cp = CreasePattern(coords, edges, kinds, angles, faces, source=doc["name"])
         return cp, vids, eids
 
