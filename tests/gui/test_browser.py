@@ -110,7 +110,9 @@ def settle(page, revision=None):
     cond = "window.__app.pending === 0"
     if revision is not None:
         cond += f" && window.__app.state.revision >= {revision}"
-    page.wait_for_function(cond, timeout=10_000)
+    # generous: requests in flight include the DOF count, whose worker process may still be
+    # importing the package on a loaded 2-core machine (seconds)
+    page.wait_for_function(cond, timeout=60_000)
 
 
 def wait_until(pred, message, timeout=10.0):

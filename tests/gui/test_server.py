@@ -280,7 +280,12 @@ def test_simulation_streams_frames_and_follows_the_slider(client):
         r = client.post("/api/sim", json={"action": "reset"})
         st = r.json()["sim"]
         assert st["time"] == 0.0 and st["ctrl"] == {"lift": 0.0}
-        f = _next_frame(ws)
+        # frames sent before the pause may still be queued ahead of the reset's frame
+        for _ in range(10):
+            f = _next_frame(ws)
+            if f["time"] == 0.0:
+                break
+        assert f["time"] == 0.0
         np.testing.assert_allclose(f["positions"][3], [0, 1, 0], atol=1e-6)
         assert client.post("/api/sim", json={"action": "fly"}).status_code == 400
         client.post("/api/sim", json={"action": "stop"})
