@@ -23,7 +23,9 @@
   (it is stable for it).  The explicit integrators must resolve it: ``dt <= 0.5 c /
   omega_max`` with ``c`` the integrator's stability limit for an undamped oscillator
   (semi-implicit Euler 2, RK4 2 sqrt(2)) and ``omega_max`` a Gershgorin bound on the
-  stiffest bending mode (:func:`stiffness_omega`).
+  stiffest bending mode (:func:`stiffness_omega`) and, for the elastic sheet
+  (``material.in_plane = "elastic"``), on the stiffest membrane mode
+  (:func:`membrane_omega`).
 * Refusal: a step that would need more than :data:`MAX_STEPS` steps for ``sim.duration`` is
   refused with a :class:`~origami.errors.SceneError` naming the parameter that set it.
 * Edge-length constraints: a critically damped ``solref = [tau, 1]`` with ``tau`` per
@@ -68,6 +70,7 @@ __all__ = [
     "DerivedOptions",
     "derive_options",
     "fold_omega",
+    "membrane_omega",
     "stiffness_omega",
 ]
 
@@ -216,6 +219,46 @@ def stiffness_omega(scene: Scene, mesh: SheetMesh, masses: np.ndarray, moving: n
     return float(math.sqrt(rows.max())) if len(rows) else 0.0
 
 
+def membrane_omega(scene: Scene, mesh: SheetMesh, masses: np.ndarray,
+                   moving: np.ndarray) -> float:
+    """Upper bound (Gershgorin) on the angular frequency of the elastic sheet's stretching.
+
+    A linear (constant-strain) triangle of area ``A`` and thickness ``t`` has the stiffness
+    blocks ``K_ij = t A G_i^T C G_j`` (``G_i`` the gradient of vertex ``i``'s shape
+    function, ``|G_i| = l_i / (2 A)`` with ``l_i`` the opposite side; ``C`` the plane-stress
+    elasticity, spectral norm ``E / (1 - nu)``), so ``||K_ij|| <= t E l_i l_j /
+    (4 A (1 - nu))``.  A 3x3 block's absolute row sums are at most ``sqrt(3)`` times its
+    norm, hence ``omega^2 <= max_v sqrt(3) sum_j ||K_vj|| / m_v`` over the moving vertices.
+    0 for the inextensible sheet (its edges are constraints, not springs).
+
+    Examples
+    --------
+    >>> from origami.sim.scene import load_scene, _SQUARE_FOLD
+    >>> from origami.sim.sheet import scene_mesh, vertex_masses
+    >>> sc = load_scene({"version": 1, "pattern": {"fold": _SQUARE_FOLD},
+    ...                  "material": {"in_plane": "elastic"}})
+    >>> mesh = scene_mesh(sc)
+    >>> m = vertex_masses(mesh, sc.material.density, sc.material.thickness)
+    >>> membrane_omega(sc, mesh, m, moving_vertices(sc, mesh.pattern.num_vertices)) > 0
+    True
+    """
+    mat = scene.material
+    if mat.in_plane != "elastic":
+        return 0.0
+    x = mesh.pattern.vertices_coords
+    t = np.asarray(mesh.triangles, dtype=np.int64)
+    side = np.stack([np.linalg.norm(x[t[:, (k + 2) % 3]] - x[t[:, (k + 1) % 3]], axis=1)
+                     for k in range(3)], axis=1)  # (T, 3): side opposite vertex k
+    area = 0.5 * np.linalg.norm(np.cross(x[t[:, 1]] - x[t[:, 0]], x[t[:, 2]] - x[t[:, 0]]),
+                                axis=1)
+    scale = mat.thickness * mat.young / (4.0 * np.maximum(area, np.finfo(float).tiny)
+                                         * (1.0 - mat.poisson))
+    rows = np.zeros(len(x))
+    np.add.at(rows, t.ravel(), (scale[:, None] * side * side.sum(axis=1)[:, None]).ravel())
+    rows = math.sqrt(3.0) * rows[moving] / masses[moving]
+    return float(math.sqrt(rows.max())) if len(rows) else 0.0
+
+
 def _actuator_key(scene: Scene, name: str) -> str:
     for i, a in enumerate(scene.actuators):
         if a.name == name:
@@ -292,6 +335,11 @@ def derive_options(scene: Scene, mesh: SheetMesh | None = None,
             label = "explicit stability (face bending, fold springs)"
             limits[label] = 0.5 * _EXPLICIT_LIMIT[integ] / w_stiff
             keys[label] = "sim.integrator"
+        w_membrane = membrane_omega(scene, mesh, masses, moving)
+        if w_membrane > 0:
+            label = "explicit stability (elastic stretching)"
+            limits[label] = 0.5 * _EXPLICIT_LIMIT[integ] / w_membrane
+            keys[label] = "material.young"
     dt, reason, key = ACCURACY_CAP, f"accuracy cap {ACCURACY_CAP * 1e3:g} ms", None
     omega = max(omegas.values(), default=0.0)
     if limits and min(limits.values()) < dt:
@@ -307,7 +355,9 @@ def derive_options(scene: Scene, mesh: SheetMesh | None = None,
         remedy = {"sim.timestep": "raise sim.timestep or shorten sim.duration",
                   "sim.integrator": "use sim.integrator 'discrete' or lower "
                                     "material.face_rigidity",
-                  "folds": "lower the fold springs' stiffness (folds)"}.get(
+                  "folds": "lower the fold springs' stiffness (folds)",
+                  "material.young": "use sim.integrator 'discrete' (implicit stretching) or "
+                                    "lower material.young"}.get(
             key, f"lower {key}" if key else "shorten sim.duration")
         raise SceneError(f"the step {dt:.3g} s (set by {reason}) needs {steps:.3g} steps for "
                          f"sim.duration {scene.sim.duration:g} s, more than {MAX_STEPS:.0e}; "

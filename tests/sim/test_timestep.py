@@ -197,3 +197,59 @@ def test_a_step_needing_more_than_1e8_steps_is_refused_naming_the_parameter():
     with pytest.raises(SceneError, match=r"sim.timestep: .*raise sim.timestep"):
         derive_options(sc.replace(sim={"timestep": 1e-9}))
     assert derive_options(sc.replace(sim={"timestep": 1e-8})).timestep == 1e-8  # 1e8 steps
+
+
+def _elastic_strip(integrator="euler", young=1e6, timestep=None, duration=0.02):
+    from origami.validate.continuum import strip_fold
+
+    fold = strip_fold(0.1, 0.04, 10, 4)
+    x = np.array(fold["vertices_coords"])
+    left = [int(v) for v in np.flatnonzero(np.isclose(x[:, 0], 0.0, atol=1e-12))]
+    sim = {"duration": duration, "integrator": integrator}
+    if timestep is not None:
+        sim["timestep"] = timestep
+    return load_scene({"version": 1, "pattern": {"fold": fold},
+                       "material": {"young": young, "thickness": 3e-4, "density": 800,
+                                    "face_rigidity": 1.0, "in_plane": "elastic"},
+                       "joints": [{"vertices": left, "type": "pinned"}], "sim": sim})
+
+
+def test_membrane_bound_is_an_upper_bound_on_the_stretching_frequency():
+    """The Gershgorin bound of the elastic sheet's stretching is >= the largest
+    eigenfrequency of M^-1 K, K by finite differences of MuJoCo's own passive forces (the
+    strip's face bending, E t^3 / 12, is negligible against its stretching, E t)."""
+    from origami.sim.timestep import membrane_omega
+
+    sc = _elastic_strip()
+    sc = sc.replace(gravity=(0.0, 0.0, 0.0))
+    b = build_model(sc)
+    m, d = b.model, mujoco.MjData(b.model)
+    mujoco.mj_forward(m, d)
+    f0 = d.qfrc_passive.copy()
+    k = np.zeros((m.nv, m.nv))
+    h = 1e-9
+    for j in range(m.nv):
+        d.qpos[:] = m.qpos0
+        d.qpos[j] += h
+        mujoco.mj_forward(m, d)
+        k[:, j] = -(d.qfrc_passive - f0) / h
+    mass = m.body_mass[m.dof_bodyid]
+    w2 = np.linalg.eigvalsh(0.5 * (k + k.T) / np.sqrt(np.outer(mass, mass))).max()
+    moving = moving_vertices(sc, sc.pattern.num_vertices)
+    bound = membrane_omega(sc, b.mesh, b.masses, moving)
+    assert math.sqrt(w2) <= bound * 1.001
+    assert math.sqrt(w2) > 0.1 * bound  # and not wildly loose
+
+
+def test_explicit_elastic_sheet_gets_a_stable_derived_step():
+    """Measured (benchmarks/out/bench_elastic_dt.json): euler at E = 1 MPa is stable at
+    0.2 ms and not at 0.5 ms; the derived step (1 ms before the membrane bound) must lie
+    below the stable one and the run stay finite."""
+    sc = _elastic_strip()
+    o = derive_options(sc)
+    assert o.reason == "explicit stability (elastic stretching)" and o.key == "material.young"
+    assert o.timestep <= 2e-4
+    sim = Simulation(sc)
+    sim.step(int(round(0.02 / o.timestep)))
+    assert np.isfinite(sim.data.qpos).all()
+    assert np.abs(sim.data.qvel).max() < 10.0
