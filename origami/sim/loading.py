@@ -19,7 +19,11 @@ the drivers, ``W(t) = sum_i int F_i dq_i`` (for a conservative sheet loaded quas
 ones.  A run that fails it says by how much and asks for a longer ``ramp_time``.
 
 Only the public :class:`~origami.sim.run.Simulation` API is used (signals are replaced
-through ``controls=``); scenes need no extra field.
+through ``controls=``).  A scene may declare its loading in a ``loading`` section
+(:class:`~origami.sim.scene.LoadingSpec`: ``actuators``, ``amplitude``, ``mode``,
+``ramp_time``, ``hold_time``, ``samples``, ``ke_fraction``, ``require``); then
+``quasi_static_load(scene)`` needs no other argument and :func:`run_scene_loading` writes
+the record (the entry point for ``origami simulate`` on a scene with that section).
 
 >>> import numpy as np
 >>> from origami.sim.scene import _SQUARE_FOLD
@@ -30,6 +34,10 @@ through ``controls=``); scenes need no extra field.
 >>> rec = quasi_static_load(scene, ["push"], amplitude=0.1, ramp_time=1.0, hold_time=0.1)
 >>> rec.units["force"], bool(rec.quasi_static["ok"]), bool(rec.force[-1, 0] > 0)
 ('N', True, True)
+>>> scene["loading"] = {"actuators": ["push"], "amplitude": 0.1, "hold_time": 0.1}
+>>> rec = quasi_static_load(scene)  # the scene's loading section
+>>> rec.mode, rec.units["target"], bool(rec.quasi_static["ok"])
+('displacement', 'm', True)
 """
 
 from __future__ import annotations
@@ -43,11 +51,12 @@ from pathlib import Path
 import numpy as np
 
 from origami.atomic import atomic_write_text
-from origami.errors import SimulationError
+from origami.errors import SceneError, SimulationError
 from origami.sim.run import Simulation
-from origami.sim.scene import load_scene
+from origami.sim.scene import load_scene, scene_to_dict
 
-__all__ = ["LoadingRecord", "quasi_static_load", "smooth_ramp"]
+__all__ = ["RECORD_FILES", "LoadingRecord", "quasi_static_load", "run_scene_loading",
+           "smooth_ramp"]
 
 
 def smooth_ramp(u):
@@ -115,14 +124,15 @@ class LoadingRecord:
             out[f"{d}_force_N"] = self.force[:, i].tolist()
         return out
 
-    def save(self, path: str | os.PathLike) -> Path:
-        """Write the columns to ``.csv`` or ``.json`` (with mode, units and the quasi-static
-        check) atomically; positions are not written (use the fields exporter)."""
+    def save(self, path: str | os.PathLike, *, meta: Mapping | None = None) -> Path:
+        """Write the columns to ``.csv`` or ``.json`` (with mode, units, the quasi-static
+        check and the entries of ``meta``) atomically; positions are not written (use the
+        fields exporter)."""
         path = Path(path)
         cols = self.columns()
         if path.suffix == ".json":
-            doc = {"mode": self.mode, "drives": list(self.drives), "units": self.units,
-                   "quasi_static": self.quasi_static, **cols}
+            doc = {**(meta or {}), "mode": self.mode, "drives": list(self.drives),
+                   "units": self.units, "quasi_static": self.quasi_static, **cols}
             return atomic_write_text(path, json.dumps(doc, indent=1) + "\n")
         if path.suffix != ".csv":
             raise ValueError(f"{path}: expected a .csv or .json file name")
@@ -132,37 +142,71 @@ class LoadingRecord:
         return atomic_write_text(path, "\n".join(rows) + "\n")
 
 
-def quasi_static_load(scene, drives: Sequence[str], *, amplitude, mode: str = "displacement",
-                      ramp_time: float = 1.0, hold_time: float = 0.2,
-                      record_every: int | None = None, ke_fraction: float = 0.01,
-                      require: bool = False) -> LoadingRecord:
+def quasi_static_load(scene, drives: Sequence[str] | None = None, *, amplitude=None,
+                      mode: str | None = None, ramp_time: float | None = None,
+                      hold_time: float | None = None, record_every: int | None = None,
+                      ke_fraction: float | None = None, require: bool | None = None,
+                      samples: int | None = None) -> LoadingRecord:
     """Drive actuators slowly and record the force-displacement curve (module notes).
+
+    Every argument left at None is taken from the scene's ``loading`` section
+    (:class:`~origami.sim.scene.LoadingSpec`), so ``quasi_static_load(scene)`` runs the
+    loading the scene declares; without that section ``drives`` and ``amplitude`` are
+    required and the rest default to ``mode="displacement"``, ``ramp_time=1``,
+    ``hold_time=0.2``, 200 samples, ``ke_fraction=0.01``, ``require=False``.
 
     Parameters
     ----------
     scene : Scene, mapping or path
         Must define the actuators named in ``drives``.
-    drives : sequence of str
-        Actuator names.
-    amplitude : float or (n,) float
+    drives : sequence of str, optional
+        Actuator names (``loading.actuators``).
+    amplitude : float or (n,) float, optional
         Final displacement (m, ``"displacement"``) or force (N, ``"force"``) per drive.
-    mode : {"displacement", "force"}
-    ramp_time, hold_time : float
+    mode : {"displacement", "force"}, optional
+    ramp_time, hold_time : float, optional
         Ramp duration and a hold at the final value, s.
     record_every : int, optional
-        Steps between samples (default: 200 samples over the run).
-    ke_fraction : float
+        Steps between samples (default: ``samples`` samples over the run).
+    ke_fraction : float, optional
         Quasi-static bound on kinetic energy / work.
-    require : bool
+    require : bool, optional
         Raise :class:`~origami.errors.SimulationError` when the bound is exceeded.
+    samples : int, optional
+        Samples over ramp and hold (when ``record_every`` is not given).
 
     Returns
     -------
     LoadingRecord
+
+    Raises
+    ------
+    SceneError
+        Neither the arguments nor a ``loading`` section say what to drive.
     """
+    sc = load_scene(scene) if not isinstance(scene, Mapping) else load_scene(dict(scene))
+    sec = sc.loading
+
+    def pick(value, name, fallback):
+        if value is not None:
+            return value
+        return getattr(sec, name) if sec is not None else fallback
+
+    if drives is None and sec is None:
+        raise SceneError("the scene has no loading section and no drives were given; add "
+                         "loading = {actuators = [...], amplitude = ...}", key="loading")
+    drives = list(pick(drives, "actuators", None))
+    amplitude = pick(amplitude, "amplitude", None)
+    if amplitude is None:
+        raise SceneError("give the loading amplitude (m or N)", key="loading.amplitude")
+    mode = pick(mode, "mode", "displacement")
+    ramp_time = float(pick(ramp_time, "ramp_time", 1.0))
+    hold_time = float(pick(hold_time, "hold_time", 0.2))
+    ke_fraction = float(pick(ke_fraction, "ke_fraction", 0.01))
+    require = bool(pick(require, "require", False))
+    samples = int(pick(samples, "samples", 200))
     if mode not in ("displacement", "force"):
         raise ValueError(f"mode must be 'displacement' or 'force', got {mode!r}")
-    sc = load_scene(scene) if not isinstance(scene, Mapping) else load_scene(dict(scene))
     acts = {a.name: a for a in sc.actuators}
     want = "position" if mode == "displacement" else "motor"
     for d in drives:
@@ -186,7 +230,7 @@ def quasi_static_load(scene, drives: Sequence[str], *, amplitude, mode: str = "d
     dt = sim.timestep
     total = ramp_time + hold_time
     nsteps = max(1, int(np.ceil(total / dt - 1e-9)))
-    every = record_every or max(1, nsteps // 200)
+    every = record_every or max(1, nsteps // max(1, samples))
     rows = {k: [] for k in ("t", "q", "f", "c", "ke", "x")}
 
     def record():
@@ -224,6 +268,51 @@ def quasi_static_load(scene, drives: Sequence[str], *, amplitude, mode: str = "d
         raise SimulationError(f"loading is not quasi-static: kinetic energy reached "
                               f"{max_ratio:.3g} x the driver work (bound {ke_fraction:.3g}); "
                               f"increase ramp_time (now {ramp_time:.3g} s) or add damping")
+    units = {"time": "s", "displacement": "m", "force": "N", "kinetic": "J", "work": "J",
+             "target": "m" if mode == "displacement" else "N"}
     return LoadingRecord(time=t, displacement=q, force=f, target=np.array(rows["c"]),
                          kinetic=ke, work=work, positions=np.array(rows["x"]),
-                         drives=list(drives), mode=mode, quasi_static=qs)
+                         drives=list(drives), mode=mode, quasi_static=qs, units=units)
+
+
+#: Files :func:`run_scene_loading` writes into its output directory.
+RECORD_FILES = ("force_displacement.csv", "force_displacement.json")
+
+
+def run_scene_loading(scene, out_dir: str | os.PathLike) -> LoadingRecord:
+    """Run the scene's ``loading`` section and write its force-displacement record.
+
+    Writes :data:`RECORD_FILES` into ``out_dir`` (created if needed), each atomically: the
+    CSV columns (names carry the units) and a JSON document with ``mode``, ``drives``,
+    ``units``, the ``quasi_static`` check, the ``loading`` section as given, the scene
+    ``name`` and the same columns.  Nothing is written when the run fails (an unstable run,
+    or a quasi-static bound broken with ``loading.require``).
+
+    Parameters
+    ----------
+    scene : Scene, mapping or path
+        Must have a ``loading`` section.
+    out_dir : path
+
+    Returns
+    -------
+    LoadingRecord
+
+    Raises
+    ------
+    SceneError
+        The scene has no ``loading`` section.
+    SimulationError
+        The run was unstable or not quasi-static while ``loading.require`` is true.
+    """
+    sc = load_scene(scene) if not isinstance(scene, Mapping) else load_scene(dict(scene))
+    if sc.loading is None:
+        raise SceneError("the scene has no loading section (loading = {actuators = [...], "
+                         "amplitude = ...})", key="loading")
+    rec = quasi_static_load(sc)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    meta = {"scene": sc.name, "loading": scene_to_dict(sc)["loading"]}
+    rec.save(out / RECORD_FILES[0])
+    rec.save(out / RECORD_FILES[1], meta=meta)
+    return rec

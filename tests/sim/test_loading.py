@@ -96,3 +96,77 @@ def test_record_saves_csv_and_json(tmp_path):
     assert doc["units"]["force"] == "N" and doc["mode"] == "displacement"
     assert doc["quasi_static"]["ok"] in (True, False)
     np.testing.assert_allclose(smooth_ramp([0.0, 0.25, 1.0]), [0.0, 0.15625, 1.0])
+
+
+def _loading_scene(**loading):
+    doc = _scene("position", kp=200.0)
+    doc["loading"] = {"actuators": ["push"], "amplitude": 0.3, "ramp_time": 3.0,
+                      "hold_time": 0.3, "ke_fraction": 0.01, **loading}
+    return doc
+
+
+def test_scene_loading_section_round_trips_and_gives_the_spring_law(tmp_path):
+    from origami.sim.loading import RECORD_FILES, run_scene_loading
+    from origami.sim.scene import dump_scene, load_scene, scene_to_dict
+
+    path = dump_scene(load_scene(_loading_scene()), tmp_path / "fold.toml")
+    scene = load_scene(path)
+    assert scene.loading.actuators == ("push",) and scene.loading.require is True
+    again = load_scene(scene_to_dict(scene))
+    assert again == scene and again.loading == scene.loading
+    rec = run_scene_loading(path, tmp_path / "out")
+    assert rec.quasi_static["ok"] and rec.quasi_static["max_ratio"] <= 0.01
+    # the force-displacement curve of the hold: F = k sin(rho) / (h cos(rho)) with
+    # rho = asin(d / h), d the measured displacement of vertex 1 (lever arm h = 1/sqrt 2)
+    hold = rec.time > 3.05
+    rho = np.arcsin(rec.displacement[hold, 0] / H)
+    np.testing.assert_allclose(rec.force[hold, 0], K * np.tan(rho) / H, rtol=1e-3)
+    # small displacements: the linear stiffness k / h^2 (2 N/m here), within the servo lag
+    assert 0.25 < rec.displacement[-1, 0] < 0.3
+    csv, js = (tmp_path / "out" / f for f in RECORD_FILES)
+    doc = json.loads(js.read_text())
+    assert doc["units"] == {"time": "s", "displacement": "m", "force": "N", "kinetic": "J",
+                            "work": "J", "target": "m"}
+    assert doc["loading"]["amplitude"] == 0.3 and doc["quasi_static"]["ok"] is True
+    data = np.loadtxt(csv, delimiter=",", skiprows=1)
+    head = csv.read_text().splitlines()[0].split(",")
+    np.testing.assert_allclose(data[:, head.index("push_force_N")], rec.force[:, 0],
+                               rtol=1e-10, atol=1e-15)
+    # explicit arguments override the section
+    short = quasi_static_load(scene, amplitude=0.05, ramp_time=1.0, hold_time=0.0, samples=20)
+    assert 20 <= len(short.time) <= 22
+    # the last control was set one step (2e-4 s) before the ramp's end: 3 (dt/T)^2 short
+    np.testing.assert_allclose(short.target[-1, 0], 0.05, rtol=1e-6)
+
+
+def test_scene_loading_section_is_checked_on_load_and_run(tmp_path):
+    from origami.errors import SceneError
+    from origami.sim.loading import run_scene_loading
+    from origami.sim.scene import load_scene
+
+    bad = [({"actuators": ["pull"]}, r"loading.actuators\[0\]: no actuator named 'pull'"),
+           ({"mode": "force"}, "force loading drives motor actuators"),
+           ({"actuators": []}, "at least one name"),
+           ({"ke_fraction": 0}, "loading.ke_fraction"),
+           ({"ramp_time": -1}, "loading.ramp_time")]
+    for change, message in bad:
+        with pytest.raises(SceneError, match=message):
+            load_scene(_loading_scene(**change))
+    with pytest.raises(SceneError, match="loading.amplitude"):
+        doc = _loading_scene()
+        del doc["loading"]["amplitude"]
+        load_scene(doc)
+    with pytest.raises(SceneError, match="no loading section"):
+        run_scene_loading(_scene("position", kp=200.0), tmp_path)
+    with pytest.raises(SceneError, match="no loading section"):
+        quasi_static_load(_scene("position", kp=200.0))
+    # a fast ramp with require = true: refused, nothing written
+    fast = _loading_scene(ramp_time=0.004, hold_time=0.02, ke_fraction=1e-3)
+    with pytest.raises(SimulationError, match="not quasi-static"):
+        run_scene_loading(fast, tmp_path / "fast")
+    assert not (tmp_path / "fast").exists() or not any((tmp_path / "fast").iterdir())
+    rec = run_scene_loading({**fast, "loading": {**fast["loading"], "require": False}},
+                            tmp_path / "kept")
+    assert not rec.quasi_static["ok"]
+    assert json.loads((tmp_path / "kept" / "force_displacement.json").read_text())[
+        "quasi_static"]["ok"] is False

@@ -175,6 +175,18 @@ def _record(ck: Checker, x: Any, key: str, m: Meta) -> tuple:
     return tuple(r for r in RECORDABLE if r in rec)
 
 
+def _names(ck: Checker, x: Any, key: str, m: Meta) -> tuple:
+    items = ck.list(x, key)
+    if not items:
+        raise ck.err(key, f"{m.label} must list at least one name")
+    for i, n in enumerate(items):
+        if not isinstance(n, str) or not n:
+            raise ck.err(f"{key}[{i}]", f"must be a non-empty name, got {show(n)}")
+        if n in items[:i]:
+            raise ck.err(f"{key}[{i}]", f"duplicate name {show(n)}")
+    return tuple(items)
+
+
 def _version(ck: Checker, x: Any, key: str, m: Meta) -> int:
     if isinstance(x, bool) or x != SCHEMA_VERSION:
         raise ck.err(key, f"must be {SCHEMA_VERSION} (this package reads scene version "
@@ -220,6 +232,7 @@ CUSTOM: dict[str, Callable[[Checker, Any, str, Meta], Any]] = {
     "friction": _friction, "params": _mapping_copy, "fold": _fold, "record": _record,
     "version": _version, "signal": _signal, "joint_vertices": _identity,
     "joint_axes": _identity, "object_size": _identity, "object_mesh": _identity,
+    "names": _names,
 }
 
 def _expand(cls: type, x: Any) -> Any:
@@ -511,9 +524,28 @@ def _cross_check(ck: Checker, scene: Scene) -> None:
         if a.name in names:
             raise ck.err(f"actuators[{i}].name", f"duplicate actuator name {show(a.name)}")
         names.add(a.name)
+    if scene.loading is not None:
+        _check_loading(ck, scene)
     onames: set[str] = set()
     for i, o in enumerate(scene.objects):
         if o.name in onames:
             raise ck.err(f"objects[{i}].name", f"duplicate object name {show(o.name)}")
         onames.add(o.name)
 
+
+
+def _check_loading(ck: Checker, scene: Scene) -> None:
+    """``loading.actuators`` name actuators of the kind the mode drives, with gear 1."""
+    acts = {a.name: a for a in scene.actuators}
+    want = "position" if scene.loading.mode == "displacement" else "motor"
+    for i, name in enumerate(scene.loading.actuators):
+        k = f"loading.actuators[{i}]"
+        if name not in acts:
+            raise ck.err(k, f"no actuator named {show(name)}; actuators: {sorted(acts)}")
+        a = acts[name]
+        if a.kind != want:
+            raise ck.err(k, f"actuator {show(name)} is a {a.kind} actuator; "
+                         f"{scene.loading.mode} loading drives {want} actuators")
+        if a.gear != 1.0:
+            raise ck.err(k, f"actuator {show(name)} has gear {a.gear:g}; driven actuators "
+                         "need gear 1 (the record is in joint units, m and N)")

@@ -20,8 +20,9 @@ from origami.tolerances import DEFAULT_FRICTION
 
 __all__ = [
     "ActuatorSpec", "ContactSpec", "DEFAULT_FACE_RIGIDITY", "FoldSpec", "GroundSpec",
-    "JointSpec", "MAX_GRAVITY", "MAX_LENGTH", "MAX_MESH_TRIANGLES", "MAX_PATTERN_VERTICES",
-    "MaterialSpec", "MeshOptions", "ObjectSpec", "PatternSource", "RECORDABLE",
+    "JointSpec", "LoadingSpec", "MAX_GRAVITY", "MAX_LENGTH", "MAX_MESH_TRIANGLES",
+    "MAX_PATTERN_VERTICES", "MaterialSpec", "MeshOptions", "ObjectSpec", "PatternSource",
+    "RECORDABLE",
     "SCHEMA_VERSION", "STRING_SHORTHANDS", "Scene", "ShapeSpec", "SimOptions",
 ]
 
@@ -365,6 +366,46 @@ class SimOptions:
                                    doc="vertex speed that counts as instability (auto)")
 
 
+# ----------------------------------------------------------------------------- loading
+@dataclasses.dataclass(frozen=True)
+class LoadingSpec:
+    """Quasi-static loading of named actuators (:func:`origami.sim.loading.quasi_static_load`).
+
+    The driven actuators keep their joints (``v3_z``; ``v3_a`` with the joint's own axis):
+    the load acts along that joint's axis and the sign of ``amplitude`` is its direction.
+    Their control follows ``amplitude * (3u^2 - 2u^3)``, ``u = t / ramp_time``, then holds
+    for ``hold_time`` (``sim.duration`` is not used).
+    """
+
+    actuators: tuple = spec(kind="custom", parse="names", required="a list of actuator names",
+                            label="driven actuators",
+                            json={"type": "array", "items": {"type": "string", "minLength": 1},
+                                  "minItems": 1, "uniqueItems": True},
+                            doc="names of the driven actuators: position servos for "
+                                "displacement, motors (gear 1) for force")
+    amplitude: float = spec(kind="number", lo=-_L, hi=_L, unit="m or N", required=True,
+                            label="loading amplitude",
+                            doc="final displacement (m, displacement mode) or force (N, force "
+                                "mode) of every driven actuator, along its joint axis")
+    mode: str = spec("displacement", kind="choice", choices=("displacement", "force"),
+                     label="loading mode",
+                     doc="displacement (position servos follow the ramp) or force (motors "
+                         "apply it)")
+    ramp_time: float = spec(1.0, kind="number", lo=0.0, lo_open=True, hi=1e6, unit="s",
+                            label="ramp time", doc="duration of the smooth ramp")
+    hold_time: float = spec(0.2, kind="number", lo=0.0, hi=1e6, unit="s", label="hold time",
+                            doc="hold at the final value after the ramp")
+    samples: int = spec(200, kind="integer", lo=2, hi=1_000_000, label="samples",
+                        doc="recorded samples over ramp and hold (at most one per step)")
+    ke_fraction: float = spec(0.01, kind="number", lo=0.0, lo_open=True, hi=1.0,
+                              label="quasi-static bound",
+                              doc="bound on kinetic energy / driver work after a quarter of "
+                                  "the ramp (the quasi-static criterion)")
+    require: bool = spec(True, kind="bool", label="require quasi-static",
+                         doc="refuse a run that breaks the bound (false: record it, marked "
+                             "not quasi-static)")
+
+
 #: Sections that may be given as a bare string: the value of this key (``pattern =
 #: "sheet.fold"`` is ``pattern.file``; ``folds.default = "free"`` is its ``model``).  An
 #: optional section (default None, such as ``ground``) also takes ``true`` (defaults) and
@@ -419,6 +460,10 @@ class Scene:
                                 label="contact", doc="sheet contact")
     sim: SimOptions = spec(SimOptions(), kind="section", cls=SimOptions,
                            label="simulation options", doc="simulation options")
+    loading: LoadingSpec | None = spec(None, kind="section", cls=LoadingSpec,
+                                       label="quasi-static loading",
+                                       doc="force-displacement loading of actuators (absent: "
+                                           "none; see origami.sim.loading)")
     base_dir: str | None = dataclasses.field(default=None, compare=False)
     version: int = spec(SCHEMA_VERSION, kind="custom", parse="version", required="use 1",
                         label="schema version", json={"const": SCHEMA_VERSION},
