@@ -20,6 +20,12 @@ the force read at the final hold where the servo is at rest); the bar-and-hinge 
 :func:`origami.barhinge.solve_displacement` with the same supports, the same fold springs
 (the MuJoCo sheet's ``k (1 - cos)`` law, ``law="cosine"``) and the same material.
 
+Validation family (:mod:`origami.validate.cases`): :func:`cases` registers
+``barhinge_kresling`` (fast: the bar-and-hinge landscape against the truss model, a few
+seconds, no MuJoCo; its MuJoCo column stays pending) and ``barhinge_miura_30`` /
+``barhinge_miura_50`` (standard: one MuJoCo loading run and one bar-and-hinge path each,
+about 5 s of CPU).  Their rows are in ``CaseResult.extra["rows"]``.
+
 >>> rows = kresling_rows()
 >>> [(r["quantity"], abs(r["err_barhinge"]) < 1e-4, r["mujoco"]) for r in rows][:2]
 [('barrier energy', True, None), ('barrier height', True, None)]
@@ -46,8 +52,8 @@ from origami.kinematics.miura import (
     miura_positions,
 )
 
-__all__ = ["MiuraCase", "comparison_rows", "format_rows", "kresling_landscape", "kresling_rows",
-           "main", "miura_poisson_rows", "miura_stiffness_rows", "run_miura"]
+__all__ = ["MiuraCase", "cases", "comparison_rows", "format_rows", "kresling_landscape",
+           "kresling_rows", "main", "miura_poisson_rows", "miura_stiffness_rows", "run_miura"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -311,6 +317,118 @@ def comparison_rows(cases=(MiuraCase(theta_deg=30.0), MiuraCase(theta_deg=50.0))
         r = run_miura(c)
         rows += miura_poisson_rows(c, r) + miura_stiffness_rows(c, r)
     return rows + kresling_rows()
+
+
+# ----------------------------------------------------------------------------- validation family
+#: Stated tolerances of the Miura cases (relative errors; the Miura rows' ``err_*``).
+MIURA_TOLERANCES = {
+    "poisson_secant_mujoco": 5e-3, "poisson_secant_barhinge": 1e-3,
+    "poisson_tangent": 1e-2, "poisson_mujoco_vs_barhinge": 5e-3,
+    "force_mujoco": 2e-2, "force_barhinge": 1e-3, "unloaded_force_fraction": 1e-2,
+}
+#: Stated tolerance of the Kresling case: bar-and-hinge against the truss model (relative).
+KRESLING_TOLERANCE = 1e-4
+#: Settings fields a Miura case applies to both models (other settings are not applied).
+_MIURA_SETTINGS = ("young", "thickness", "density", "face_rigidity")
+
+
+def _summary(rows: list) -> str:
+    def err(r, model):
+        if r[model] is None:
+            return "pending"
+        if r["analytic"] == 0:
+            return f"{r[model]:.3g} {r['unit']}"
+        return f"{100 * r['err_' + model]:+.3g}%"
+
+    return "; ".join(f"{r['quantity']}: mujoco {err(r, 'mujoco')}, bar-and-hinge "
+                     f"{err(r, 'barhinge')} (vs analytic)" for r in rows)
+
+
+def _result(name, description, rows, checks, st, t0, extra):
+    import time
+
+    from origami.validate.result import CaseResult
+
+    return CaseResult(case=name, kind="mechanics", description=description,
+                      wall_time_s=time.perf_counter() - t0, passed=all(checks.values()),
+                      checks=checks, settings=st.to_dict(),
+                      extra={"rows": rows, "summary": _summary(rows), **extra})
+
+
+def _miura_case(theta_deg: float):
+    name = f"barhinge_miura_{theta_deg:g}"
+    desc = (f"Miura 2x2 at {theta_deg:g} deg compressed in-plane: Poisson ratio and force, "
+            "MuJoCo vs bar-and-hinge vs rigid folding")
+
+    def run(st):
+        import time
+
+        t0 = time.perf_counter()
+        given = {k: getattr(st, k) for k in _MIURA_SETTINGS if getattr(st, k) is not None}
+        case = dataclasses.replace(MiuraCase(theta_deg=theta_deg), **given)
+        r = run_miura(case)
+        secant, tangent = miura_poisson_rows(case, r)
+        force, stiff, unloaded = miura_stiffness_rows(case, r)
+        tol = MIURA_TOLERANCES
+        checks = {
+            "poisson_secant_mujoco": abs(secant["err_mujoco"]) <= tol["poisson_secant_mujoco"],
+            "poisson_secant_barhinge":
+                abs(secant["err_barhinge"]) <= tol["poisson_secant_barhinge"],
+            "poisson_tangent_formula": max(abs(tangent["err_mujoco"]),
+                                           abs(tangent["err_barhinge"])) <= tol["poisson_tangent"],
+            "poisson_mujoco_vs_barhinge":
+                abs(secant["mujoco_vs_barhinge"]) <= tol["poisson_mujoco_vs_barhinge"],
+            "force_mujoco": abs(force["err_mujoco"]) <= tol["force_mujoco"],
+            "force_barhinge": abs(force["err_barhinge"]) <= tol["force_barhinge"],
+            "unloaded_force_small": abs(unloaded["mujoco"])
+            <= tol["unloaded_force_fraction"] * abs(force["mujoco"]),
+            "quasi_static": bool(r["mujoco"]["quasi_static"]["ok"]),
+        }
+        defaults = type(st)().to_dict()
+        ignored = [k for k, v in st.to_dict().items()
+                   if k not in _MIURA_SETTINGS and v != defaults.get(k)]
+        return _result(name, desc, [secant, tangent, force, stiff, unloaded], checks, st, t0,
+                       {"tolerances": tol, "quasi_static": r["mujoco"]["quasi_static"],
+                        "settings_not_applied": ignored})
+
+    from origami.validate.result import Case
+
+    return Case(name=name, kind="mechanics", description=desc, run=run, tier="standard",
+                family="barhinge_compare")
+
+
+def _kresling_case():
+    name = "barhinge_kresling"
+    desc = ("Kresling n=6 bistability: bar-and-hinge energy landscape vs the truss model "
+            "(MuJoCo column pending: needs an in-plane elastic sheet)")
+
+    def run(st):
+        import time
+
+        t0 = time.perf_counter()
+        rows = kresling_rows()
+        checks = {f"{r['quantity'].replace(' ', '_')}_barhinge":
+                  abs(r["err_barhinge"]) <= KRESLING_TOLERANCE for r in rows}
+        return _result(name, desc, rows, checks, st, t0,
+                       {"tolerance": KRESLING_TOLERANCE,
+                        "mujoco": "pending: the inextensible MuJoCo sheet cannot pass the "
+                                  "snap (panels must stretch)"})
+
+    from origami.validate.result import Case
+
+    return Case(name=name, kind="mechanics", description=desc, run=run, tier="fast",
+                family="barhinge_compare")
+
+
+def cases() -> list:
+    """The validation family: ``barhinge_kresling`` (fast), ``barhinge_miura_30`` and
+    ``barhinge_miura_50`` (standard); see the module notes.
+
+    >>> [(c.name, c.tier) for c in cases()]  # doctest: +NORMALIZE_WHITESPACE
+    [('barhinge_kresling', 'fast'), ('barhinge_miura_30', 'standard'),
+     ('barhinge_miura_50', 'standard')]
+    """
+    return [_kresling_case(), _miura_case(30.0), _miura_case(50.0)]
 
 
 def format_rows(rows: list) -> str:

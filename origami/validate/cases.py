@@ -13,6 +13,8 @@ family                 cases
 ``twist``              the square twist: refused twisting, and its rigid mode
 ``selffold``           fold springs releasing a vertex / a Miura sheet from near flat
 ``softmodes``          soft-mode counts of flat and folded sheets
+``barhinge_compare``   force-displacement: MuJoCo vs bar-and-hinge vs analytic (Miura
+                       Poisson ratio and in-plane force; Kresling bistability)
 =====================  ===============================================================
 
 How the motion cases are driven (fold springs with ramped rest angles, compared at the
@@ -73,7 +75,8 @@ __all__ = [
 ]
 
 #: Family modules of :mod:`origami.validate` whose ``cases()`` make up the registry.
-FAMILIES: tuple = ("degree4", "miura", "waterbomb", "twist", "selffold", "softmodes")
+FAMILIES: tuple = ("degree4", "miura", "waterbomb", "twist", "selffold", "softmodes",
+                   "barhinge_compare")
 
 #: (kept for callers of the old name) the settings parser, see
 #: :func:`origami.validate.settings.as_settings`.

@@ -66,6 +66,8 @@ def to_markdown(results, *, details: bool = True, extremes=None) -> str:
                 notes.append(f"- {r.case}: {r.error}")
             if failed:
                 notes.append(f"- {r.case}: failed checks: {', '.join(failed)}")
+            if r.kind == "mechanics" and r.extra.get("summary"):
+                notes.append(f"- {r.case}: {r.extra['summary']}")
             if r.kind == "not_rigid" and r.theory:
                 notes.append(f"- {r.case}: theory: {r.theory}")
             if r.kind == "self_folding" and r.extra:

@@ -16,7 +16,7 @@ import numpy as np
 __all__ = ["KINDS", "TIERS", "Case", "CaseResult"]
 
 #: Kinds of case.
-KINDS = ("motion", "not_rigid", "self_folding", "modes")
+KINDS = ("motion", "not_rigid", "self_folding", "modes", "mechanics")
 #: Tiers: ``fast`` (the tests, ``origami validate --fast``), ``standard`` (``origami
 #: validate``) and ``slow`` (``origami validate --slow``: large sheets, minutes each).
 TIERS = ("fast", "standard", "slow")
@@ -29,7 +29,8 @@ class CaseResult:
     Attributes
     ----------
     case, kind, description : str
-        ``kind`` is ``motion``, ``not_rigid``, ``self_folding`` or ``modes``.
+        ``kind`` is ``motion``, ``not_rigid``, ``self_folding``, ``modes`` or
+        ``mechanics`` (force-displacement comparisons, rows in ``extra["rows"]``).
     max_error_deg, rms_error_deg : float or None
         Fold angles against theory over the whole motion (None where nothing is compared).
     max_strain : float or None
