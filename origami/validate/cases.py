@@ -44,7 +44,7 @@ Adding a case family
 
 Examples
 --------
->>> sorted(fast_cases())[:3]
+>>> fast_cases()[:3]  # registration order: FAMILIES, then each family's list
 ['degree4_flat_b0', 'degree4_flat_b1', 'degree4_generic_b0']
 >>> r = run_case("modes_degree4_flat")
 >>> r.soft_modes, r.predicted_isometries, r.passed
