@@ -152,6 +152,12 @@ def test_scene_loading_section_is_checked_on_load_and_run(tmp_path):
     for change, message in bad:
         with pytest.raises(SceneError, match=message):
             load_scene(_loading_scene(**change))
+    from origami.sim.scene import apply_overrides
+
+    doc = apply_overrides(_loading_scene(), {"loading.amplitude": 0.2})
+    assert load_scene(doc).loading.amplitude == 0.2
+    with pytest.raises(SceneError, match="loading.ramp_time"):
+        apply_overrides(_loading_scene(), {"loading.ramp_time": 0})
     with pytest.raises(SceneError, match="loading.amplitude"):
         doc = _loading_scene()
         del doc["loading"]["amplitude"]
