@@ -122,14 +122,18 @@ class SimRunner:
         self._hello: dict | None = None
         self._last_frame: bytes | None = None
         self._objects: list[str] = []
+        self._event_loop: asyncio.AbstractEventLoop | None = None
+        #: Seconds a run goes on without any page watching it (a reload reconnects sooner).
+        self.orphan_grace = 3.0
 
     # ---------------------------------------------------------------- subscribers
     def subscribe(self) -> asyncio.Queue:
         """A queue receiving frames (bytes) and messages (dicts); latest frames win."""
         q: asyncio.Queue = asyncio.Queue(maxsize=4)
+        self._event_loop = asyncio.get_running_loop()
         self._subscribers.add(q)
         if self._hello is not None:
-            q.put_nowait(self._hello)
+            q.put_nowait(self.describe())
         if self._last_frame is not None:
             q.put_nowait(self._last_frame)
         return q
@@ -139,6 +143,18 @@ class SimRunner:
         self._subscribers.discard(q)
 
     def _publish(self, item: bytes | dict) -> None:
+        loop = self._event_loop
+        if loop is not None and loop.is_running():
+            try:
+                on_loop = asyncio.get_running_loop() is loop
+            except RuntimeError:
+                on_loop = False
+            if not on_loop:  # from a worker thread (an open or New): hand it to the loop
+                loop.call_soon_threadsafe(self._publish_now, item)
+                return
+        self._publish_now(item)
+
+    def _publish_now(self, item: bytes | dict) -> None:
         for q in list(self._subscribers):
             if q.full():
                 with contextlib.suppress(asyncio.QueueEmpty):
@@ -146,8 +162,19 @@ class SimRunner:
             q.put_nowait(item)
 
     def describe(self) -> dict | None:
-        """The ``{"type": "sim", ...}`` message describing the running model (or None)."""
-        return self._hello
+        """The ``{"type": "sim", ...}`` message describing the running model (or None).
+
+        Each actuator's ``value`` is its control now (not at t = 0), so that a page that
+        connects during a run (a reload) shows the real slider positions.
+        """
+        hello, sim = self._hello, self.sim
+        if hello is None or sim is None:
+            return hello
+        with self._lock:
+            ctrl = [float(c) for c in sim.data.ctrl]
+        acts = [{**a, "value": ctrl[i]} if i < len(ctrl) else a
+                for i, a in enumerate(hello["actuators"])]
+        return {**hello, "actuators": acts, "state": self.state}
 
     def status(self) -> dict[str, Any]:
         """State, time, steps, speed, controls and the last error."""
@@ -316,22 +343,56 @@ class SimRunner:
                 self.error = None
         self._publish(self._frame())
 
-    def stop(self) -> None:
-        """Stop stepping; the last model stays for inspection until the next start."""
+    def stop(self, *, forget: bool = False) -> None:
+        """Stop stepping; the last model stays for inspection until the next start.
+
+        With ``forget`` (a new design was opened or started) the model is dropped too and
+        every page is told (``{"type": "reset"}``) to draw the design instead of the old run.
+        """
         if self.state in ("running", "paused"):
             self.state = "idle"
         if self._task is not None:
             self._task.cancel()
             self._task = None
         with self._lock:
-            pass
+            if forget:
+                self.sim = None
+                self._hello = None
+                self._last_frame = None
+                self.revision = None
+                self.error = None
+                self.state = "idle"
+        if forget:
+            self._publish({"type": "reset"})
+
+    def orphaned(self) -> None:
+        """A page went away: stop the run if no page is watching after :attr:`orphan_grace` s.
+
+        A reload reconnects well within the grace time and keeps the run going; a closed tab
+        stops it.  Call from the event loop.
+        """
+        if self._subscribers or self.state != "running":
+            return
+        loop = asyncio.get_running_loop()
+
+        def check() -> None:
+            if not self._subscribers and self.state == "running":
+                self.stop()
+
+        loop.call_later(self.orphan_grace, check)
 
     # ---------------------------------------------------------------- stepping
-    def advance(self, n: int) -> None:
-        """Step ``n`` times (controls from signals or sliders); raise on instability."""
+    def advance(self, n: int) -> float:
+        """Step ``n`` times (controls from signals or sliders); raise on instability.
+
+        Returns the seconds the steps took (without waiting for the lock or the thread).
+        """
         with self._lock:
             if self.state == "running":
+                t0 = time.perf_counter()
                 self.sim.step(int(n))
+                return time.perf_counter() - t0
+        return 0.0
 
     def _frame(self) -> bytes:
         with self._lock:
@@ -351,7 +412,11 @@ class SimRunner:
     async def _loop(self) -> None:
         dt = self.sim.timestep
         period = 1.0 / FRAME_RATE
-        step_cost = 1e-4
+        # the first chunk is one step: its cost is not known yet, and a large sheet's step
+        # can take longer than a frame (an optimistic guess would hold the first frame for
+        # hundreds of steps)
+        step_cost = period
+        measured = False
         try:
             while True:
                 t0 = time.perf_counter()
@@ -363,15 +428,18 @@ class SimRunner:
                 n = min(want, budget)
                 sim_t0 = self.sim.time
                 try:
-                    await asyncio.to_thread(self.advance, n)
+                    stepping = await asyncio.to_thread(self.advance, n)
                 except SimulationError as exc:
                     self.state = "error"
                     self.error = str(exc)
                     self._publish({"type": "error", "message": self.error})
                     self._publish(self._frame())
                     return
-                spent = time.perf_counter() - t0
-                step_cost = 0.8 * step_cost + 0.2 * spent / n
+                # the steps' own cost (thread hand-over excluded, else a busy machine's fixed
+                # overhead would keep the chunk at one step)
+                if stepping > 0:
+                    step_cost = 0.8 * step_cost + 0.2 * stepping / n if measured else stepping / n
+                    measured = True
                 self._publish(self._frame())
                 if self.seq % 5 == 0:
                     self._publish(self.ctrl_message())

@@ -78,10 +78,6 @@ __all__ = [
 FAMILIES: tuple = ("degree4", "miura", "waterbomb", "twist", "selffold", "softmodes",
                    "barhinge_compare")
 
-#: (kept for callers of the old name) the settings parser, see
-#: :func:`origami.validate.settings.as_settings`.
-_settings = as_settings
-
 
 def _registry(families=FAMILIES) -> dict:
     out: dict = {}

@@ -41,7 +41,7 @@ def test_draw_faces_mesh_and_scene_through_the_api(client, session):
     # server state and the design agree
     assert s["revision"] == session.design.revision
     j = edit(client, op="add_joint", vertices=[ids[3]], axis="z")["result"]["ids"][0]
-    edit(client, op="add_actuator", joint=j, gain=20.0)
+    edit(client, op="add_actuator", joint=j, kp=20.0)
     doc = client.get("/api/scene").json()
     assert doc["actuators"][0]["joint"] == "v3_z" and doc["actuators"][0]["kp"] == 20.0
 
@@ -96,8 +96,53 @@ def test_other_hosts_and_origins_are_refused(client):
                     headers={"origin": "http://evil.example"})
     assert r.status_code == 403 and "cross-origin" in r.json()["error"]
     assert client.get("/api/state").json()["vertices"] == []
-    r = client.get("/api/state", headers={"origin": "http://localhost:8765"})
+    r = client.get("/api/state", headers={"origin": "http://127.0.0.1:8765"})
     assert r.status_code == 200
+
+
+@pytest.mark.parametrize("headers", [
+    {"origin": "null"},                                   # sandboxed frame, file:// page
+    {"origin": "http://localhost:3000"},                  # another local server's page
+    {"origin": "http://127.0.0.1:9999"},                  # same host, another port
+    {"origin": "http://localhost:8765"},                  # another origin for the same port
+])
+def test_api_calls_from_other_local_origins_are_refused(client, headers):
+    """Issue 13 item 12: Origin null and localhost on any port are refused for API calls."""
+    r = client.post("/api/edit", json={"op": "add_vertex", "x": 0, "y": 0}, headers=headers)
+    assert r.status_code == 403 and "cross-origin" in r.json()["error"]
+    assert client.get("/api/state").json()["vertices"] == []
+
+
+def test_static_files_only_for_this_machine(client):
+    """Issue 13 item 12: /static is served only for an allowed Host (DNS rebinding)."""
+    assert client.get("/static/app.js").status_code == 200
+    for path in ("/static/app.js", "/", "/static/index.html"):
+        r = client.get(path, headers={"host": "rebind.example:8765"})
+        assert r.status_code == 403, path
+
+
+def test_websocket_from_another_origin_is_refused(client):
+    from starlette.websockets import WebSocketDisconnect
+
+    with pytest.raises(WebSocketDisconnect):
+        with client.websocket_connect("/ws", headers={"origin": "null"}) as ws:
+            ws.receive()
+
+
+def test_huge_fold_is_refused_by_size_before_parsing(client, session, tmp_path):
+    """Issue 13 item 12: a file over the limit is refused unread, the state stays served."""
+    import time
+
+    from origami.gui.files import MAX_FILE
+
+    big = tmp_path / "huge.fold"
+    with open(big, "w") as fh:  # valid JSON, but larger than any design the GUI edits
+        fh.write('{"vertices_coords": [' + "[0, 0], " * (MAX_FILE // 8) + "[0, 0]]}")
+    t0 = time.process_time()
+    r = client.post("/api/open", json={"path": "huge.fold"})
+    assert r.status_code == 403 and "bytes" in r.json()["error"]
+    assert time.process_time() - t0 < 1.0  # not parsed
+    assert client.get("/api/state").status_code == 200
 
 
 def test_files_save_open_and_path_traversal(client, session, tmp_path):
@@ -137,9 +182,9 @@ def test_scene_file_round_trip(client, tmp_path):
     for ax in "xyz":
         edit(client, op="add_joint", vertices=[ids[3]], axis=ax)
     j = client.get("/api/state").json()["joints"][2]["id"]
-    edit(client, op="add_actuator", joint=j, gain=50.0, name="lift", ctrlrange=[-0.5, 0.5])
+    edit(client, op="add_actuator", joint=j, kp=50.0, name="lift", ctrlrange=[-0.5, 0.5])
     edit(client, op="pin", ids=ids[:3])
-    edit(client, op="set_ground", enabled=True, z=-0.01)
+    edit(client, op="set_ground", enabled=True, height=-0.01)
     f0 = client.get("/api/state").json()["faces"][0]["id"]
     edit(client, op="add_object", type="sphere", size=[0.05], mass=0.01, face=f0)
     edit(client, op="set_position", id=ids[3], z=0.1)
@@ -208,7 +253,7 @@ def test_simulation_streams_frames_and_follows_the_slider(client):
     for ax in "xyz":
         edit(client, op="add_joint", vertices=[ids[3]], axis=ax)
     jz = client.get("/api/state").json()["joints"][2]["id"]
-    edit(client, op="add_actuator", joint=jz, gain=200.0, name="lift")
+    edit(client, op="add_actuator", joint=jz, kp=200.0, name="lift")
     edit(client, op="set_scene", key="gravity", value=[0, 0, 0])
     assert client.post("/api/ctrl", json={"name": "lift", "value": 0.1}).status_code == 400
     with client.websocket_connect(WS) as ws:
@@ -272,7 +317,7 @@ def test_the_papers_fig1_scene_round_trips_through_the_design():
     assert not design.can_undo
     s = design.to_json()
     assert len(s["faces"]) == 4 and len(s["actuators"]) == len(original.actuators)
-    assert [o["type"] for o in s["objects"]] == [o.shape for o in original.objects]
+    assert [o["shape"] for o in s["objects"]] == [o.shape for o in original.objects]
     again = load_scene(design.to_scene_dict())
     a, b = build_model(original), build_model(again)
     assert (a.model.nq, a.model.nu, a.model.ngeom, a.model.nflex) == (

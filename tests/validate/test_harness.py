@@ -5,20 +5,21 @@ import math
 import numpy as np
 import pytest
 
-from origami.sim.build import build_model
+from origami.sim.build import build_model, fold_drive
 from origami.sim.scene import load_scene
 from origami.validate.cases import run_case
 from origami.validate.degree4 import FLAT_SECTORS, degree4_motion
-from origami.validate.harness import drive_blocks, edge_lookup, scene_doc
+from origami.validate.harness import scene_doc
 from origami.validate.miura import miura_motion
 from origami.validate.settings import Settings
 
 
 @pytest.mark.parametrize("layout", ["single", "per_face"])
 @pytest.mark.parametrize("which", ["degree4", "miura"])
-def test_drive_blocks_match_compiled_models(layout, which):
+def test_fold_drive_matches_compiled_models(layout, which):
     """The slow reference: compile the scene with the spring's rest angle set to each
-    angle and read MuJoCo's coefficients; the directly computed blocks must agree."""
+    angle and read MuJoCo's coefficients; the drive, moved there at run time from a model
+    compiled at rest angle 0, must write the same coefficients."""
     mo = (degree4_motion("d4", FLAT_SECTORS, 0) if which == "degree4"
           else miura_motion("mi", 2, 2))
     st = Settings(layout=layout)
@@ -29,17 +30,16 @@ def test_drive_blocks_match_compiled_models(layout, which):
         return build_model(load_scene(doc))
 
     base = build(0.0)
-    lookup = edge_lookup(base)
-    mesh_edges = [int(base.fold_edges[lookup[int(e)]]) for e in mo.driven]
-    blocks = drive_blocks(base, mesh_edges)
+    drive = fold_drive(base, mo.driven)
+    adr = 17 * np.asarray(base.edit_adr)[:, None] + np.arange(17)
     for rest_deg in (90.0, 37.0, -120.0):
-        ref = np.asarray(build(rest_deg).model.flex_bending)
-        r = math.radians(rest_deg)
-        for adr, bc, bs in blocks:
-            want = ref[adr]
-            got = math.cos(r) * bc + math.sin(r) * bs
-            assert np.allclose(got, want, rtol=1e-10, atol=1e-12 * np.abs(want).max())
-            assert np.abs(want).max() > 0
+        ref = build(rest_deg)
+        assert np.array_equal(ref.edit_adr, base.edit_adr)
+        want = np.asarray(ref.model.flex_bending)[adr]
+        drive(base.model, [math.radians(rest_deg)] * len(mo.driven))
+        got = np.asarray(base.model.flex_bending)[adr]
+        assert np.abs(want).max() > 0
+        assert np.allclose(got, want, rtol=1e-10, atol=1e-12 * np.abs(want).max())
 
 
 def test_edge_solref_override_is_applied():

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from origami.documents import read_document
+from origami.documents import check_depth, read_document
 from origami.errors import SceneError
 from origami.sim.scene.dump import dump_section
 from origami.sim.scene.fields import Checker, Meta, field_default, schema_fields, show
@@ -32,6 +32,7 @@ from origami.sim.scene.schema import (
     ObjectSpec,
     PatternSource,
     Scene,
+    register_section_reader,
 )
 from origami.sim.scene.signals import SIGNAL_PARAMS, Signal
 from origami.tolerances import DEFAULT_FRICTION, DEGENERACY_RTOL
@@ -143,6 +144,9 @@ def replace_section(obj: Any, changes: Mapping, key: str) -> Any:
     doc = dump_section(obj, type(obj))
     doc.update(changes)
     return type(obj)(**parse_section(Checker(None), type(obj), doc, key))
+
+
+register_section_reader(replace_section)  # Scene.replace reads dict sections with it
 
 
 # ----------------------------------------------------------------------------- custom values
@@ -442,6 +446,7 @@ def load_scene(scene: str | os.PathLike | Mapping | Scene, *, base_dir: str | No
     else:
         source = None
         if isinstance(scene, Mapping):
+            check_depth(scene)  # a caller's dict nested past the document limit: one line
             doc = dict(scene)
         else:
             path = Path(scene)
