@@ -1,12 +1,18 @@
 """``origami simulate`` and ``origami mjcf``.
 
 ``origami simulate [SCENE] [-o DIR] [--duration T] [--layout L] [--json] [--no-render]
-[--animate]``
+[--animate] [--fields]``
 runs a scene (default: the built-in seed-paper scene ``main_scene``), prints a summary (fold
 angles, object positions, strain, run time), writes ``results.npz``, ``summary.json``,
 ``fold_angles.csv`` and, when offscreen rendering works, ``final.png`` (and with
 ``--animate`` ``animation.gif``) into ``DIR`` (default ``./out``).  ``SCENE`` is a
-JSON/TOML file or a built-in scene name.
+JSON/TOML file or a built-in scene name.  A scene with a ``loading`` section runs that
+quasi-static loading instead (:func:`origami.sim.loading.run_scene_loading`) and writes its
+force-displacement curve, ``force_displacement.csv`` and ``.json`` (units in the column
+names and the JSON).  ``--fields`` also writes the fields on the sheet of every recorded
+sample (per-triangle membrane strain and bending, per-crease fold angle and moment:
+``fields.xdmf``, ``fields_creases.xdmf``, ``fields_final.vtu``, for ParaView;
+:func:`origami.sim.fields.write_run_fields`).
 
 ``origami mjcf [SCENE] -o model.xml [--layout L]`` exports the scene's MuJoCo model as MJCF
 (``MjSpec.to_xml``) and, beside it, the exact compiled model ``model.mjb``
@@ -58,6 +64,13 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         changes["layout"] = args.layout
     if changes:
         scene = scene.replace(sim=changes)
+    if scene.loading is not None:
+        return _simulate_loading(scene, args)
+    if args.fields and "positions" not in scene.sim.record:
+        from origami.errors import SceneError
+
+        raise SceneError("--fields needs the recorded positions; add \"positions\" to "
+                         "sim.record", key="sim.record")
     res = simulate(scene, progress=not args.json and sys.stderr.isatty())
     out = Path(args.output)
     paths = res.save(out)
@@ -80,6 +93,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
                 paths["animation"] = render_animation(sim, res, out / "animation.gif")
         else:
             print(f"origami simulate: no image: {why}", file=sys.stderr)
+    if args.fields:
+        paths.update(_write_fields(out, res["positions"], res["time"], scene))
     s = res.summary
     if args.json:
         print(json.dumps({**s, "files": paths}, indent=2))
@@ -99,6 +114,46 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         pos = ", ".join(f"{c:+.4f}" for c in o["pos"])
         print(f"{name}: final position ({pos}) m, lowest z {o.get('min_z', np.nan):+.4f} m")
     print("wrote " + ", ".join(paths.values()))
+    return 0
+
+
+def _write_fields(out: Path, positions, times, scene, built=None) -> dict:
+    from origami.sim.build import build_model
+    from origami.sim.fields import write_run_fields
+
+    if built is None:
+        built = build_model(scene)
+    return write_run_fields(out, positions, times, built)
+
+
+def _simulate_loading(scene, args: argparse.Namespace) -> int:
+    """``origami simulate`` on a scene with a ``loading`` section."""
+    from origami.sim.loading import RECORD_FILES, run_scene_loading
+
+    out = Path(args.output)
+    rec = run_scene_loading(scene, out)
+    paths = {n: str(out / n) for n in RECORD_FILES}
+    if args.fields:
+        paths.update(_write_fields(out, rec.positions, rec.time, scene, rec.built))
+    qs = rec.quasi_static
+    if args.json:
+        print(json.dumps({"scene": scene.name, "mode": rec.mode, "drives": rec.drives,
+                          "units": rec.units, "quasi_static": qs,
+                          "final_displacement_m": rec.displacement[-1].tolist(),
+                          "final_force_N": rec.force[-1].tolist(), "files": paths},
+                         indent=2))
+        return 0
+    target = "m" if rec.mode == "displacement" else "N"
+    print(f"scene {scene.name}: quasi-static {rec.mode} loading of {', '.join(rec.drives)} "
+          f"over {rec.time[-1]:g} s ({len(rec.time)} samples; control in {target})")
+    for i, d in enumerate(rec.drives):
+        print(f"{d}: final displacement {rec.displacement[-1, i]:+.6g} m, force "
+              f"{rec.force[-1, i]:+.6g} N")
+    state = "quasi-static" if qs["ok"] else "NOT quasi-static"
+    print(f"{state}: kinetic energy at most {qs['max_ratio']:.3g} x the driver work "
+          f"(bound {qs['ke_fraction']:.3g})")
+    print("force-displacement curve (time_s, displacement_m, force_N columns) in "
+          + ", ".join(paths.values()))
     return 0
 
 
@@ -157,6 +212,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-render", action="store_true", help="do not render final.png")
     p.add_argument("--animate", action="store_true",
                    help="also write animation.gif (Pillow; else PNG frames)")
+    p.add_argument("--fields", action="store_true",
+                   help="also write the fields on the sheet per recorded sample (strain, "
+                        "bending, fold angle and moment) to fields.xdmf/.vtu (meshio)")
     p.set_defaults(func=_cmd_simulate)
     q = sub.add_parser("mjcf", help="export a scene's MuJoCo model (MJCF XML + exact .mjb)")
     q.add_argument("scene", nargs="?", help="scene file or built-in name (default main scene)")

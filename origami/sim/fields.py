@@ -60,6 +60,9 @@ __all__ = [
     "plot_field",
     "sheet_fields",
     "triangle_bending",
+    "write_run_fields",
+    "RUN_FIELD_FILES",
+    "RUN_FIELD_UNITS",
 ]
 
 
@@ -336,6 +339,65 @@ def export_fields(path: str | os.PathLike, positions: np.ndarray, triangles: np.
     with atomic_output(path) as tmp:
         meshio.write(str(tmp), mesh)  # the temporary name keeps the suffix: same format
     return path
+
+
+#: Files :func:`write_run_fields` writes into its directory.
+RUN_FIELD_FILES = ("fields.xdmf", "fields_creases.xdmf", "fields_final.vtu")
+#: The fields :func:`write_run_fields` exports, with their units.
+RUN_FIELD_UNITS = {"strain_max": "1", "strain_min": "1", "bending": "1/m",
+                   "fold_angle": "rad", "fold_moment": "N m"}
+
+
+def write_run_fields(directory: str | os.PathLike, positions: np.ndarray, times: np.ndarray,
+                     built) -> dict:
+    """Export the fields of a recorded run (``origami simulate --fields``).
+
+    Computes :func:`sheet_fields` against the unstrained start shape ``built.start`` with
+    the fold springs of ``built`` (the MuJoCo sheet's ``k (1 - cos)`` law: moment
+    ``k sin(theta - theta0)``), and writes, each atomically, :data:`RUN_FIELD_FILES`: the
+    time series ``fields.xdmf`` (triangles: ``strain_max``, ``strain_min`` -- principal
+    Green-Lagrange membrane strains --, ``bending``; ``displacement`` as point data),
+    ``fields_creases.xdmf`` (creases: ``fold_angle``, ``fold_moment``) and the last sample as
+    ``fields_final.vtu`` (both cell blocks).  Units: :data:`RUN_FIELD_UNITS`.
+
+    Parameters
+    ----------
+    directory : path
+        Created if needed.
+    positions : (S, V, 3) float
+        Recorded vertex positions.
+    times : (S,) float
+        Sample times, s.
+    built : origami.sim.build.BuiltModel
+        The model of the run (mesh, start shape, fold springs).
+
+    Returns
+    -------
+    dict
+        ``{file name: path}``.
+    """
+    X = np.asarray(positions, dtype=float)
+    ts = np.asarray(times, dtype=float)
+    if X.ndim != 3 or len(ts) != len(X):
+        raise ValueError(f"positions (S, V, 3) and times (S,) expected, got {X.shape}, "
+                         f"{ts.shape}")
+    mesh = built.mesh
+    tris = mesh.triangles
+    edges = mesh.pattern.edges_vertices
+    fe = np.asarray(built.fold_edges, dtype=np.int64)
+    f = sheet_fields(X, tris, edges, fe, reference=built.start, fold_k=built.fold_k,
+                     fold_rest=built.fold_rest)
+    series = {"strain_max": f["principal_strain"][..., 0],
+              "strain_min": f["principal_strain"][..., 1], "bending": f["bending"],
+              "fold_angle": f["fold_angle"], "fold_moment": f["fold_moment"]}
+    out = Path(directory)
+    out.mkdir(parents=True, exist_ok=True)
+    creases = edges[fe]
+    export_fields(out / RUN_FIELD_FILES[0], X, tris, series, crease_edges=creases, times=ts)
+    export_fields(out / RUN_FIELD_FILES[2], X[-1], tris, {k: v[-1] for k, v in series.items()},
+                  crease_edges=creases)
+    names = RUN_FIELD_FILES if len(creases) else RUN_FIELD_FILES[::2]
+    return {n: str(out / n) for n in names}
 
 
 # ----------------------------------------------------------------------------- drawing

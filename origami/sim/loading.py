@@ -88,6 +88,8 @@ class LoadingRecord:
     quasi_static : dict
         ``criterion``, ``ke_fraction``, ``max_ratio`` (largest KE / W after a quarter of the
         ramp), ``ok``.
+    built : BuiltModel
+        The model that ran (mesh, start shape, fold springs: :mod:`origami.sim.fields`).
     """
 
     time: np.ndarray
@@ -102,6 +104,8 @@ class LoadingRecord:
     quasi_static: dict
     units: dict = dataclasses.field(default_factory=lambda: {
         "time": "s", "displacement": "m", "force": "N", "kinetic": "J", "work": "J"})
+    #: the :class:`~origami.sim.build.BuiltModel` of the run (for its fields)
+    built: object = None
 
     @property
     def total_force(self) -> np.ndarray:
@@ -272,7 +276,8 @@ def quasi_static_load(scene, drives: Sequence[str] | None = None, *, amplitude=N
              "target": "m" if mode == "displacement" else "N"}
     return LoadingRecord(time=t, displacement=q, force=f, target=np.array(rows["c"]),
                          kinetic=ke, work=work, positions=np.array(rows["x"]),
-                         drives=list(drives), mode=mode, quasi_static=qs, units=units)
+                         drives=list(drives), mode=mode, quasi_static=qs, units=units,
+                         built=sim.built)
 
 
 #: Files :func:`run_scene_loading` writes into its output directory.

@@ -185,3 +185,111 @@ def test_fields_of_a_recorded_run():
                                                                  - built.fold_rest), atol=1e-9)
     # inextensible edges: the membrane strain is at the level of the recorded edge strain
     assert np.abs(f["principal_strain"]).max() <= 10 * np.abs(res["strain"]).max() + 1e-12
+
+
+_TWO_SQUARES = {
+    "vertices_coords": [[0, 0], [1, 0], [2, 0], [2, 1], [1, 1], [0, 1]],
+    "edges_vertices": [[0, 1], [1, 2], [2, 3], [3, 4], [4, 5], [5, 0], [1, 4]],
+    "edges_assignment": ["B", "B", "B", "B", "B", "B", "V"],
+    "faces_vertices": [[0, 1, 4, 5], [1, 2, 3, 4]],
+}
+
+
+def _turn(x, a, b, angle, moving):
+    """``x`` with the vertices ``moving`` turned by ``angle`` about the line a-b."""
+    from scipy.spatial.transform import Rotation
+
+    axis = (b - a) / np.linalg.norm(b - a)
+    out = x.copy()
+    out[moving] = a + Rotation.from_rotvec(angle * axis).apply(x[moving] - a)
+    return out
+
+
+def test_run_fields_files_against_a_hand_case(tmp_path):
+    """write_run_fields (origami simulate --fields) on frames built by hand: a rigid fold of
+    the crease, a panel bent about its diagonal, a uniform stretch; read back by meshio."""
+    from origami.sim.build import build_model
+    from origami.sim.fields import RUN_FIELD_FILES, write_run_fields
+    from origami.sim.scene import load_scene
+
+    k = 0.3
+    built = build_model(load_scene({
+        "version": 1, "pattern": {"fold": _TWO_SQUARES},
+        "folds": {"default": {"model": "spring", "stiffness": k}}}))
+    X = built.start
+    mesh = built.mesh
+    ev = mesh.pattern.edges_vertices
+    assert len(built.fold_edges) == 1 and len(mesh.panel_edges) == 2
+    # frame 1: the right square turned by 40 deg about the crease 1-4
+    a = np.radians(40.0)
+    right = [2, 3]
+    f1 = _turn(X, X[1], X[4], a, right)
+    # frame 2: the left square's panel edge (its diagonal) bent by 25 deg
+    diag = next(e for e in ev[mesh.panel_edges] if {0, 5} & set(e.tolist()))
+    lone = ({0, 5} - set(diag.tolist())).pop()  # off the crease: its angle stays 0
+    b = np.radians(25.0)
+    f2 = _turn(X, X[diag[0]], X[diag[1]], b, [lone])
+    # frame 3: 1 % stretch along x
+    f3 = X * [1.01, 1.0, 1.0]
+    frames = np.array([X, f1, f2, f3])
+    paths = write_run_fields(tmp_path, frames, [0.0, 0.1, 0.2, 0.3], built)
+    assert sorted(paths) == sorted(RUN_FIELD_FILES)
+    with meshio.xdmf.TimeSeriesReader(paths["fields_creases.xdmf"]) as r:
+        _, cells = r.read_points_cells()
+        crease = [r.read_data(i) for i in range(r.num_steps)]
+    np.testing.assert_array_equal(np.sort(cells[0].data, axis=1), [[1, 4]])
+    angle = np.array([abs(s[2]["fold_angle"][0][0]) for s in crease])
+    moment = np.array([abs(s[2]["fold_moment"][0][0]) for s in crease])
+    np.testing.assert_allclose(angle, [0, a, 0, 0], atol=1e-12)
+    np.testing.assert_allclose(moment, k * np.sin([0, a, 0, 0]), atol=1e-12)
+    with meshio.xdmf.TimeSeriesReader(paths["fields.xdmf"]) as r:
+        r.read_points_cells()
+        tri = [r.read_data(i) for i in range(r.num_steps)]
+    assert [s[0] for s in tri] == [0.0, 0.1, 0.2, 0.3]
+    np.testing.assert_allclose(tri[1][1]["displacement"], f1 - X, atol=1e-15)
+    # bending of the two triangles at the bent diagonal: b |e| / (4 A) = b sqrt(2) / 2
+    h = np.abs(tri[2][2]["bending"][0])
+    at_diag = np.array([set(diag.tolist()) <= set(t.tolist()) for t in mesh.triangles])
+    np.testing.assert_allclose(h[at_diag], b * np.sqrt(2) / 2, rtol=1e-12)
+    np.testing.assert_allclose(h[~at_diag], 0, atol=1e-12)
+    assert np.abs(tri[1][2]["bending"][0]).max() < 1e-12  # a rigid fold is no bending
+    # rigid motions carry no strain; the stretch gives (1.01^2 - 1) / 2 and 0
+    for s in tri[:3]:
+        assert np.abs(s[2]["strain_max"][0]).max() < 1e-12
+    np.testing.assert_allclose(tri[3][2]["strain_max"][0], (1.01**2 - 1) / 2, rtol=1e-12)
+    np.testing.assert_allclose(tri[3][2]["strain_min"][0], 0, atol=1e-12)
+    last = meshio.read(paths["fields_final.vtu"])
+    np.testing.assert_allclose(last.points, f3)
+    np.testing.assert_allclose(last.cell_data["strain_max"][0], (1.01**2 - 1) / 2, rtol=1e-12)
+    assert np.isnan(last.cell_data["strain_max"][1]).all()
+    np.testing.assert_allclose(last.cell_data["fold_moment"][1], 0, atol=1e-12)
+
+
+def test_origami_simulate_fields_flag_of_an_ordinary_run(tmp_path, capsys):
+    import json
+
+    from origami.cli import main
+    from origami.sim.run import read_results
+    from origami.sim.scene import _SQUARE_FOLD
+
+    scene = {"version": 1, "pattern": {"fold": _SQUARE_FOLD},
+             "folds": {"default": {"model": "spring", "stiffness": 0.05}},
+             "joints": [{"vertices": [0, 2], "type": "pinned"}], "sim": {"duration": 0.1}}
+    path = tmp_path / "s.json"
+    path.write_text(json.dumps(scene))
+    assert main(["simulate", str(path), "-o", str(tmp_path), "--no-render", "--fields"]) == 0
+    assert "fields.xdmf" in capsys.readouterr().out
+    data, _ = read_results(tmp_path)
+    with meshio.xdmf.TimeSeriesReader(str(tmp_path / "fields_creases.xdmf")) as r:
+        r.read_points_cells()
+        steps = [r.read_data(i) for i in range(r.num_steps)]
+    np.testing.assert_allclose([s[0] for s in steps], data["time"])
+    # the exported fold angle is the one the run recorded (an independent code path)
+    np.testing.assert_allclose([s[2]["fold_angle"][0][0] for s in steps],
+                               data["fold_angles"][:, 0], atol=1e-9)
+    scene["sim"]["record"] = ["fold_angles"]
+    path.write_text(json.dumps(scene))
+    assert main(["simulate", str(path), "-o", str(tmp_path / "b"), "--no-render",
+                 "--fields"]) == 2
+    assert "sim.record" in capsys.readouterr().err
+    assert not (tmp_path / "b").exists()  # refused before the run: nothing written

@@ -176,3 +176,42 @@ def test_scene_loading_section_is_checked_on_load_and_run(tmp_path):
     assert not rec.quasi_static["ok"]
     assert json.loads((tmp_path / "kept" / "force_displacement.json").read_text())[
         "quasi_static"]["ok"] is False
+
+
+def test_origami_simulate_runs_the_loading_section_and_writes_fields(tmp_path, capsys):
+    """``origami simulate scene --fields`` on a scene with a loading section: the
+    force-displacement files (units in the names), where they are, and the fields of the
+    loaded fold against the hand geometry (fold angle rho = asin(z1 / h), moment k sin rho)."""
+    from origami.cli import main
+    from origami.sim.scene import dump_scene, load_scene
+
+    path = dump_scene(load_scene(_loading_scene(amplitude=0.2, ramp_time=2.0,
+                                                hold_time=0.2, samples=40)),
+                      tmp_path / "fold.toml")
+    out = tmp_path / "run"
+    assert main(["simulate", str(path), "-o", str(out), "--no-render", "--fields"]) == 0
+    text = capsys.readouterr().out
+    csv = out / "force_displacement.csv"
+    assert str(csv) in text and "quasi-static" in text and "N" in text
+    head = csv.read_text().splitlines()[0].split(",")
+    assert head[:3] == ["time_s", "mean_displacement_m", "total_force_N"]
+    data = np.loadtxt(csv, delimiter=",", skiprows=1)
+    d, f = data[-1, head.index("push_displacement_m")], data[-1, head.index("push_force_N")]
+    rho = np.arcsin(d / H)
+    np.testing.assert_allclose(f, K * np.tan(rho) / H, rtol=2e-3)
+    assert json.loads((out / "force_displacement.json").read_text())["units"]["force"] == "N"
+    meshio = pytest.importorskip("meshio")
+    last = meshio.read(out / "fields_final.vtu")
+    np.testing.assert_allclose(last.points[1, 2], d, atol=1e-9)
+    angle = abs(last.cell_data["fold_angle"][1][0])
+    np.testing.assert_allclose(angle, rho, atol=1e-6)
+    np.testing.assert_allclose(abs(last.cell_data["fold_moment"][1][0]), K * np.sin(rho),
+                               atol=1e-6)
+    assert np.abs(last.cell_data["strain_max"][0]).max() < 1e-3  # near-inextensible sheet
+    with meshio.xdmf.TimeSeriesReader(str(out / "fields.xdmf")) as r:
+        r.read_points_cells()
+        assert r.num_steps == len(data)
+    # the JSON summary says the same
+    assert main(["simulate", str(path), "-o", str(out), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["units"]["force"] == "N" and doc["files"]["force_displacement.csv"] == str(csv)
