@@ -33,7 +33,7 @@ from paper_figs import style  # noqa: E402
 
 __all__ = ["load_history", "make", "plot"]
 
-STEM = "fig_study_optimize"
+STEM = "fig_i_study_optimize"
 STUDY = style.REPO_ROOT / "examples" / "studies" / "optimize_degree4_track.json"
 
 

@@ -31,7 +31,7 @@ from paper_figs import style  # noqa: E402
 
 __all__ = ["load_rows", "make", "plot"]
 
-STEM = "fig_study_sweep"
+STEM = "fig_h_study_sweep"
 STUDY = style.REPO_ROOT / "examples" / "studies" / "main_scene_actuators.json"
 
 

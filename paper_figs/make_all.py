@@ -36,6 +36,7 @@ if __package__ in (None, ""):
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from paper_figs import (  # noqa: E402
+    fig_barhinge,
     fig_degree4_branches,
     fig_design_to_sim,
     fig_error_vs_time,
@@ -54,7 +55,8 @@ __all__ = ["FIGURES", "STUDY_FOLDERS", "fresh_studies", "main", "make_all", "man
 #: Result folders of the study figures inside the data folder.
 STUDY_FOLDERS = ("study_sweep", "study_optimize")
 
-#: Figure letter -> module (each has ``make(out_dir, data_dir=..., quick=...)``).
+#: Figure letter -> module (each has ``make(out_dir, data_dir=..., quick=...)``); every
+#: module's file stem is ``fig_<letter>_...`` (``tests/studies/test_outputs.py`` checks it).
 FIGURES = {
     "a": fig_design_to_sim,
     "b": fig_isometry,
@@ -65,6 +67,7 @@ FIGURES = {
     "g": fig_soft_modes,
     "h": fig_study_sweep,
     "i": fig_study_optimize,
+    "j": fig_barhinge,
 }
 
 

@@ -63,10 +63,10 @@ def test_kresling_rows_match_the_truss_model_and_say_mujoco_is_pending():
 
 
 @pytest.mark.slow  # four MuJoCo runs and the Kresling path (~20 s on a quiet machine)
-def test_figure_h_is_written(tmp_path):
+def test_figure_j_is_written(tmp_path):
     sys.path.insert(0, str(ROOT))
-    from paper_figs import fig_h_barhinge
+    from paper_figs import fig_barhinge
 
-    paths = fig_h_barhinge.make(tmp_path)
+    paths = fig_barhinge.make(tmp_path)
     assert {p.suffix for p in paths} == {".png", ".pdf"}
     assert all(p.stat().st_size > 10_000 for p in paths)

@@ -66,3 +66,18 @@ def test_manifest_names_every_figure_and_input(tmp_path):
     make_all.fresh_studies(data)
     assert not (data / "study_sweep").exists()
     assert (data / "study_optimize" / "keep.txt").exists()
+
+
+def test_every_figure_has_its_own_letter_and_make_all_draws_every_script():
+    """Each figure letter names one script and its files (``fig_<letter>_*``); no two
+    figures share a letter, and every figure script in paper_figs/ is in make_all."""
+    from paper_figs import make_all
+
+    stems = {letter: mod.STEM for letter, mod in make_all.FIGURES.items()}
+    for letter, stem in stems.items():
+        assert stem.startswith(f"fig_{letter}_"), (letter, stem)
+    file_letters = [s.split("_")[1] for s in stems.values()]
+    assert len(set(file_letters)) == len(file_letters) == len(stems)
+    scripts = {p.stem for p in (REPO / "paper_figs").glob("fig_*.py")}
+    drawn = {mod.__name__.split(".")[-1] for mod in make_all.FIGURES.values()}
+    assert scripts == drawn, scripts ^ drawn

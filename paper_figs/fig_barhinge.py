@@ -1,4 +1,4 @@
-"""Figure (h): the MuJoCo sheet against the bar-and-hinge model and the analytic references.
+"""Figure (j): the MuJoCo sheet against the bar-and-hinge model and the analytic references.
 
 Left: a Miura sheet (2 x 2 cells, 5 cm panels, alpha = 60 deg) compressed in-plane by servos
 on one side, quasi-statically: force against displacement from MuJoCo (the whole ramp and
@@ -8,7 +8,7 @@ both models at two folding states.  Right: a Kresling cell's energy against its 
 bar-and-hinge vs the truss model: two stable states and the barrier between them (the MuJoCo
 sheet cannot snap until it is elastic in-plane, so it is not drawn).
 
-``python paper_figs/fig_h_barhinge.py [-o OUT] [--data DIR]`` (computes its data, ~10 s)
+``python paper_figs/fig_barhinge.py [-o OUT] [--data DIR]`` (computes its data, ~10 s)
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ from paper_figs import style  # noqa: E402
 
 __all__ = ["compute", "make", "plot"]
 
-STEM = "fig_h_barhinge"
+STEM = "fig_j_barhinge"
 THETAS = (30.0, 50.0)
 
 
