@@ -187,7 +187,8 @@ class Unwrapper:
         return out
 
 
-def contact_forces(m: mujoco.MjModel, d: mujoco.MjData, object_geoms: dict, ground_geom: int):
+def contact_forces(m: mujoco.MjModel, d: mujoco.MjData, object_geoms: dict, ground_geom: int,
+                   *, by_partner: bool = False):
     """Total contact force (world frame, N) on each object and on the ground.
 
     Returns
@@ -197,24 +198,37 @@ def contact_forces(m: mujoco.MjModel, d: mujoco.MjData, object_geoms: dict, grou
     ground : (3,) float
         Force exerted on the ground.
     ncon : int
+    partners : (n_objects, 3, 3) float
+        Only with ``by_partner=True``: ``objects`` split by what touches the object, rows
+        ``[sheet, ground, other objects]`` (the sheet: a flex, or any geom that is neither
+        the ground nor an object); the rows sum to ``objects``.
     """
     names = list(object_geoms)
     gid = {g: i for i, g in enumerate(object_geoms.values())}
     obj = np.zeros((len(names), 3))
+    parts = np.zeros((len(names), 3, 3))
     ground = np.zeros(3)
     f6 = np.zeros(6)
+
+    def partner(g):  # g = -1 on a flex (the sheet); ground_geom = -1 without a ground
+        return 1 if g == ground_geom >= 0 else 2 if g in gid else 0
+
     for i in range(d.ncon):
         c = d.contact[i]
         mujoco.mj_contactForce(m, d, i, f6)
         frame = np.asarray(c.frame).reshape(3, 3)
         fw = frame.T @ f6[:3]  # force on geom2 (normal points from geom1 to geom2)
-        g1, g2 = int(c.geom[0]), int(c.geom[1])
+        g1, g2 = int(c.geom[0]), int(c.geom[1])  # -1 on a flex side
         if g1 in gid:
             obj[gid[g1]] -= fw
+            parts[gid[g1], partner(g2)] -= fw
         if g2 in gid:
             obj[gid[g2]] += fw
-        if g1 == ground_geom:
+            parts[gid[g2], partner(g1)] += fw
+        if g1 == ground_geom >= 0:  # (a flex side is -1 too: not the ground)
             ground -= fw
-        if g2 == ground_geom:
+        if g2 == ground_geom >= 0:
             ground += fw
+    if by_partner:
+        return obj, ground, int(d.ncon), parts
     return obj, ground, int(d.ncon)

@@ -402,7 +402,9 @@ class SimResult:
 
     ``data`` maps names to arrays with the sample axis first: ``time (S,)``, ``positions
     (S, V, 3)``, ``fold_angles (S, N)`` (rad, unwrapped), ``strain (S, E)``, ``flatness
-    (S, F)``, ``contact_objects (S, n_obj, 3)``, ``contact_ground (S, 3)``, ``ncon (S,)``,
+    (S, F)``, ``contact_objects (S, n_obj, 3)`` (and its parts from the sheet and from the
+    ground, ``contact_objects_sheet``/``contact_objects_ground``), ``contact_ground (S, 3)``,
+    ``ncon (S,)``,
     ``kinetic``/``potential``/``fold_energy (S,)``, ``object_pos (S, n_obj, 3)``,
     ``object_quat (S, n_obj, 4)``, ``ctrl``/``actuator_force (S, nu)``; plus the index arrays
     ``fold_edges``, ``fold_source_edges``, ``edges``, ``triangles``.
@@ -580,7 +582,8 @@ def simulate(scene: Scene | BuiltModel | Mapping | str | os.PathLike, *,
     rec = set(sc.sim.record)
     series: dict[str, list] = {k: [] for k in (
         "time", "positions", "fold_angles", "strain", "flatness", "contact_objects",
-        "contact_ground", "ncon", "kinetic", "potential", "fold_energy", "object_pos",
+        "contact_objects_sheet", "contact_objects_ground", "contact_ground",
+        "ncon", "kinetic", "potential", "fold_energy", "object_pos",
         "object_quat", "ctrl", "actuator_force")}
     max_strain = 0.0
 
@@ -608,8 +611,13 @@ def simulate(scene: Scene | BuiltModel | Mapping | str | os.PathLike, *,
         if "flatness" in rec:
             series["flatness"].append(sim.face_flatness())
         if "contacts" in rec:
-            obj, ground, ncon = sim.contact_forces()
+            # mech (issue 15): the object's contact force split by partner (sheet / ground)
+            obj, ground, ncon, parts = contact_forces(
+                sim.model, sim.data, sim.built.object_geom, sim.built.ground_geom,
+                by_partner=True)
             series["contact_objects"].append(obj)
+            series["contact_objects_sheet"].append(parts[:, 0])
+            series["contact_objects_ground"].append(parts[:, 1])
             series["contact_ground"].append(ground)
             series["ncon"].append(ncon)
         if "energy" in rec:

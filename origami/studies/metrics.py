@@ -44,8 +44,13 @@ Scene studies (from the :class:`~origami.sim.run.SimResult` of the run):
     ``_first_liftoff_s``: when contact was first lost (None if never); ``_on_sheet_fraction``:
     the fraction of samples whose centre lies above the sheet (inside the convex hull of
     the sheet's vertices seen from above); ``_stays_on_sheet``: above the sheet at every
-    sample and in contact at the end.  The force over time is in ``runs/<id>.npz``
-    (``contact_objects``, ``time``) when the study records.
+    sample and in contact with the sheet at the end.  The same force split by what touches
+    the object (``contact_objects_sheet``, ``contact_objects_ground``, recorded with
+    ``contacts``): ``_sheet_contact_max_N``, ``_sheet_contact_mean_N``,
+    ``_sheet_contact_fraction`` and ``_ground_contact_max_N``, ``_ground_contact_mean_N``,
+    ``_ground_contact_fraction`` (None for results recorded without the split).  The force
+    over time is in ``runs/<id>.npz`` (``contact_objects``, ``contact_objects_sheet``,
+    ``contact_objects_ground``, ``time``) when the study records.
 ``theory``
     Degree-4 vertex scenes (``pattern.library = "degree4_vertex"``): over every recorded
     sample, the fold angles against the rigid-folding prediction
@@ -323,7 +328,15 @@ def _objects(result, ctx: MetricContext) -> dict:
 
 
 _CONTACT_COLS = ("contact_max_N", "contact_mean_N", "contact_fraction", "liftoff_s",
-                 "first_liftoff_s", "on_sheet_fraction", "stays_on_sheet")
+                 "first_liftoff_s", "on_sheet_fraction", "stays_on_sheet",
+                 "sheet_contact_max_N", "sheet_contact_mean_N", "sheet_contact_fraction",
+                 "ground_contact_max_N", "ground_contact_mean_N", "ground_contact_fraction")
+
+
+def _contact_stats(f, t, dt, on) -> tuple:
+    """``(max, time mean, fraction in contact)`` of a force-magnitude series ``f`` (S,)."""
+    mean = np.sum(f * dt) / (t[-1] - t[0]) if len(t) > 1 else f[0]
+    return _f(f.max(initial=0.0)), _f(mean), float(on.mean())
 
 
 def above_sheet(points_xy, sheet_xy, tol: float) -> bool:
@@ -360,6 +373,8 @@ def _contact(result, ctx: MetricContext) -> dict:
     data = result.data
     t = np.asarray(data["time"], dtype=float)
     force = np.linalg.norm(np.asarray(data["contact_objects"], dtype=float), axis=2)  # (S, n)
+    split = {k: np.linalg.norm(np.asarray(data[f"contact_objects_{k}"], dtype=float), axis=2)
+             for k in ("sheet", "ground") if f"contact_objects_{k}" in data}
     pos = np.asarray(data["object_pos"], dtype=float)
     verts = np.asarray(data["positions"], dtype=float)  # (S, V, 3)
     size = float(np.ptp(verts[0].reshape(-1, 3), axis=0).max(initial=0.0))
@@ -380,14 +395,24 @@ def _contact(result, ctx: MetricContext) -> dict:
             first_off = float(t[first + int(np.argmax(off_after))])
         inside = np.array([above_sheet(pos[s, i, :2], verts[s, :, :2],
                                        scaled(GEOMETRY_RTOL, size)) for s in range(len(t))])
-        out[f"{n}_contact_max_N"] = _f(f.max(initial=0.0))
-        out[f"{n}_contact_mean_N"] = _f(np.sum(f * dt) / (t[-1] - t[0])) if len(t) > 1 \
-            else _f(f[0])
-        out[f"{n}_contact_fraction"] = float(on.mean())
+        (out[f"{n}_contact_max_N"], out[f"{n}_contact_mean_N"],
+         out[f"{n}_contact_fraction"]) = _contact_stats(f, t, dt, on)
         out[f"{n}_liftoff_s"] = _f(lift)
         out[f"{n}_first_liftoff_s"] = first_off
         out[f"{n}_on_sheet_fraction"] = float(inside.mean())
-        out[f"{n}_stays_on_sheet"] = bool(inside.all() and on[-1])
+        on_sheet = on
+        for k in ("sheet", "ground"):
+            cols = [f"{n}_{k}_contact_max_N", f"{n}_{k}_contact_mean_N",
+                    f"{n}_{k}_contact_fraction"]
+            if k not in split:
+                out.update(dict.fromkeys(cols, None))
+                continue
+            fk = split[k][:, i]
+            onk = fk > CONTACT_FORCE_RTOL * scale if scale > 0 else np.zeros(len(fk), bool)
+            out.update(zip(cols, _contact_stats(fk, t, dt, onk), strict=True))
+            if k == "sheet":
+                on_sheet = onk
+        out[f"{n}_stays_on_sheet"] = bool(inside.all() and on_sheet[-1])
     return out
 
 

@@ -111,3 +111,38 @@ def test_a_file_cannot_name_code():
         scene = drop_scene(0.0)
         scene.pop("objects")
         load_study({"study": 1, "scene": scene, "metrics": ["contact"]})
+
+
+def test_contact_metric_separates_the_sheet_from_the_ground():
+    """Two spheres at rest: ``ball`` on the pinned sheet (z = 0), ``rock`` beside it on the
+    ground 5 cm below.  Each one's contact force is its weight m g, from the sheet for the
+    ball and from the ground for the rock, and never from the other partner."""
+    scene = drop_scene(0.0, duration=0.3)
+    scene["ground"] = {"height": -0.05}
+    scene["objects"].append({"name": "rock", "shape": "sphere", "size": [RADIUS],
+                             "mass": 2 * MASS, "pos": [0.3, 0.025, -0.05 + RADIUS + 2e-4]})
+    row = _row(scene, ["objects", "contact"])
+    w = {"ball": MASS * G, "rock": 2 * MASS * G}
+    # at rest from (almost) the start: time-averaged force = weight (impulse balance)
+    assert row["ball_sheet_contact_mean_N"] == pytest.approx(w["ball"], rel=0.03)
+    assert row["rock_ground_contact_mean_N"] == pytest.approx(w["rock"], rel=0.03)
+    assert row["ball_ground_contact_max_N"] == 0.0 and row["ball_ground_contact_fraction"] == 0
+    assert row["rock_sheet_contact_max_N"] == 0.0 and row["rock_sheet_contact_fraction"] == 0
+    for n in w:  # the parts add up to the total
+        part = row[f"{n}_sheet_contact_mean_N"] + row[f"{n}_ground_contact_mean_N"]
+        assert part == pytest.approx(row[f"{n}_contact_mean_N"], rel=1e-9)
+    assert row["ball_stays_on_sheet"] is True and row["rock_stays_on_sheet"] is False
+    assert row["ball_sheet_contact_fraction"] > 0.95 and row["rock_ground_contact_fraction"] > 0.95
+
+
+def test_contact_split_is_none_for_results_recorded_without_it():
+    t = np.linspace(0, 1, 11)
+    s = len(t)
+    data = {"time": t, "contact_objects": np.tile([0, 0, MASS * G], (s, 1))[:, None],
+            "object_pos": np.tile([0.05, 0.025, 0.02], (s, 1))[:, None],
+            "positions": np.tile(np.array([[0, 0, 0], [0.1, 0, 0], [0.1, 0.05, 0]]),
+                                 (s, 1, 1))}
+    out = M.METRICS["contact"].compute(types.SimpleNamespace(data=data), M.MetricContext(
+        scene={"gravity": [0, 0, -G], "objects": [{"name": "ball", "mass": MASS}]}))
+    assert out["ball_sheet_contact_max_N"] is None and out["ball_ground_contact_fraction"] is None
+    assert out["ball_stays_on_sheet"] is True  # the total force decides without the split
