@@ -242,6 +242,17 @@ def _conjugate(force):
     return p
 
 
+def _force_problem(model: BarHingeModel, fixed, force, x0):
+    """The system, start positions ``(V, 3)`` and their copy ``(3V,)``, the reference load
+    ``(3V,)`` and its size ``sum |force|`` of a force-controlled solve."""
+    sysm = _System(model, fixed)
+    x = (model.nodes if x0 is None else np.asarray(x0, dtype=float)).reshape(-1, 3).copy()
+    F = np.asarray(force, dtype=float).ravel()
+    if F.shape != (model.ndof,):
+        raise BarHingeError(f"force has shape {F.shape}, expected ({model.ndof},)")
+    return sysm, x, x.reshape(-1).copy(), F, _conjugate(F)
+
+
 def solve_force(model: BarHingeModel, fixed, force, factors, *, x0=None,
                 tol: float | None = None, max_iter: int = 30) -> EquilibriumPath:
     """Load control: ``f_ext = lambda * force`` at each ``lambda`` in ``factors``.
@@ -258,13 +269,7 @@ def solve_force(model: BarHingeModel, fixed, force, factors, *, x0=None,
     EquilibriumPath
         ``force`` column is ``lambda * sum|force|`` (N), ``displacement`` its conjugate.
     """
-    sysm = _System(model, fixed)
-    x = (model.nodes if x0 is None else np.asarray(x0, dtype=float)).reshape(-1, 3).copy()
-    xs = x.reshape(-1).copy()
-    F = np.asarray(force, dtype=float).ravel()
-    if F.shape != (model.ndof,):
-        raise BarHingeError(f"force has shape {F.shape}, expected ({model.ndof},)")
-    P = _conjugate(F)
+    sysm, x, xs, F, P = _force_problem(model, fixed, force, x0)
     factors = np.asarray(factors, dtype=float).ravel()
     tol_ = _tol(sysm, float(np.abs(F).max() * np.abs(factors).max(initial=0.0)), tol)
     rows = []
@@ -301,13 +306,7 @@ def solve_arclength(model: BarHingeModel, fixed, force, *, increments: int, lamb
     EquilibriumPath
         Starts with the unloaded state (``lambda = 0``).
     """
-    sysm = _System(model, fixed)
-    x = (model.nodes if x0 is None else np.asarray(x0, dtype=float)).reshape(-1, 3).copy()
-    xs = x.reshape(-1).copy()
-    F = np.asarray(force, dtype=float).ravel()
-    if F.shape != (model.ndof,):
-        raise BarHingeError(f"force has shape {F.shape}, expected ({model.ndof},)")
-    P = _conjugate(F)
+    sysm, x, xs, F, P = _force_problem(model, fixed, force, x0)
     Ff = F[sysm.free]
     tol_ = _tol(sysm, float(np.abs(F).max() * abs(lambda0)), tol)
     lam = 0.0
