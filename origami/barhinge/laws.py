@@ -45,7 +45,16 @@ Caution: the paper is not in the project's shared papers and ``C_B = 0.55`` was 
 its N4B5 model as published; one public implementation of the N5B8 model uses
 ``0.441 D (L/t)^(1/3)`` with ``L`` the panel side instead.  Check ``C_B`` against the paper
 before relying on absolute panel stiffness; the validation cases here use stiffened panels
-(``panel_factor``) and do not test it.
+(``panel_factor``).  What can be derived: by dimensional analysis a hinge standing for a
+Kirchhoff plate in pure (developable) bending is ``D`` times a function of the in-plane shape
+only, with no ``(d/t)^(1/3)``; the power is Filipov et al.'s fit to non-developable panel
+bending (a band of width ~ ``t^(1/3) d^(2/3)``), and ``C_B`` is a fitted number that cannot
+be derived.  This package also gives flat (``F``) pattern edges this law (with ``d`` their
+length).  Tested (``tests/barhinge/test_barhinge_panels.py``): a cantilever strip of
+square panels under a tip load matches the hand formula of its hinges exactly, and against
+Kirchhoff's ``P L^3 / (3 D b)`` its deflection ratio falls as ``(a/t)^(-1/3)``: about 1 at
+``a/t = 30``, 0.45 at 300, 0.30 at 1000 (8 panels) -- for developable bending of thin
+panels the law is stiffer than the plate.
 
 Bars -- a truss matched to the plane-stress stiffness of each triangle (derived here)
 ------------------------------------------------------------------------------------
