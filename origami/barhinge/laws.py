@@ -70,6 +70,14 @@ sense (non-negative least squares).  Three weights cannot match six entries in g
 match is exact for an equilateral triangle at ``nu = 1/3`` (then ``w_i = E t A``), the
 classical triangular-lattice result, and the residual is returned so that a user sees how far
 a mesh is from it.  A bar shared by two triangles sums their contributions.
+:func:`truss_plate_ratio` gives the whole range of the mismatch: the generalised eigenvalues
+of ``(sum w v v', A t C)``, the truss's energy over the plate's for every uniform strain.  On
+the Kresling cell of the validation (triangles of 26.7, 47.8 and 105.5 deg) they span
+0.033-1.7: the truss is up to 30x softer than the plane-stress membrane in its softest strain
+mode, and along the bar-and-hinge snap path the plane-stress energy of the same shapes is
+~17x the bars' (``tests/barhinge/test_barhinge_membrane.py``) -- why the MuJoCo elastic sheet
+(a constant-strain plane-stress membrane, checked against ``E t w`` in
+:mod:`origami.validate.continuum`) needs several times the bar-and-hinge force to snap.
 """
 
 from __future__ import annotations
@@ -84,6 +92,7 @@ __all__ = [
     "panel_bending_stiffness",
     "plate_rigidity",
     "triangle_bar_stiffness",
+    "truss_plate_ratio",
 ]
 
 #: Filipov et al. (2017) panel-bending coefficient ``C_B``.
@@ -182,6 +191,50 @@ def triangle_bar_stiffness(p: np.ndarray, young: float, thickness: float, poisso
     w, _ = nnls(M, target)
     res = float(np.linalg.norm(M @ w - target) / np.linalg.norm(target))
     return w / np.asarray(lengths) ** 2, res
+
+
+def truss_plate_ratio(p: np.ndarray, young: float, thickness: float,
+                      poisson: float) -> np.ndarray:
+    """Truss energy over plane-stress energy of one triangle, over all uniform strains.
+
+    Parameters
+    ----------
+    p : (3, 2) or (3, 3) float
+        The triangle's corners.
+
+    Returns
+    -------
+    (3,) float
+        Generalised eigenvalues of ``(sum_i w_i v_i v_i', A t C)`` (module notes), ascending:
+        1 everywhere when the bars of :func:`triangle_bar_stiffness` match exactly.
+
+    Examples
+    --------
+    >>> p = np.array([[0, 0], [1, 0], [0.5, np.sqrt(3) / 2]])
+    >>> np.allclose(truss_plate_ratio(p, 1.0, 1.0, 1 / 3), 1.0, rtol=1e-9)
+    True
+    """
+    from scipy.linalg import eigh
+
+    p = np.asarray(p, dtype=float)
+    if p.shape[1] == 2:
+        p = np.column_stack([p, np.zeros(3)])
+    k, _ = triangle_bar_stiffness(p, young, thickness, poisson)
+    u1, u2 = p[1] - p[0], p[2] - p[0]
+    nrm = np.cross(u1, u2)
+    area = 0.5 * float(np.linalg.norm(nrm))
+    ex = u1 / np.linalg.norm(u1)
+    ey = np.cross(nrm / (2 * area), ex)
+    truss = np.zeros((3, 3))
+    for (a, b), kk in zip(((0, 1), (1, 2), (2, 0)), k, strict=True):
+        d = p[b] - p[a]
+        ln = float(np.linalg.norm(d))
+        c, s = d @ ex / ln, d @ ey / ln
+        v = np.array([c * c, s * s, c * s])
+        truss += kk * ln**2 * np.outer(v, v)
+    nu = float(poisson)
+    C = young / (1 - nu**2) * np.array([[1, nu, 0], [nu, 1, 0], [0, 0, (1 - nu) / 2]])
+    return eigh(truss, area * thickness * C, eigvals_only=True)
 
 
 def fold_moment(rho: np.ndarray, rest: np.ndarray, k: np.ndarray, *, law: str = "linear",

@@ -1,0 +1,56 @@
+"""Why the bar-and-hinge Kresling cell snaps with several times less force than the MuJoCo
+elastic sheet: its truss is far softer than the plane-stress membrane of the same triangles.
+
+The continuum reference is independent of the bar law: the Green-Lagrange strain of each
+triangle (:func:`origami.sim.fields.membrane_strain`, from the deformation gradient) and the
+plane-stress energy ``A t e' C e / 2`` (the constant-strain triangle MuJoCo's flex stretch
+matches, :mod:`origami.validate.continuum`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from origami.barhinge import barhinge_model, solve_displacement
+from origami.barhinge.laws import truss_plate_ratio
+from origami.barhinge.reference import kresling_states, kresling_vertices
+from origami.sim.fields import membrane_strain
+
+N, R, H, TWIST = 6, 1.0, 1.5, np.radians(100.0)
+E, T, NU = 1e3, 1e-2, 1 / 3
+
+
+def _plane_stress_energy(x0, x, faces):
+    strain, _ = membrane_strain(x0, x, faces)
+    C = E / (1 - NU**2) * np.array([[1, NU, 0], [NU, 1, 0], [0, 0, (1 - NU) / 2]])
+    total = 0.0
+    for k, f in enumerate(faces):
+        p = x0[f]
+        n = np.cross(p[1] - p[0], p[2] - p[0])
+        ex = (p[1] - p[0]) / np.linalg.norm(p[1] - p[0])
+        ey = np.cross(n / np.linalg.norm(n), ex)
+        S = strain[k]
+        e = np.array([ex @ S @ ex, ey @ S @ ey, 2 * ex @ S @ ey])  # engineering shear
+        total += 0.5 * 0.5 * np.linalg.norm(n) * T * e @ C @ e
+    return total
+
+
+def test_truss_matches_the_plate_only_for_the_equilateral_triangle():
+    eq = np.array([[0, 0], [1, 0], [0.5, np.sqrt(3) / 2]])
+    np.testing.assert_allclose(truss_plate_ratio(eq, E, T, 1 / 3), 1.0, rtol=1e-9)
+    x, faces = kresling_vertices(N, R, H, TWIST)
+    lam = np.array([truss_plate_ratio(x[f], E, T, NU) for f in faces])
+    assert lam[:, 0].min() < 0.05 and lam[:, 0].max() < 0.1  # up to 30x softer
+    assert lam[:, 2].max() > 1.3  # and stiffer in another mode
+
+
+def test_plane_stress_energy_of_the_bar_and_hinge_snap_path_is_17x_the_bars():
+    (h0, _), (h1, _) = kresling_states(N, R, H, TWIST)
+    x, faces = kresling_vertices(N, R, H, TWIST)
+    m = barhinge_model(x, faces, young=E, thickness=T, poisson=NU)
+    hs = np.linspace(max(h0, h1), min(h0, h1), 21)[2:-2]
+    path = solve_displacement(m, np.arange(3 * N), 3 * np.arange(N, 2 * N) + 2, 1.0, hs - H)
+    ratio = np.array([_plane_stress_energy(x, xp, faces) / m.energies(xp)["bars"]
+                      for xp in path.positions])
+    # no fold or panel hinges here: all of the bar-and-hinge energy is in the bars
+    assert np.all((ratio > 15) & (ratio < 19)), ratio
