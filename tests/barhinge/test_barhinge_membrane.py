@@ -10,6 +10,7 @@ matches, :mod:`origami.validate.continuum`).
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from origami.barhinge import barhinge_model, solve_displacement
 from origami.barhinge.laws import truss_plate_ratio
@@ -54,3 +55,23 @@ def test_plane_stress_energy_of_the_bar_and_hinge_snap_path_is_17x_the_bars():
                       for xp in path.positions])
     # no fold or panel hinges here: all of the bar-and-hinge energy is in the bars
     assert np.all((ratio > 15) & (ratio < 19)), ratio
+
+
+@pytest.mark.slow  # ~15 s of CPU: seven BFGS relaxations of the membrane
+def test_analysis_script_membrane_snap_needs_many_times_the_bar_and_hinge_energy(tmp_path):
+    """analysis/kresling_membrane.py on a coarse path (7 heights): each model relaxed along
+    its own path, the plane-stress barrier is an order of magnitude above the truss's
+    (13.1x with 31 heights)."""
+    import json
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+    from analysis import kresling_membrane
+
+    assert kresling_membrane.main(["-o", str(tmp_path), "--heights", "7"]) == 0
+    d = json.loads((tmp_path / "kresling_membrane.json").read_text())
+    assert 8 < d["barrier_ratio"] < 18 and d["peak_force_ratio"] > 6
+    assert d["truss_plate_eigenvalues"][0] < 0.05
+    # both start stress-free at the design height
+    assert d["energy_membrane_J"][0] < 1e-12 and abs(d["energy_barhinge_J"][0]) < 1e-12
