@@ -14,6 +14,8 @@ family                 cases
 ``selffold``           fold springs releasing a vertex / a Miura sheet from near flat
 ``softmodes``          soft-mode counts of flat and folded sheets
 ``continuum``          the elastic sheet: strip stretch, plate strip (mesh convergence)
+``barhinge_compare``   force-displacement: MuJoCo vs bar-and-hinge vs analytic (Miura
+                       Poisson ratio and in-plane force; Kresling bistability)
 =====================  ===============================================================
 
 How the motion cases are driven (fold springs with ramped rest angles, compared at the
@@ -43,8 +45,8 @@ Adding a case family
 
 Examples
 --------
->>> sorted(fast_cases())[:3]
-['continuum_strip_stretch', 'degree4_flat_b0', 'degree4_flat_b1']
+>>> fast_cases()[:3]  # registration order: FAMILIES, then each family's list
+['degree4_flat_b0', 'degree4_flat_b1', 'degree4_generic_b0']
 >>> r = run_case("modes_degree4_flat")
 >>> r.soft_modes, r.predicted_isometries, r.passed
 (8, 8, True)
@@ -75,7 +77,7 @@ __all__ = [
 
 #: Family modules of :mod:`origami.validate` whose ``cases()`` make up the registry.
 FAMILIES: tuple = ("degree4", "miura", "waterbomb", "twist", "selffold", "softmodes",
-                   "continuum")
+                   "continuum", "barhinge_compare")
 
 
 def _registry(families=FAMILIES) -> dict:
