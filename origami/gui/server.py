@@ -375,6 +375,10 @@ def create_app(session: GuiSession, *, allowed_hosts: tuple[str, ...] = LOCAL_HO
         WebSocketRoute("/ws", ws_endpoint),
         Mount("/static", StaticFiles(directory=STATIC_DIR), name="static"),
     ]
+    # guifold: fold-percent slider (rigid path) and signal schema routes
+    from origami.gui.run_routes import run_routes
+
+    routes[-1:-1] = run_routes(session)
     @contextlib.asynccontextmanager
     async def lifespan(app):
         session.start_dof_worker()
