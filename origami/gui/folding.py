@@ -244,16 +244,18 @@ def set_fold_percent(design, result: dict, eids: list[int], percent: float) -> d
 class FoldPaths:
     """The rigid path of a session's sheet, computed once per sheet and targets.
 
-    :meth:`get` returns the cached result for the design as it is, or starts computing it
-    in a background thread and returns ``None`` (ask again).  Edits that only change the
-    start angles (the slider's own) keep the path.
+    :meth:`get` returns the cached result for the design as it is, or asks the one
+    background thread to compute it (the latest design wins: paths of designs edited away
+    while waiting are not computed) and returns ``None`` (ask again).  Edits that only
+    change the start angles (the slider's own) keep the path.
     """
 
     def __init__(self, session):
         self.session = session
-        self._lock = threading.Lock()
+        self._cond = threading.Condition()
         self._cache: dict[tuple, dict] = {}
-        self._running: dict[tuple, threading.Thread] = {}
+        self._wanted = None
+        self._worker: threading.Thread | None = None
         self.computed = 0
 
     def inputs(self, angle: float | None):
@@ -263,30 +265,38 @@ class FoldPaths:
     def get(self, angle: float | None = None, *, wait: float = 0.0):
         """``(result or None, inputs)``; ``wait`` seconds for a computation under way."""
         cp, targets, vids, eids, key = inputs = self.inputs(angle)
-        with self._lock:
-            if key in self._cache:
-                return self._cache[key], inputs
-            th = self._running.get(key)
-            if th is None:
-                th = threading.Thread(target=self._compute, args=(key, cp, targets),
-                                      daemon=True, name="fold-path")
-                self._running[key] = th
-                th.start()
-        th.join(wait)
-        with self._lock:
+        deadline = time.monotonic() + wait
+        with self._cond:
+            if key not in self._cache:
+                self._wanted = (key, cp, targets)
+                if self._worker is None:
+                    self._worker = threading.Thread(target=self._work, daemon=True,
+                                                    name="fold-path")
+                    self._worker.start()
+            while key not in self._cache and (left := deadline - time.monotonic()) > 0:
+                self._cond.wait(left)
             return self._cache.get(key), inputs
 
-    def _compute(self, key, cp, targets) -> None:
-        try:
-            out = fold_path(cp, targets)
-        except Exception as exc:  # noqa: BLE001 - reported to the page, not raised
-            out = {"method": "simulation", "reason": f"rigid path failed: {exc}"}
-        with self._lock:
-            if len(self._cache) > 8:
-                self._cache.clear()
-            self._cache[key] = out
-            self._running.pop(key, None)
-            self.computed += 1
+    def _work(self) -> None:
+        while True:
+            with self._cond:
+                job, self._wanted = self._wanted, None
+                if job is None:
+                    self._worker = None
+                    return
+            key, cp, targets = job
+            if key in self._cache:
+                continue
+            try:
+                out = fold_path(cp, targets)
+            except Exception as exc:  # noqa: BLE001 - reported to the page, not raised
+                out = {"method": "simulation", "reason": f"rigid path failed: {exc}"}
+            with self._cond:
+                if len(self._cache) > 8:
+                    self._cache.clear()
+                self._cache[key] = out
+                self.computed += 1
+                self._cond.notify_all()
 
 
 def describe(result: dict | None) -> dict[str, Any]:

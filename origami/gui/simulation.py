@@ -114,6 +114,9 @@ class SimRunner:
         self.speed = 1.0
         self.rtf = 0.0
         self.revision: int | None = None
+        #: Simulated time at which the run pauses (the scene's ``sim.duration`` when the
+        #: design sets it; None: runs until stopped).
+        self.duration: float | None = None
         self._lock = threading.Lock()
         self._task: asyncio.Task | None = None
         self._subscribers: set[asyncio.Queue] = set()
@@ -182,7 +185,8 @@ class SimRunner:
         out = {"state": self.state, "error": self.error,
                "steps": sim.steps if sim is not None else 0,
                "time": sim.time if sim is not None else 0.0, "rtf": round(self.rtf, 3),
-               "speed": self.speed, "frames": self.seq, "revision": self.revision}
+               "speed": self.speed, "frames": self.seq, "revision": self.revision,
+               "duration": self.duration}
         if sim is not None:
             out["ctrl"] = {n: float(sim.data.ctrl[i])
                            for i, n in enumerate(sim.built.actuator_names)}
@@ -222,6 +226,8 @@ class SimRunner:
             scene = self.session.scene()
             revision = self.session.design.revision
             _, vids, eids = self.session.design.sheet()
+            own_sim = self.session.design.doc["scene"].get("sim") or {}
+        duration = scene.sim.duration if "duration" in own_sim else None
         built = build_model(scene)
         sim = Simulation(built)
         mesh = built.mesh
@@ -246,6 +252,7 @@ class SimRunner:
             "actuators": acts,
             "objects": [_object_hello(o) for o in scene.objects],
             "timestep": sim.timestep,
+            "duration": duration,
             "layout": built.layout,
             "ground": None if scene.ground is None else scene.ground.height,
             "rest_angles": np.degrees(np.asarray(built.fold_rest, dtype=float)).round(6).tolist(),
@@ -253,6 +260,7 @@ class SimRunner:
         with self._lock:
             self.sim = sim
             self.revision = revision
+            self.duration = duration
             self.seq = 0
             self._manual = set()
             self._versions = {}
@@ -310,7 +318,8 @@ class SimRunner:
             return {"type": "ctrl", "values": {}, "modes": {}, "versions": {}}
         names = sim.built.actuator_names
         with self._lock:
-            return {"type": "ctrl", "time": sim.time,
+            return {"type": "ctrl", "time": sim.time, "rtf": round(self.rtf, 4),
+                    "duration": self.duration,
                     "values": {n: float(sim.data.ctrl[i]) for i, n in enumerate(names)},
                     "modes": {n: ("manual" if n in self._manual else "signal") for n in names},
                     "versions": {n: self._versions.get(n, 0) for n in names}}
@@ -424,6 +433,13 @@ class SimRunner:
                     await asyncio.sleep(period)
                     continue
                 want = max(1, int(round(self.speed * period / dt)))
+                if self.duration is not None:
+                    left = int(math.ceil((self.duration - self.sim.time) / dt - 1e-9))
+                    if left <= 0:  # the scene's duration is reached: pause there
+                        self.state = "paused"
+                        self._publish(self.ctrl_message())
+                        continue
+                    want = min(want, left)
                 budget = max(1, int(0.6 * period / max(step_cost, 1e-7)))
                 n = min(want, budget)
                 sim_t0 = self.sim.time

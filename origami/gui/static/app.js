@@ -3,6 +3,13 @@
 // the user points at and posts {op: ...} edits.  Page state is exposed as window.__app.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+// guifold (issue 14 items 8, 9, 12): fold slider on the rigid path, signals and run
+// settings with the real-time factor, camera reset and refit; each module gets hooks in
+// main() and is told of every state (onState) and WebSocket message (onMessage)
+import { initFoldSlider } from './fold_slider.js';
+import { initRunSettings } from './run_settings.js';
+import { initCamera } from './camera.js';
+const guifold = [];
 
 const KIND_COLORS = { B: '#000000', M: '#d62728', V: '#1f4fd6', F: '#b8a000', C: '#2ca02c',
   U: '#c020c0', J: '#bbbbbb' };
@@ -116,6 +123,7 @@ function setState(s) {
   updateWarnings();
   if (app.sim.source === 'design') show3dDesign();
   scheduleDof();
+  for (const m of guifold) if (m.onState) m.onState(s);  // guifold
 }
 
 // ------------------------------------------------------------------ 2D view
@@ -1095,6 +1103,7 @@ function connectWs() {
       const msg = JSON.parse(ev.data);
       if (msg.type === 'sim') onSimHello(msg);
       else if (msg.type === 'ctrl') onCtrlMessage(msg);
+      for (const m of guifold) if (m.onMessage) m.onMessage(msg);  // guifold
       else if (msg.type === 'error') { showMessage(msg.message, 'error'); setSimStatus('error'); }
       else if (msg.type === 'reset') dropSimView('idle');
       return;
@@ -1315,8 +1324,7 @@ function foldToTargets() {
   if (app.selection.edges.length > 1) req.ids = [...app.selection.edges];
   return edit(req);
 }
-$('fold-percent').addEventListener('input', () => { $('fold-percent-value').textContent = $('fold-percent').value; });
-$('fold-percent').addEventListener('change', foldToTargets);
+// guifold: the fold-percent slider's listeners are in fold_slider.js
 $('btn-fold-targets').addEventListener('click', foldToTargets);
 $('others').addEventListener('change', () => edit({ op: 'set_settings', others: $('others').value }));
 $('gravity').addEventListener('change', () => edit({ op: 'set_scene', key: 'gravity',
@@ -1402,7 +1410,7 @@ $('btn-fit3d').addEventListener('click', () => {
   const coords = app.sim.source === 'sim' && app.sheetPositions()
     ? Array.from({ length: sheet.nv }, (_, i) => Array.from(sheet.positions.subarray(3 * i, 3 * i + 3)))
     : (mesh ? mesh.coords : null);
-  if (coords && coords.length) fit3d(coords);
+  if (coords && coords.length) (guifold.camera ? guifold.camera.fit(coords) : fit3d(coords));  // guifold
 });
 
 // ------------------------------------------------------------------ start
@@ -1412,6 +1420,14 @@ async function main() {
   resize2d();
   setTool('select');
   await loadSchema();
+  // guifold: fold slider, run settings and signals, camera
+  const sheetCoords = () => Array.from({ length: sheet.nv }, (_, i) => Array.from(sheet.positions.subarray(3 * i, 3 * i + 3)));
+  const hooks = { app, api, edit, setState, showMessage, designMesh, updateSheetPositions,
+    foldToTargets, fit3d, camera, controls, requestRender: () => { needsRender = true; },
+    currentCoords: () => (sheet ? sheetCoords() : null) };
+  guifold.push(initFoldSlider(hooks), await initRunSettings(hooks));
+  guifold.camera = initCamera(hooks);
+  guifold.push(guifold.camera);
   await refresh();
   fitView();
   loadFileList();
