@@ -83,3 +83,35 @@ def test_closing_the_last_tab_stops_the_run(client, session, tmp_path):
         _until(ws, lambda m: m["type"] in ("sim", "ctrl"))
     client.post("/api/sim", json={"action": "stop"})
     assert json.dumps(session.sim.status())
+
+
+def test_run_pauses_at_the_scene_duration_and_reports_rtf(client, session, tmp_path):
+    """Issue 14 item 9: a duration set in the design stops the run there (to the step);
+    the ctrl messages carry the measured real-time factor."""
+    _ramp_scene(tmp_path)
+    assert client.post("/api/open", json={"path": "ramp.scene.json"}).status_code == 200
+    sim = dict(session.design.doc["scene"].get("sim") or {})
+    edit(client, op="set_scene", key="sim", value={**sim, "duration": 0.05})
+    with client.websocket_connect(WS) as ws:
+        hello = _start(client, ws)
+        assert hello["duration"] == 0.05
+        msg = _until(ws, lambda m: m["type"] == "ctrl" and m["time"] > 0)
+        assert msg["duration"] == 0.05 and msg["rtf"] >= 0
+        deadline = time.monotonic() + 60
+        while session.sim.status()["state"] == "running" and time.monotonic() < deadline:
+            time.sleep(0.05)
+        st = session.sim.status()
+        assert st["state"] == "paused" and st["duration"] == 0.05
+        dt = session.sim.sim.timestep
+        assert 0.05 - 1e-9 <= st["time"] < 0.05 + dt + 1e-9
+        assert st["rtf"] > 0
+        client.post("/api/sim", json={"action": "stop"})
+    # without a duration of its own the run goes on (the scene default does not stop it)
+    rest = {k: v for k, v in sim.items() if k != "duration"}
+    edit(client, op="set_scene", key="sim", value=rest or None)
+    with client.websocket_connect(WS) as ws:
+        assert client.post("/api/sim", json={"action": "start"}).status_code == 200
+        rev = session.design.revision  # (the stopped run's hello comes first)
+        hello = _until(ws, lambda m: m["type"] == "sim" and m["revision"] == rev)
+        assert hello["duration"] is None and session.sim.duration is None
+        client.post("/api/sim", json={"action": "stop"})

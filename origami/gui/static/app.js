@@ -1422,7 +1422,7 @@ async function main() {
   await loadSchema();
   // guifold: fold slider, run settings and signals, camera
   const sheetCoords = () => Array.from({ length: sheet.nv }, (_, i) => Array.from(sheet.positions.subarray(3 * i, 3 * i + 3)));
-  const hooks = { app, api, edit, setState, showMessage, designMesh, updateSheetPositions,
+  const hooks = { app, api, edit, setState, showMessage, setSimStatus, designMesh, updateSheetPositions,
     foldToTargets, fit3d, camera, controls, requestRender: () => { needsRender = true; },
     currentCoords: () => (sheet ? sheetCoords() : null) };
   guifold.push(initFoldSlider(hooks), await initRunSettings(hooks));

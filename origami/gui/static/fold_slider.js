@@ -117,6 +117,7 @@ export function initFoldSlider(h) {
   hooks = h;
   hooks.app.fold = fold;
   const slider = $('fold-percent');
+  $('fold-targets').querySelector('b').textContent = 'fold the sheet';
   slider.value = 0;
   $('fold-percent-value').textContent = '0';
   slider.title = 'Fold the sheet to this percent of its target angles (mountain -, valley +): '

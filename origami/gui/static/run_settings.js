@@ -111,6 +111,11 @@ function onMessage(msg) {
   const dur = msg.duration ? ` / ${msg.duration} s` : '';
   $('rtf').textContent = `real-time factor ${msg.rtf.toFixed(2)}  (t = ${msg.time.toFixed(2)} s${dur})`;
   $('rtf').classList.toggle('slow', msg.rtf < 0.5);
+  if (msg.duration && msg.time >= msg.duration - 1e-9 && !run.atEnd) {
+    run.atEnd = true;  // the server paused the run at the duration
+    hooks.setSimStatus({ state: 'paused', error: null });
+    $('rtf').textContent += ' - paused at the duration (Reset to run again)';
+  } else if (!msg.duration || msg.time < msg.duration - 1e-9) run.atEnd = false;
 }
 
 export async function initRunSettings(h) {
