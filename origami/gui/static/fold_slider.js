@@ -61,13 +61,17 @@ async function refreshStatus() {
   }
 }
 
-// the design changed: the path may be another one
+// the design changed: the path may be another one.  It is looked for when the user
+// reaches for the slider (pointer down, focus, a key) or changes the M/V angle, not on
+// every edit: on a shared machine its computation would compete with the edits and the
+// DOF count for the CPU.
 function onState(s) {
   if (s.revision === fold.revision) return;
   fold.revision = s.revision;
-  $('fold-method').dataset.state = 'pending';  // until the server says for this design
-  clearTimeout(fold.timer);
-  fold.timer = setTimeout(refreshStatus, 200);
+  const el = $('fold-method');
+  el.dataset.state = 'pending';
+  el.textContent = s.faces.length ? 'rigid folding path: looked for when you move the slider'
+    : 'define faces first';
 }
 
 async function preview(percent) {
@@ -105,8 +109,9 @@ async function setPercent(percent) {
   try {
     const r = await hooks.api('/api/fold/set', body);
     fold.sets += 1;
-    showStatus(r.fold);
     hooks.setState(r.state);
+    fold.revision = r.state.revision;
+    showStatus(r.fold);
     hooks.showMessage(r.result.method === 'rigid'
       ? `start shape: ${percent} % along the rigid folding path (closure residual ${r.result.residual.toExponential(1)} rad); Run starts from it`
       : `no rigid folding path: springs rest at ${percent} % of the targets; Run folds the sheet`, 'notice');
@@ -140,6 +145,9 @@ export function initFoldSlider(h) {
     else timer = setTimeout(() => { last = performance.now(); preview(p); }, 50);
   });
   slider.addEventListener('change', () => setPercent(Number(slider.value)));
+  for (const ev of ['pointerdown', 'focus', 'keydown']) {
+    slider.addEventListener(ev, () => { if ($('fold-method').dataset.state === 'pending') refreshStatus(); });
+  }
   $('fold-angle').addEventListener('change', refreshStatus);
   return { onState };
 }
