@@ -122,7 +122,11 @@ export function initFoldSlider(h) {
   hooks = h;
   hooks.app.fold = fold;
   const slider = $('fold-percent');
-  $('fold-targets').querySelector('b').textContent = 'fold the sheet';
+  const head = $('fold-targets').querySelector('b');
+  head.textContent = 'fold the sheet';
+  if (head.nextSibling && head.nextSibling.nodeType === Node.TEXT_NODE) {
+    head.nextSibling.textContent = ' (rigid path, else springs and Run)';
+  }
   slider.value = 0;
   $('fold-percent-value').textContent = '0';
   slider.title = 'Fold the sheet to this percent of its target angles (mountain -, valley +): '
