@@ -152,6 +152,7 @@ def fold_path(cp, targets: np.ndarray, vids=None, eids=None, *, steps: int = FOL
                     continue  # the path stopped on the way: try reaching less far
                 break  # no branch with these signs: another drive, not a shorter one
             return {"method": "rigid", "path": path, "driven": k, "target": float(targets[k]),
+                    "targets": targets,
                     "reached": round(100.0 * reach, 6), "cp": cp,
                     "seconds": round(time.process_time() - t0, 3)}
     short = reasons[0] if reasons else "no drivable crease"
@@ -219,7 +220,9 @@ def set_fold_percent(design, result: dict, eids: list[int], percent: float) -> d
     """Make the closed state at ``percent`` the design's start shape (one undoable edit).
 
     The fold edges' start angles become the state's angles (degrees) and the sheet's
-    vertices lose their own 3D positions (the angles shape the sheet).
+    vertices lose their own 3D positions (the angles shape the sheet).  Edges without a
+    ``target`` keep the one the path was computed for, so that the slider's 100 % stays
+    the same targets after the start angles changed (and the cached path stays valid).
     """
     th, _, res = closed_state_at(result, percent)
     if res > 1e3 * CLOSURE_ATOL:
@@ -232,6 +235,9 @@ def set_fold_percent(design, result: dict, eids: list[int], percent: float) -> d
             continue
         a = float(np.degrees(th[k])) if np.isfinite(th[k]) else 0.0
         r["angle"] = None if abs(a) < 1e-9 else round(a, 9)
+        tk = result["targets"][k]
+        if r.get("target") is None and np.isfinite(tk):
+            r["target"] = round(float(np.degrees(tk)), 9)
     sheet_v = {int(a) for e in eids for a in (work["edges"][e]["a"], work["edges"][e]["b"])}
     for v in sheet_v:
         work["vertices"][v]["pos"] = None

@@ -113,3 +113,18 @@ def test_api_simulation_fallback_sets_springs(client, session):
 def test_api_percent_out_of_range(client):
     r = client.get("/api/fold/preview", params={"percent": 150})
     assert r.status_code == 400 and "percent" in r.json()["error"]
+
+
+def test_targets_stay_after_the_slider_set_the_start_angles():
+    """Without targets of its own (the M/V magnitude, or the file's angles) the sheet keeps
+    the targets its path was computed for: 100 % means the same after a set."""
+    from origami.gui.folding import set_fold_percent
+
+    d = Design(miura_ori(m=2, n=2))
+    cp, targets, vids, eids, key = fold_targets(d)  # default magnitude, no M/V angle
+    r = fold_path(cp, targets)
+    assert r["method"] == "rigid", r.get("reason")
+    set_fold_percent(d, r, eids, 50.0)
+    assert any(e["angle"] for e in d.doc["edges"].values())
+    assert fold_targets(d)[4] == key
+    np.testing.assert_allclose(fold_targets(d)[1], targets, atol=1e-9)
