@@ -22,6 +22,7 @@ from typing import Any
 
 from origami.gui.files import HttpError
 from origami.gui.folding import describe, preview_at, set_fold_percent
+from origami.gui.http import error_response, json_body
 
 __all__ = ["run_routes", "signal_schema"]
 
@@ -75,7 +76,6 @@ def run_routes(session) -> list:
     from starlette.routing import Route
 
     from origami.gui.folding import FoldPaths
-    from origami.gui.server import _error_response, _json_body
 
     paths = FoldPaths(session)
     session.fold_paths = paths
@@ -85,7 +85,7 @@ def run_routes(session) -> list:
             try:
                 return await handler(request)
             except Exception as exc:  # noqa: BLE001 - turned into an error response
-                return _error_response(exc)
+                return error_response(exc)
 
         return endpoint
 
@@ -119,7 +119,7 @@ def run_routes(session) -> list:
         return JSONResponse(out)
 
     async def post_set(request):
-        body = await _json_body(request)
+        body = await json_body(request)
         pct = _number(body.get("percent"), "percent", 0.0, 100.0)
         angle = angle_of(body)
         result, inputs = await asyncio.to_thread(paths.get, angle, wait=60.0)

@@ -42,9 +42,9 @@ import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from origami.errors import OrigamiError
 from origami.gui.derived import compute_derived, compute_dof
 from origami.gui.files import HttpError, PathError, file_kind, scene_text
+from origami.gui.http import MAX_BODY, error_response, json_body
 from origami.gui.session import GuiSession
 from origami.gui.simulation import FRAME_MAGIC, decode_frame, encode_frame
 from origami.gui.state import DesignError
@@ -53,7 +53,7 @@ from origami.gui.view_routes import get_fields, post_open_scaled, post_upload  #
 if TYPE_CHECKING:  # starlette is the gui extra: imported when the app is created
     from starlette.applications import Starlette
     from starlette.requests import Request
-    from starlette.responses import JSONResponse, Response
+    from starlette.responses import Response
     from starlette.websockets import WebSocket
 
 __all__ = [
@@ -71,8 +71,6 @@ __all__ = [
     "scene_text",
 ]
 
-#: Largest request body accepted (bytes).
-MAX_BODY = 256 * 1024
 STATIC_DIR = Path(__file__).resolve().parent / "static"
 LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1", "[::1]")
 
@@ -80,47 +78,6 @@ LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1", "[::1]")
 # --------------------------------------------------------------------------------------
 # HTTP
 # --------------------------------------------------------------------------------------
-async def _json_body(request: Request, limit: int = MAX_BODY) -> dict[str, Any]:
-    ctype = request.headers.get("content-type", "")
-    if not ctype.split(";")[0].strip() == "application/json":
-        raise HttpError(415, "send the request body as application/json")
-    length = request.headers.get("content-length")
-    if length is not None:
-        try:
-            n = int(length)
-        except ValueError:
-            raise HttpError(400, "bad Content-Length") from None
-        if n > limit:
-            raise HttpError(413, f"request body of {n} bytes exceeds the limit of {limit}")
-    chunks, size = [], 0
-    async for chunk in request.stream():
-        size += len(chunk)
-        if size > limit:
-            raise HttpError(413, f"request body exceeds the limit of {limit} bytes")
-        chunks.append(chunk)
-    try:
-        body = json.loads(b"".join(chunks) or b"null")
-    except ValueError as exc:
-        raise HttpError(400, f"request body is not valid JSON: {exc}") from None
-    if not isinstance(body, dict):
-        raise HttpError(400, f"request body must be a JSON object, got {type(body).__name__}")
-    return body
-
-
-def _error_response(exc: BaseException) -> JSONResponse:
-    from starlette.responses import JSONResponse
-
-    if isinstance(exc, HttpError):
-        return JSONResponse({"error": exc.message}, status_code=exc.status)
-    if isinstance(exc, PathError):
-        return JSONResponse({"error": str(exc)}, status_code=403)
-    if isinstance(exc, FileNotFoundError):
-        return JSONResponse({"error": f"no such file: {exc.filename}"}, status_code=404)
-    if isinstance(exc, OrigamiError | OSError):
-        return JSONResponse({"error": str(exc)}, status_code=400)
-    raise exc
-
-
 def page_schema() -> dict[str, Any]:
     """What the page builds its scene fields from: the scene schema, not a copy of it.
 
@@ -228,7 +185,7 @@ def create_app(session: GuiSession, *, allowed_hosts: tuple[str, ...] = LOCAL_HO
             try:
                 return await handler(request)
             except Exception as exc:  # noqa: BLE001 - turned into an error response
-                return _error_response(exc)
+                return error_response(exc)
 
         return endpoint
 
@@ -242,7 +199,7 @@ def create_app(session: GuiSession, *, allowed_hosts: tuple[str, ...] = LOCAL_HO
         return JSONResponse(await asyncio.to_thread(session.state))
 
     async def post_edit(request: Request) -> Response:
-        body = await _json_body(request)
+        body = await json_body(request)
         # ?since=R: the page has the state at revision R and takes a delta (a few records
         # instead of ~200 KB on a 441-vertex sheet); without it the whole state
         since = request.query_params.get("since")
@@ -274,12 +231,12 @@ def create_app(session: GuiSession, *, allowed_hosts: tuple[str, ...] = LOCAL_HO
         return JSONResponse({"root": str(session.root), "files": files})
 
     async def post_open(request: Request) -> Response:
-        body = await _json_body(request)
+        body = await json_body(request)
         result = await asyncio.to_thread(session.open, body.get("path"))
         return JSONResponse({"result": result, "state": await asyncio.to_thread(session.state)})
 
     async def post_save(request: Request) -> Response:
-        body = await _json_body(request)
+        body = await json_body(request)
         kind = body.get("kind")
         if kind is not None and kind not in ("pattern", "scene", "mjcf"):
             raise HttpError(400, f"'kind' must be pattern, scene or mjcf, got {kind!r}")
@@ -302,7 +259,7 @@ def create_app(session: GuiSession, *, allowed_hosts: tuple[str, ...] = LOCAL_HO
         return JSONResponse(await asyncio.to_thread(run))
 
     async def post_sim(request: Request) -> Response:
-        body = await _json_body(request)
+        body = await json_body(request)
         action = body.get("action")
         actions = ("start", "pause", "resume", "reset", "stop")
         if action not in actions:
@@ -320,7 +277,7 @@ def create_app(session: GuiSession, *, allowed_hosts: tuple[str, ...] = LOCAL_HO
         return JSONResponse({"sim": session.sim.status()})
 
     async def post_ctrl(request: Request) -> Response:
-        body = await _json_body(request)
+        body = await json_body(request)
         name = body.get("name")
         value = body.get("value")
         if body.get("follow_signal") is True and isinstance(name, str) and value is None:
