@@ -125,6 +125,8 @@ def lift_scene(*, sphere=False, ground=False, pull=False) -> dict:
 
     doc = {"version": 1, "name": "lift", "pattern": {"fold": _SQUARE_FOLD},
            "gravity": [0, 0, 0],
+           # long enough that no run in these tests pauses at its duration
+           "sim": {"duration": 600.0},
            "joints": [{"vertices": [0, 1, 2], "type": "pinned"},
                       {"vertex": 3, "type": "slide", "axes": "xyz"}],
            "actuators": [{"name": "lift", "joint": "v3_z", "type": "position", "kp": 100.0,
