@@ -1,406 +1,49 @@
 """Triangulation of the faces of a crease pattern, refinement and triangle quality.
 
-:func:`triangulate` replaces every face by triangles that exactly tile it:
-
-* triangles pass through untouched;
-* quadrilaterals (the bulk of tessellations) are split in one vectorised step along the
-  diagonal that lies inside the face and satisfies the Delaunay criterion (the opposite
-  angles sum to at most 180 degrees), which is their constrained Delaunay triangulation;
-* other polygons go through GEOS's constrained Delaunay triangulation
-  (``shapely.constrained_delaunay_triangles``), which respects the polygon edges, never
-  puts a triangle outside a non-convex face and adds no vertices;
-* with ``max_area`` / ``min_angle`` a face is refined for simulation meshes: Steiner
-  points on a triangular lattice inside it (kept away from its sides), Delaunay
-  triangulated and checked to keep every side (else inserted one by one into the
-  constrained triangulation with Lawson flips), then circumcentres of triangles still too
-  large or too sharp (centroids when a circumcentre falls outside the face or encroaches
-  on a side).  With ``split_edges=True`` long edges are first subdivided, which is what
-  gives well-shaped triangles along them (without it the original edges stay whole, so
-  small triangles next to a long side are slivers).
+:func:`triangulate` replaces every face by triangles that exactly tile it: without
+refinement by :func:`~origami.pattern.face_triangulation.split_faces` (triangles kept,
+quadrilaterals split along their Delaunay diagonal, other polygons by GEOS's constrained
+Delaunay triangulation, no vertex added); with ``max_area`` / ``min_angle`` by
+:func:`~origami.pattern.mesh_refinement.refine_faces` (optionally split edges, lattice
+Steiner points, Ruppert-style circumcentre insertion).  :func:`triangle_quality` measures the
+result.
 
 Folded (3D) patterns are triangulated in the plane of each face (faces must be planar).
 Original vertices and edges keep their indices; added edges come after them with
 assignment ``J`` and fold angle 0; ``metadata["origami:faces_parent"]`` gives the original
 face of every triangle.
+
+:func:`face_normals` and :func:`face_triangles` live in
+:mod:`origami.pattern.face_triangulation` and are re-exported here (their old import path).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import itertools
 import math
 
 import numpy as np
 
 from origami.errors import PatternError
-from origami.pattern.faces import isin_ints, unique_ints
+from origami.pattern.face_triangulation import (
+    cdt_polygon as _cdt_polygon,  # noqa: F401  (old private path, used by tests)
+)
+from origami.pattern.face_triangulation import (
+    checked_normals,
+    face_edge_keys,
+    face_normals,
+    face_triangles,
+    split_faces,
+)
+from origami.pattern.face_triangulation import (
+    cross2 as _cross2,  # noqa: F401  (old private path, used by tests)
+)
+from origami.pattern.int_arrays import isin_ints, unique_ints
+from origami.pattern.mesh_refinement import refine_faces, triangle_stats
 from origami.pattern.model import CreasePattern
-from origami.tolerances import DEGENERACY_RTOL, GEOMETRY_RTOL
+from origami.tolerances import GEOMETRY_RTOL
 
 __all__ = ["face_normals", "face_triangles", "triangle_quality", "triangulate"]
-
-
-def _flatten(faces) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Ragged faces as (flat vertex array, lengths, start offsets)."""
-    lengths = np.fromiter(map(len, faces), dtype=np.int64, count=len(faces))
-    flat = np.fromiter(itertools.chain.from_iterable(faces), dtype=np.int64,
-                       count=int(lengths.sum()))
-    starts = np.zeros(len(faces), dtype=np.int64)
-    np.cumsum(lengths[:-1], out=starts[1:])
-    return flat, lengths, starts
-
-
-def _successor(lengths: np.ndarray, starts: np.ndarray) -> np.ndarray:
-    """Index of the next corner of the same face in the flat array."""
-    owner = np.repeat(np.arange(len(lengths)), lengths)
-    pos = np.arange(int(lengths.sum()))
-    return np.where(pos + 1 == starts[owner] + lengths[owner], starts[owner], pos + 1)
-
-
-def face_normals(vertices: np.ndarray, faces) -> np.ndarray:
-    """Newell normals of polygonal faces (length = twice the area for planar faces).
-
-    Parameters
-    ----------
-    vertices : (V, 3) float
-    faces : sequence of vertex cycles
-
-    Returns
-    -------
-    (F, 3) float
-
-    Examples
-    --------
-    >>> face_normals(np.array([[0., 0, 0], [2, 0, 0], [2, 1, 0], [0, 1, 0]]), [[0, 1, 2, 3]])
-    array([[0., 0., 4.]])
-    """
-    x = np.asarray(vertices, dtype=float)
-    if not len(faces):
-        return np.zeros((0, 3))
-    idx, lengths, starts = _flatten(faces)
-    owner = np.repeat(np.arange(len(faces)), lengths)
-    nxt = _successor(lengths, starts)
-    origin = x[idx[starts]][owner]
-    c = np.cross(x[idx] - origin, x[idx[nxt]] - origin)
-    out = np.zeros((len(faces), 3))
-    np.add.at(out, owner, c)
-    return out
-
-
-def _face_frames(x: np.ndarray, faces, normals: np.ndarray):
-    """Orthonormal (u, v) in each face's plane with u x v along the face normal."""
-    n = normals / np.linalg.norm(normals, axis=1, keepdims=True)
-    first_edge = np.array([x[f[1]] - x[f[0]] for f in faces])
-    u = first_edge - np.einsum("ij,ij->i", first_edge, n)[:, None] * n
-    u /= np.linalg.norm(u, axis=1, keepdims=True)
-    v = np.cross(n, u)
-    return u, v, n
-
-
-def _cross2(u, v):
-    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
-
-
-# -- incremental constrained Delaunay insertion (refinement) ---------------------------
-class _Refiner:
-    """A constrained Delaunay triangulation of one planar face that accepts new points.
-
-    Points are inserted by splitting the triangle (or unconstrained edge) that contains
-    them and restoring the Delaunay property with Lawson flips of unconstrained edges;
-    constrained edges (the face's sides) are never flipped or split.
-    """
-
-    def __init__(self, pts: np.ndarray, tris: np.ndarray, constrained: set):
-        cap = max(16, 4 * len(pts))
-        self.p = np.zeros((cap, 2))
-        self.np = len(pts)
-        self.p[: self.np] = pts
-        self.t = np.zeros((max(16, 4 * len(tris)), 3), dtype=np.int64)
-        self.alive = np.zeros(len(self.t), dtype=bool)
-        self.nt = 0
-        self.he: dict[tuple[int, int], int] = {}
-        self.cons = constrained
-        for tr in np.asarray(tris, dtype=np.int64):
-            self._add(int(tr[0]), int(tr[1]), int(tr[2]))
-
-    def _add(self, a: int, b: int, c: int) -> int:
-        if self.nt == len(self.t):
-            self.t = np.vstack([self.t, np.zeros_like(self.t)])
-            self.alive = np.concatenate([self.alive, np.zeros(len(self.alive), dtype=bool)])
-        k = self.nt
-        self.nt += 1
-        self.t[k] = (a, b, c)
-        self.alive[k] = True
-        self.he[(a, b)] = k
-        self.he[(b, c)] = k
-        self.he[(c, a)] = k
-        return k
-
-    def _remove(self, k: int) -> None:
-        a, b, c = (int(v) for v in self.t[k])
-        for key in ((a, b), (b, c), (c, a)):
-            if self.he.get(key) == k:
-                del self.he[key]
-        self.alive[k] = False
-
-    def _point(self, q) -> int:
-        if self.np == len(self.p):
-            self.p = np.vstack([self.p, np.zeros_like(self.p)])
-        self.p[self.np] = q
-        self.np += 1
-        return self.np - 1
-
-    def _orient(self, a: int, b: int, q) -> float:
-        pa, pb = self.p[a], self.p[b]
-        return (pb[0] - pa[0]) * (q[1] - pa[1]) - (pb[1] - pa[1]) * (q[0] - pa[0])
-
-    def _incircle(self, a: int, b: int, c: int, d: int) -> bool:
-        m = self.p[[a, b, c]] - self.p[d]
-        w = np.einsum("ij,ij->i", m, m)
-        det = (m[0, 0] * (m[1, 1] * w[2] - w[1] * m[2, 1])
-               - m[0, 1] * (m[1, 0] * w[2] - w[1] * m[2, 0])
-               + w[0] * (m[1, 0] * m[2, 1] - m[1, 1] * m[2, 0]))
-        scale = float(np.abs(m).max()) ** 4
-        return det > DEGENERACY_RTOL * scale
-
-    def _legalize(self, edges) -> None:
-        stack = list(edges)
-        while stack:
-            a, b = stack.pop()
-            if frozenset((a, b)) in self.cons:
-                continue
-            k1, k2 = self.he.get((a, b)), self.he.get((b, a))
-            if k1 is None or k2 is None:
-                continue
-            c = next(int(v) for v in self.t[k1] if v != a and v != b)
-            d = next(int(v) for v in self.t[k2] if v != a and v != b)
-            if not self._incircle(a, b, c, d):
-                continue
-            # flip a-b to c-d (the quad a d b c is convex when d is in the circle of abc)
-            if self._orient(d, c, self.p[a]) <= 0 or self._orient(c, d, self.p[b]) <= 0:
-                continue
-            self._remove(k1)
-            self._remove(k2)
-            self._add(d, c, a)
-            self._add(c, d, b)
-            stack += [(a, d), (d, b), (b, c), (c, a)]
-
-    def locate(self, q, hint: int | None = None) -> int:
-        """Index of a live triangle containing q (-1 if none): walk from hint, else scan."""
-        k = hint if hint is not None and hint < self.nt and self.alive[hint] else None
-        steps = 0
-        while k is not None and steps < 4 * self.nt + 8:
-            steps += 1
-            a, b, c = (int(v) for v in self.t[k])
-            moved = False
-            for u, w in ((a, b), (b, c), (c, a)):
-                if self._orient(u, w, q) < 0:
-                    nk = self.he.get((w, u))
-                    k = nk
-                    moved = True
-                    break
-            if not moved:
-                return k
-        idx = np.flatnonzero(self.alive[: self.nt])
-        t = self.t[idx]
-        pa, pb, pc = self.p[t[:, 0]], self.p[t[:, 1]], self.p[t[:, 2]]
-        area = _cross2(pb - pa, pc - pa)
-        eps = DEGENERACY_RTOL * np.abs(area)
-        ok = ((_cross2(pb - pa, q - pa) >= -eps) & (_cross2(pc - pb, q - pb) >= -eps)
-              & (_cross2(pa - pc, q - pc) >= -eps))
-        hits = np.flatnonzero(ok)
-        return int(idx[hits[0]]) if len(hits) else -1
-
-    def insert(self, q, hint: int | None = None, min_dist: float = 0.0) -> bool:
-        """Insert point q; False when it is outside, on a constrained edge or too close."""
-        q = np.asarray(q, dtype=float)
-        k = self.locate(q, hint)
-        if k < 0:
-            return False
-        a, b, c = (int(v) for v in self.t[k])
-        if min(np.hypot(*(self.p[[a, b, c]] - q).T)) <= max(min_dist, 0.0):
-            return False
-        area = self._orient(a, b, self.p[c])
-        near = [(u, w, o) for u, w, o in ((a, b, c), (b, c, a), (c, a, b))
-                if self._orient(u, w, q) <= GEOMETRY_RTOL * area]
-        if near:
-            u, w, o = near[0]
-            if frozenset((u, w)) in self.cons:
-                return False
-            k2 = self.he.get((w, u))
-            n = self._point(q)
-            self._remove(k)
-            self._add(u, n, o)
-            self._add(n, w, o)
-            out = [(w, o), (o, u)]
-            if k2 is not None:
-                d = next(int(v) for v in self.t[k2] if v != u and v != w)
-                self._remove(k2)
-                self._add(w, n, d)
-                self._add(n, u, d)
-                out += [(u, d), (d, w)]
-            self._legalize(out)
-            return True
-        n = self._point(q)
-        self._remove(k)
-        self._add(a, b, n)
-        self._add(b, c, n)
-        self._add(c, a, n)
-        self._legalize([(a, b), (b, c), (c, a)])
-        return True
-
-    def points(self) -> np.ndarray:
-        return self.p[: self.np].copy()
-
-    def triangles(self) -> np.ndarray:
-        return self.t[: self.nt][self.alive[: self.nt]].copy()
-
-
-def _tri_stats(p: np.ndarray, t: np.ndarray):
-    a, b, c = p[t[:, 0]], p[t[:, 1]], p[t[:, 2]]
-    la = np.linalg.norm(b - c, axis=-1)
-    lb = np.linalg.norm(c - a, axis=-1)
-    lc = np.linalg.norm(a - b, axis=-1)
-    area = 0.5 * np.abs(_cross2(b - a, c - a)) if p.shape[1] == 2 else 0.5 * np.linalg.norm(
-        np.cross(b - a, c - a), axis=-1)
-    # smallest angle is opposite the shortest side: sin(A) = 2 area / (b c)
-    ls = np.sort(np.column_stack([la, lb, lc]), axis=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = np.clip(2 * area / (ls[:, 1] * ls[:, 2]), 0.0, 1.0)
-    min_angle = np.degrees(np.arcsin(s))
-    return area, min_angle, ls
-
-
-def _circumcentres(p: np.ndarray, t: np.ndarray) -> np.ndarray:
-    a, b, c = p[t[:, 0]], p[t[:, 1]], p[t[:, 2]]
-    ab, ac = b - a, c - a
-    d = 2 * _cross2(ab, ac)
-    ab2, ac2 = np.einsum("ij,ij->i", ab, ab), np.einsum("ij,ij->i", ac, ac)
-    ux = (ac[:, 1] * ab2 - ab[:, 1] * ac2) / d
-    uy = (ab[:, 0] * ac2 - ac[:, 0] * ab2) / d
-    return a + np.column_stack([ux, uy])
-
-
-#: Refinement geometry: lattice spacing (times the equilateral side of max_area), the
-#: gap kept between lattice points and face sides, and the split length of sides (both
-#: times the lattice spacing).
-_LATTICE, _EDGE_GAP, _SPLIT = 0.95, 0.6, 0.8
-
-
-def _lattice(bounds, h: float) -> np.ndarray:
-    """A triangular lattice of spacing h covering the box ``bounds``."""
-    x0, y0, x1, y1 = bounds
-    dy = h * math.sqrt(3) / 2
-    ny = int(math.floor((y1 - y0) / dy)) + 2
-    nx = int(math.floor((x1 - x0) / h)) + 2
-    j, i = np.meshgrid(np.arange(ny), np.arange(nx), indexing="ij")
-    x = x0 + (i + 0.5 * (j % 2)) * h
-    y = y0 + j * dy
-    return np.column_stack([x.reshape(-1), y.reshape(-1)])
-
-
-def _mesh_face(p2: np.ndarray, h: float, max_area, min_angle, max_points: int, cp, k: int,
-               tol: float) -> tuple[np.ndarray, np.ndarray]:
-    """Refined triangulation of one face polygon ``p2`` (its vertices come first)."""
-    import shapely
-    from scipy.spatial import Delaunay
-
-    n = len(p2)
-    poly = shapely.Polygon(p2)
-    ring = shapely.LinearRing(p2)
-    interior = np.zeros((0, 2))
-    if math.isfinite(h) and h > 0:
-        x0, y0, x1, y1 = poly.bounds
-        # size of the lattice estimated before allocating it (max_area 1e-12 on a metre-size
-        # sheet would otherwise ask for tens of GB)
-        est = ((x1 - x0) / h + 2.0) * ((y1 - y0) / (h * math.sqrt(3) / 2) + 2.0)
-        if not est <= 4 * max_points:
-            raise PatternError(f"refinement would add about {est:.3g} points (max_points="
-                               f"{max_points}); raise max_area or max_points",
-                               source=cp.source, element=f"face {k}")
-        pts = _lattice(poly.bounds, h)
-        if len(pts) > 4 * max_points:
-            raise PatternError(f"refinement would add about {len(pts)} points (max_points="
-                               f"{max_points}); raise max_area or max_points",
-                               source=cp.source, element=f"face {k}")
-        inside = shapely.contains_xy(poly, pts[:, 0], pts[:, 1])
-        pts = pts[inside]
-        far = shapely.distance(ring, shapely.points(pts)) >= _EDGE_GAP * h
-        interior = pts[far][:max_points]
-    allp = np.vstack([p2, interior])
-    sides = {frozenset((i, (i + 1) % n)) for i in range(n)}
-    t = None
-    if len(interior):
-        try:
-            simp = Delaunay(allp).simplices.astype(np.int64)
-        except Exception:  # noqa: BLE001 - Qhull failures fall back to insertion below
-            simp = None
-        if simp is not None:
-            ar = _cross2(allp[simp[:, 1]] - allp[simp[:, 0]], allp[simp[:, 2]] - allp[simp[:, 0]])
-            simp[ar < 0] = simp[ar < 0][:, [0, 2, 1]]
-            ar = np.abs(ar) / 2
-            cen = allp[simp].mean(axis=1)
-            keep = (ar > 1e-14 * poly.area) & shapely.contains_xy(poly, cen[:, 0], cen[:, 1])
-            cand = simp[keep]
-            edges = {frozenset((int(a), int(b))) for tr in cand.tolist()
-                     for a, b in ((tr[0], tr[1]), (tr[1], tr[2]), (tr[2], tr[0]))}
-            if sides <= edges and abs(ar[keep].sum() - poly.area) <= 1e-9 * poly.area:
-                t = cand
-    r = None
-    if t is None:
-        base = _cdt_polygon(p2, cp.source, k, tol)
-        r = _Refiner(p2, base, sides)
-        for q in interior:
-            r.insert(q)
-        allp, t = r.points(), r.triangles()
-    if max_area is None and min_angle is None:
-        return allp, t
-    # Ruppert-style improvement: circumcentres of bad triangles (centroids for the area
-    # criterion when a circumcentre is outside the face or encroaches on a face side)
-    if r is None:
-        r = _Refiner(allp, t, sides)
-    seg_a, seg_b = p2, np.roll(p2, -1, axis=0)
-    mid, rad = (seg_a + seg_b) / 2, np.linalg.norm(seg_b - seg_a, axis=1) / 2
-    # corners sharper than min_angle cannot be fixed without splitting their sides
-    added, skipped = 0, set()
-    budget = min(max_points, 4 * len(allp) + 100)
-    for _ in range(64):
-        live = np.flatnonzero(r.alive[: r.nt])
-        p, t = r.points(), r.t[live]
-        area, ang, _ = _tri_stats(p, t)
-        too_big = (area > max_area * (1 + DEGENERACY_RTOL) if max_area is not None
-                   else np.zeros(len(t), bool))
-        too_sharp = ang < min_angle if min_angle is not None else np.zeros(len(t), bool)
-        bad = np.flatnonzero(too_big | too_sharp)
-        bad = [b for b in bad[np.argsort(ang[bad])] if tuple(sorted(t[b])) not in skipped]
-        if not bad or added >= budget:
-            break
-        cc = _circumcentres(p, t[bad])
-        progress = False
-        for j, b in enumerate(bad):
-            if not r.alive[live[b]]:
-                continue  # destroyed by an earlier insertion of this round
-            tri_key = tuple(sorted(t[b]))
-            c = cc[j]
-            ok = bool(shapely.contains_xy(poly, c[0], c[1])) and not (
-                np.hypot(*(mid - c).T) < rad * (1 - GEOMETRY_RTOL)).any()
-            if not ok:
-                if too_big[b]:
-                    c = p[t[b]].mean(axis=0)
-                else:
-                    skipped.add(tri_key)
-                    continue
-            shortest = float(_tri_stats(p, t[b:b + 1])[2][0, 0])
-            if r.insert(c, hint=int(live[b]), min_dist=1e-3 * shortest):
-                added += 1
-                progress = True
-            else:
-                skipped.add(tri_key)
-            if added >= budget:
-                break
-        if not progress:
-            break
-    return r.points(), r.triangles()
 
 
 def triangulate(
@@ -484,140 +127,12 @@ def triangulate(
         meta["origami:faces_parent"] = []
         return dataclasses.replace(cp, faces_vertices=[], metadata=meta, validate=False)
     if refine:
-        normals = _checked_normals(x, faces, scale, cp.source)
-        return _triangulate_refined(cp, normals, max_area, min_angle, split_edges, tol,
-                                    max_points)
-    tris, parent = _face_triangles(x, faces, scale, tol, cp.source)
+        normals = checked_normals(x, faces, scale, cp.source)
+        return _assemble(cp, *refine_faces(cp, normals, max_area, min_angle, split_edges, tol,
+                                           max_points))
+    tris, parent = split_faces(x, faces, scale, tol, cp.source)
     return _assemble(cp, x, cp.edges_vertices, cp.edges_assignment, cp.edges_foldAngle, tris,
-                     parent, _face_edge_keys(faces, len(x)), None)
-
-
-def face_triangles(vertices, faces, *, atol: float | None = None,
-                   source: str | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """The triangles :func:`triangulate` makes of polygon faces, as arrays (no pattern).
-
-    The same triangles in the same order as ``triangulate`` (without refinement) puts in
-    ``faces_vertices``, for callers that only need them (counting): no crease pattern is
-    built.
-
-    Parameters
-    ----------
-    vertices : (V, 3) or (V, 2) float
-    faces : sequence of vertex cycles (CCW), each with at least 3 vertices
-    atol : float, optional
-        Length tolerance (planarity); default ``GEOMETRY_RTOL`` times the diameter of the
-        vertex bounding box.
-    source : str, optional
-        Named in error messages.
-
-    Returns
-    -------
-    triangles : (T, 3) int
-        Counter-clockwise, grouped by face in face order.
-    parent : (T,) int
-        The face of every triangle.
-
-    Raises
-    ------
-    PatternError
-        A degenerate, non-planar or non-simple face (naming it).
-
-    Examples
-    --------
-    >>> t, parent = face_triangles([[0, 0], [1, 0], [1, 1], [0, 1]], [[0, 1, 2, 3]])
-    >>> t.tolist(), parent.tolist()
-    ([[0, 1, 2], [0, 2, 3]], [0, 0])
-    """
-    x = np.asarray(vertices, dtype=float)
-    if x.ndim == 2 and x.shape[1] == 2:
-        x = np.column_stack([x, np.zeros(len(x))])
-    scale = float(np.linalg.norm(np.ptp(x, axis=0))) if len(x) else 0.0
-    tol = GEOMETRY_RTOL * scale if atol is None else float(atol)
-    if not len(faces):
-        return np.zeros((0, 3), dtype=np.int64), np.zeros(0, dtype=np.int64)
-    return _face_triangles(x, faces, scale, tol, source)
-
-
-def _checked_normals(x, faces, scale, source):
-    """Newell normals, refusing a face of (nearly) zero area."""
-    normals = face_normals(x, faces)
-    nn = np.linalg.norm(normals, axis=1)
-    degenerate = nn <= 2e-13 * scale * scale  # round-off level of the Newell sums
-    if degenerate.any():
-        k = int(np.flatnonzero(degenerate)[0])
-        raise PatternError(f"has (nearly) zero area {nn[k] / 2:.3g}: cannot triangulate",
-                           source=source, element=f"face {k}")
-    return normals
-
-
-def _quad_triangles(x, q, n, scale, source, quad_idx):
-    """Both triangles of every quad (Q, 4): the inside diagonal with the Delaunay criterion.
-
-    ``n`` (Q, 3) are the unit normals.  Returns ``(t1, t2)``, each (Q, 3).
-    """
-    pa, pb, pc, pd = (x[q[:, i]] for i in range(4))
-    area_tol = 1e-13 * scale * scale
-    # one set of corner vectors for all orientations and angles (was: recomputed per call)
-    ab, bc, cd, da = pb - pa, pc - pb, pd - pc, pa - pd
-    ac, bd = pc - pa, pd - pb
-
-    def orient(u, v):  # (u x v) . n
-        return np.einsum("ij,ij->i", np.cross(u, v), n)
-
-    ok_ac = (orient(ab, ac) > area_tol) & (orient(ac, -da) > area_tol)
-    ok_bd = (orient(bc, bd) > area_tol) & (orient(bd, -ab) > area_tol)
-    if not (ok_ac | ok_bd).all():
-        k = int(quad_idx[np.flatnonzero(~(ok_ac | ok_bd))[0]])
-        raise PatternError("is not a simple polygon (no diagonal lies inside it)",
-                           source=source, element=f"face {k}")
-
-    def angle(u, v):  # angle between u and v
-        return np.arctan2(np.linalg.norm(np.cross(u, v), axis=1), np.einsum("ij,ij->i", u, v))
-
-    sum_bd = angle(bc, -ab) + angle(da, -cd)
-    sum_ac = angle(ab, -da) + angle(cd, -bc)
-    use_ac = ok_ac & (~ok_bd | (sum_bd <= sum_ac))
-    t1 = np.where(use_ac[:, None], q[:, [0, 1, 2]], q[:, [1, 2, 3]])
-    t2 = np.where(use_ac[:, None], q[:, [0, 2, 3]], q[:, [1, 3, 0]])
-    return t1, t2
-
-
-def _face_triangles(x, faces, scale, tol, source):
-    """(triangles, parent) of faces: triangles kept, quads split, polygons by GEOS CDT."""
-    flat, lengths, starts = _flatten(faces)
-    normals = _checked_normals(x, faces, scale, source)
-    nn = np.linalg.norm(normals, axis=1)
-    nf = len(lengths)
-    tri_idx = np.flatnonzero(lengths == 3)
-    quad_idx = np.flatnonzero(lengths == 4)
-    poly_idx = np.flatnonzero(lengths > 4)
-    # triangles per face: 1 for a triangle, 2 for a quad, k - 2 otherwise; the output is
-    # written in place, grouped by face in face order (no final sort)
-    per = np.maximum(lengths - 2, 0)
-    first = np.zeros(nf + 1, dtype=np.int64)
-    np.cumsum(per, out=first[1:])
-    tris = np.empty((int(first[-1]), 3), dtype=np.int64)
-    parent = np.repeat(np.arange(nf, dtype=np.int64), per)
-    if len(tri_idx):
-        tris[first[tri_idx]] = flat[starts[tri_idx][:, None] + np.arange(3)]
-    if len(quad_idx):
-        q = flat[starts[quad_idx][:, None] + np.arange(4)]
-        n = normals[quad_idx] / nn[quad_idx, None]
-        _check_planar(source, scale, quad_idx, q, x, n, tol)
-        t1, t2 = _quad_triangles(x, q, n, scale, source, quad_idx)
-        tris[first[quad_idx]] = t1
-        tris[first[quad_idx] + 1] = t2
-    if len(poly_idx):
-        pf = [faces[k] for k in poly_idx]
-        u, v, n = _face_frames(x, pf, normals[poly_idx])
-        for row, k in enumerate(poly_idx):
-            f = np.array(faces[k], dtype=np.int64)
-            rel = x[f] - x[f[0]]
-            _check_planar_poly(source, scale, k, rel, n[row], tol)
-            p2 = np.column_stack([rel @ u[row], rel @ v[row]])
-            t = _cdt_polygon(p2, source, k, tol)
-            tris[first[k]:first[k] + len(t)] = f[t]
-    return tris, parent
+                     parent, face_edge_keys(faces, len(x)), None)
 
 
 def _assemble(cp, coords, base_e, base_a, base_f, tris, parent, side_keys, edges_parent):
@@ -644,137 +159,6 @@ def _assemble(cp, coords, base_e, base_a, base_f, tris, parent, side_keys, edges
     # an int array (not a list of lists): the pattern converts it to tuples in one C call
     return CreasePattern(coords, edges, assign, fold, np.asarray(tris, dtype=np.int64),
                          metadata=meta, source=cp.source, validate=False)
-
-
-def _triangulate_refined(cp, normals, max_area, min_angle, split_edges, tol, max_points):
-    """Refined meshes: optional splitting of long edges, lattice points, Ruppert-style."""
-    x = cp.vertices_coords
-    faces = cp.faces_vertices
-    e = cp.edges_vertices
-    ne = len(e)
-    u, v, n = _face_frames(x, faces, normals)
-    side_len = [np.linalg.norm(x[list(f)] - x[list((*f[1:], f[0]))], axis=1) for f in faces]
-    if max_area is not None:
-        h_face = np.full(len(faces), _LATTICE * math.sqrt(4 * float(max_area) / math.sqrt(3)))
-    else:
-        h_face = np.array([float(s.mean()) for s in side_len])
-    ekey = {(int(min(a, b)), int(max(a, b))): k for k, (a, b) in enumerate(e.tolist())}
-    chains = {k: [int(a), int(b)] for k, (a, b) in enumerate(e.tolist())}
-    coords = [x]
-    nxt = len(x)
-    base_e = [list(map(int, r)) for r in e.tolist()]
-    base_a = list(cp.edges_assignment)
-    base_f = list(cp.edges_foldAngle)
-    edges_parent = list(range(ne))
-    if split_edges:
-        h_edge = np.full(ne, np.inf)
-        for k, f in enumerate(faces):
-            for a, b in zip(f, (*f[1:], f[0]), strict=True):
-                idx = ekey.get((min(a, b), max(a, b)))
-                if idx is not None:
-                    h_edge[idx] = min(h_edge[idx], _SPLIT * h_face[k])
-        length = np.linalg.norm(x[e[:, 1]] - x[e[:, 0]], axis=1)
-        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            nsegf = np.where(np.isfinite(h_edge), np.ceil(length / h_edge - 1e-9), 1.0)
-        total = float(np.sum(nsegf - 1.0))
-        if not total <= max_points:
-            raise PatternError(f"splitting the edges would add about {total:.3g} points "
-                               f"(max_points={max_points}); raise max_area or max_points",
-                               source=cp.source)
-        nseg = nsegf.astype(int)
-        for idx in np.flatnonzero(nseg > 1):
-            a, b = (int(q) for q in e[idx])
-            m = int(nseg[idx])
-            t = np.arange(1, m)[:, None] / m
-            coords.append(x[a] + t * (x[b] - x[a]))
-            ids = list(range(nxt, nxt + m - 1))
-            nxt += m - 1
-            chain = [a, *ids, b]
-            chains[idx] = chain
-            base_e[idx] = [chain[0], chain[1]]
-            for j in range(1, m):
-                base_e.append([chain[j], chain[j + 1]])
-                base_a.append(cp.edges_assignment[idx])
-                base_f.append(cp.edges_foldAngle[idx])
-                edges_parent.append(int(idx))
-    out_t, out_p = [], []
-    side_keys = []
-    allx = np.vstack(coords)
-    for k, f in enumerate(faces):
-        gf = []
-        for a, b in zip(f, (*f[1:], f[0]), strict=True):
-            idx = ekey.get((min(a, b), max(a, b)))
-            ch = [a, b] if idx is None else chains[idx]
-            if ch[0] != a:
-                ch = ch[::-1]
-            gf += ch[:-1]
-        gf = np.array(gf, dtype=np.int64)
-        rel = allx[gf] - x[f[0]]
-        _check_planar_poly(cp.source, cp.scale, k, rel, n[k], tol)
-        p2 = np.column_stack([rel @ u[k], rel @ v[k]])
-        pts, tl = _mesh_face(p2, float(h_face[k]), max_area, min_angle, max_points, cp, k, tol)
-        extra = pts[len(gf):]
-        if len(extra):
-            coords.append(x[f[0]] + extra[:, :1] * u[k] + extra[:, 1:2] * v[k])
-        glob = np.concatenate([gf, np.arange(nxt, nxt + len(extra))])
-        nxt += len(extra)
-        out_t.append(glob[tl])
-        out_p.append(np.full(len(tl), k))
-        side_keys.append(np.sort(np.column_stack([gf, np.roll(gf, -1)]), axis=1))
-    allx = np.vstack(coords)
-    sk = np.vstack(side_keys)
-    return _assemble(cp, allx, np.array(base_e, dtype=np.int64).reshape(-1, 2),
-                     np.array(base_a, dtype="<U1"), np.array(base_f, dtype=float),
-                     np.vstack(out_t), np.concatenate(out_p), unique_ints(sk[:, 0] * len(allx)
-                                                                     + sk[:, 1]),
-                     edges_parent if split_edges else None)
-
-
-def _face_edge_keys(faces, nall: int) -> np.ndarray:
-    a, lengths, starts = _flatten(faces)
-    b = a[_successor(lengths, starts)]
-    lo, hi = np.minimum(a, b), np.maximum(a, b)
-    return unique_ints(lo * nall + hi)
-
-
-def _check_planar(source, scale, quad_idx, q, x, n, tol):
-    d = np.abs(np.einsum("ijk,ik->ij", x[q] - x[q[:, :1]], n))
-    bad = d.max(axis=1) > max(tol, GEOMETRY_RTOL * scale) * 1e3
-    if bad.any():
-        k = int(quad_idx[np.flatnonzero(bad)[0]])
-        off = float(d.max(axis=1)[np.flatnonzero(bad)[0]])
-        raise PatternError(f"is not planar (a vertex is {off:.3g} off its plane): cannot "
-                           "triangulate it in its plane",
-                           source=source, element=f"face {k}")
-
-
-def _check_planar_poly(source, scale, k, rel, n, tol):
-    d = np.abs(rel @ n) / np.linalg.norm(n)
-    if d.max() > max(tol, GEOMETRY_RTOL * scale) * 1e3:
-        raise PatternError(f"is not planar (a vertex is {d.max():.3g} off its plane): cannot "
-                           "triangulate it in its plane", source=source, element=f"face {k}")
-
-
-def _cdt_polygon(p2: np.ndarray, source, k: int, tol: float) -> np.ndarray:
-    """Constrained Delaunay triangles of a simple polygon, as local vertex indices (CCW)."""
-    import shapely
-    from scipy.spatial import cKDTree
-
-    poly = shapely.Polygon(p2)
-    if not poly.is_valid:
-        raise PatternError(f"is not a simple polygon ({shapely.is_valid_reason(poly)})",
-                           source=source, element=f"face {k}")
-    geoms = shapely.get_parts(shapely.constrained_delaunay_triangles(poly))
-    coords = shapely.get_coordinates(geoms)  # 4 per triangle (closed ring)
-    tree = cKDTree(p2)
-    dist, idx = tree.query(coords)
-    if dist.max(initial=0) > max(tol, 1e-12):
-        raise PatternError("constrained Delaunay added a vertex", source=source,
-                           element=f"face {k}")
-    t = idx.reshape(-1, 4)[:, :3]
-    area = _cross2(p2[t[:, 1]] - p2[t[:, 0]], p2[t[:, 2]] - p2[t[:, 0]])
-    t[area < 0] = t[area < 0][:, [0, 2, 1]]
-    return t
 
 
 def triangle_quality(cp: CreasePattern) -> dict:
@@ -807,7 +191,7 @@ def triangle_quality(cp: CreasePattern) -> dict:
                            source=cp.source)
     t = np.array(cp.faces_vertices, dtype=np.int64).reshape(-1, 3)
     x = cp.vertices_coords
-    area, min_ang, ls = _tri_stats(x, t)
+    area, min_ang, ls = triangle_stats(x, t)
     a, b, c = x[t[:, 0]], x[t[:, 1]], x[t[:, 2]]
     angles = []
     for p0, p1, p2 in ((a, b, c), (b, c, a), (c, a, b)):

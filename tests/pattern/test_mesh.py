@@ -331,16 +331,16 @@ def test_slivers_are_faces_not_errors():
 def test_refine_non_convex_uses_constrained_insertion(monkeypatch):
     """Where the Delaunay triangulation of the lattice cuts a reflex corner, the points go
     into the constrained triangulation one by one: still inside, every side kept."""
-    import origami.pattern.mesh as mesh
+    import origami.pattern.mesh_refinement as refinement
 
     calls = []
-    real = mesh._cdt_polygon
+    real = refinement.cdt_polygon
 
     def spy(*args, **kwargs):
         calls.append(1)
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(mesh, "_cdt_polygon", spy)
+    monkeypatch.setattr(refinement, "cdt_polygon", spy)  # where _mesh_face looks it up
     for cp in (star(5, 0.2), comb()):
         tri = triangulate(cp, max_area=cp.scale**2 / 150)
         check_invariants(cp, tri)
