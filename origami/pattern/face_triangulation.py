@@ -89,7 +89,26 @@ def face_normals(vertices: np.ndarray, faces) -> np.ndarray:
 
 
 def face_frames(x: np.ndarray, faces, normals: np.ndarray):
-    """Orthonormal (u, v) in each face's plane with u x v along the face normal."""
+    """Orthonormal in-plane axes of every face, with ``u x v`` along its normal.
+
+    Parameters
+    ----------
+    x : (V, 3) float
+    faces : sequence of vertex cycles
+    normals : (F, 3) float
+        Nonzero face normals (e.g. :func:`face_normals`).
+
+    Returns
+    -------
+    u, v, n : (F, 3) float each
+        ``u`` along the first side projected into the plane, ``n`` the unit normal.
+
+    Examples
+    --------
+    >>> x = np.array([[0., 0, 0], [1, 0, 0], [0, 1, 0]])
+    >>> [a.tolist() for a in face_frames(x, [[0, 1, 2]], face_normals(x, [[0, 1, 2]]))]
+    [[[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]], [[0.0, 0.0, 1.0]]]
+    """
     n = normals / np.linalg.norm(normals, axis=1, keepdims=True)
     first_edge = np.array([x[f[1]] - x[f[0]] for f in faces])
     u = first_edge - np.einsum("ij,ij->i", first_edge, n)[:, None] * n
@@ -99,12 +118,19 @@ def face_frames(x: np.ndarray, faces, normals: np.ndarray):
 
 
 def cross2(u, v):
+    """z component of the cross product of 2D vectors: ``u`` and ``v`` (..., 2) -> (...).
+
+    Examples
+    --------
+    >>> float(cross2(np.array([1.0, 0.0]), np.array([0.0, 2.0])))
+    2.0
+    """
     return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
 
 
 def face_triangles(vertices, faces, *, atol: float | None = None,
                    source: str | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """The triangles :func:`triangulate` makes of polygon faces, as arrays (no pattern).
+    """The triangles :func:`~origami.pattern.mesh.triangulate` makes of faces, as arrays.
 
     The same triangles in the same order as ``triangulate`` (without refinement) puts in
     ``faces_vertices``, for callers that only need them (counting): no crease pattern is
@@ -149,7 +175,17 @@ def face_triangles(vertices, faces, *, atol: float | None = None,
 
 
 def checked_normals(x, faces, scale, source):
-    """Newell normals, refusing a face of (nearly) zero area."""
+    """Newell normals (:func:`face_normals`), refusing a face of (nearly) zero area.
+
+    ``x`` (V, 3) float, ``faces`` vertex cycles, ``scale`` the pattern size, ``source`` named
+    in the error.  Returns (F, 3) float; raises :class:`~origami.errors.PatternError` naming
+    the first face whose area is at most ``SHOELACE_RTOL * scale**2``.
+
+    Examples
+    --------
+    >>> checked_normals(np.array([[0., 0, 0], [1, 0, 0], [0, 1, 0]]), [[0, 1, 2]], 1.0, None)
+    array([[0., 0., 1.]])
+    """
     normals = face_normals(x, faces)
     nn = np.linalg.norm(normals, axis=1)
     # |Newell normal| is twice the area: zero area up to the round-off of the Newell sums
@@ -194,7 +230,18 @@ def _quad_triangles(x, q, n, scale, source, quad_idx):
 
 
 def split_faces(x, faces, scale, tol, source):
-    """(triangles, parent) of faces: triangles kept, quads split, polygons by GEOS CDT."""
+    """:func:`face_triangles` with the caller's length ``scale`` and tolerance ``tol``.
+
+    ``x`` (V, 3) float, ``faces`` a non-empty sequence of vertex cycles.  Triangles are
+    kept, quads split along their Delaunay diagonal, other polygons by :func:`cdt_polygon`.
+    Returns ``(triangles (T, 3) int, parent (T,) int)``, grouped by face in face order.
+
+    Examples
+    --------
+    >>> x = np.array([[0., 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
+    >>> [a.tolist() for a in split_faces(x, [[0, 1, 2, 3]], 1.4, 1e-9, None)]
+    [[[0, 1, 2], [0, 2, 3]], [0, 0]]
+    """
     flat, lengths, starts = _flatten(faces)
     normals = checked_normals(x, faces, scale, source)
     nn = np.linalg.norm(normals, axis=1)
@@ -231,6 +278,13 @@ def split_faces(x, faces, scale, tol, source):
     return tris, parent
 
 def face_edge_keys(faces, nall: int) -> np.ndarray:
+    """Sorted unique keys ``lo * nall + hi`` of the sides of ``faces`` (``nall`` vertices).
+
+    Examples
+    --------
+    >>> face_edge_keys([[0, 1, 2]], 3).tolist()
+    [1, 2, 5]
+    """
     a, lengths, starts = _flatten(faces)
     b = a[_successor(lengths, starts)]
     lo, hi = np.minimum(a, b), np.maximum(a, b)
@@ -249,6 +303,19 @@ def _check_planar(source, scale, quad_idx, q, x, n, tol):
 
 
 def check_planar_polygon(source, scale, k, rel, n, tol):
+    """Refuse face ``k`` when a vertex is off its plane by more than ``1e3 x`` the tolerance.
+
+    ``rel`` (n, 3) float are its vertices relative to its first one, ``n`` (3,) its normal
+    (any length), ``tol`` the length tolerance (at least ``GEOMETRY_RTOL * scale`` is used).
+
+    Examples
+    --------
+    >>> check_planar_polygon(None, 1.0, 0, np.array([[0., 0, 0], [1, 0, 0], [0, 1, 0.1]]),
+    ...                      np.array([0., 0, 1]), 1e-9)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    origami.errors.PatternError: face 0: is not planar (a vertex is 0.1 off its plane): ...
+    """
     d = np.abs(rel @ n) / np.linalg.norm(n)
     if d.max() > max(tol, GEOMETRY_RTOL * scale) * 1e3:
         raise PatternError(f"is not planar (a vertex is {d.max():.3g} off its plane): cannot "
@@ -256,7 +323,17 @@ def check_planar_polygon(source, scale, k, rel, n, tol):
 
 
 def cdt_polygon(p2: np.ndarray, source, k: int, tol: float) -> np.ndarray:
-    """Constrained Delaunay triangles of a simple polygon, as local vertex indices (CCW)."""
+    """Constrained Delaunay triangles of a simple polygon, as local vertex indices (CCW).
+
+    ``p2`` (n, 2) float is the polygon (face ``k`` of ``source`` in errors); GEOS may add no
+    vertex (checked to ``tol``).  Returns (n - 2, 3) int.
+
+    Examples
+    --------
+    >>> cdt_polygon(np.array([[0., 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2]]), None, 0,
+    ...             1e-9).shape
+    (4, 3)
+    """
     import shapely
     from scipy.spatial import cKDTree
 

@@ -186,6 +186,17 @@ class _Refiner:
 
 
 def triangle_stats(p: np.ndarray, t: np.ndarray):
+    """Area, smallest angle (degrees) and sorted side lengths of triangles.
+
+    ``p`` (V, 2) or (V, 3) float, ``t`` (T, 3) int.  Returns ``(area (T,), min_angle (T,),
+    sides (T, 3))``.
+
+    Examples
+    --------
+    >>> a, ang, ls = triangle_stats(np.array([[0., 0], [1, 0], [0, 1]]), np.array([[0, 1, 2]]))
+    >>> float(a[0]), round(float(ang[0]), 9)
+    (0.5, 45.0)
+    """
     a, b, c = p[t[:, 0]], p[t[:, 1]], p[t[:, 2]]
     la = np.linalg.norm(b - c, axis=-1)
     lb = np.linalg.norm(c - a, axis=-1)
@@ -333,7 +344,24 @@ def _mesh_face(p2: np.ndarray, h: float, max_area, min_angle, max_points: int, c
 
 
 def refine_faces(cp, normals, max_area, min_angle, split_edges, tol, max_points):
-    """Refined meshes: optional splitting of long edges, lattice points, Ruppert-style."""
+    """Refined triangles of every face of ``cp``, as the arrays of the triangulated pattern.
+
+    Parameters
+    ----------
+    cp : CreasePattern
+        With planar faces; ``normals`` (F, 3) float their nonzero normals.
+    max_area, min_angle, split_edges, max_points
+        As in :func:`origami.pattern.mesh.triangulate`; ``tol`` its length tolerance.
+
+    Returns
+    -------
+    tuple
+        ``(coords (V', 3), edges (E', 2), assignment (E',), fold_angle (E',),
+        triangles (T, 3), parent (T,), side_keys, edges_parent)``: the base edges (original
+        ones first, then the pieces of split edges), the sorted keys of every face side and,
+        with ``split_edges``, the original edge of every base edge (else ``None``); what
+        ``triangulate`` assembles into a pattern.
+    """
     x = cp.vertices_coords
     faces = cp.faces_vertices
     e = cp.edges_vertices
