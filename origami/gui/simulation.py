@@ -267,14 +267,19 @@ class SimRunner:
             self._objects = [o.name for o in scene.objects]
             self._hello = hello
 
-    def set_ctrl(self, name: str, value: float) -> float:
-        """Hold actuator ``name`` at ``value`` (clamped to its range); return the value set."""
+    def _actuator_names(self, name: str) -> list:
+        """The running model's actuator names, refusing a missing run or ``name``."""
         if self.sim is None:
             raise SimulationError("no simulation is running; press Run first")
         names = self.sim.built.actuator_names
         if name not in names:
             raise SimulationError(f"no actuator named {name!r}; actuators: "
                                   f"{', '.join(names) or 'none'}")
+        return names
+
+    def set_ctrl(self, name: str, value: float) -> float:
+        """Hold actuator ``name`` at ``value`` (clamped to its range); return the value set."""
+        names = self._actuator_names(name)
         lo, hi = self._hello["actuators"][names.index(name)]["range"]
         v = min(max(float(value), lo), hi)
         with self._lock:
@@ -286,12 +291,7 @@ class SimRunner:
 
     def follow_signal(self, name: str) -> float:
         """Return actuator ``name`` to its scene signal; return its control value now."""
-        if self.sim is None:
-            raise SimulationError("no simulation is running; press Run first")
-        names = self.sim.built.actuator_names
-        if name not in names:
-            raise SimulationError(f"no actuator named {name!r}; actuators: "
-                                  f"{', '.join(names) or 'none'}")
+        names = self._actuator_names(name)
         with self._lock:
             self.sim.clear_ctrl(name)
             self._manual.discard(name)

@@ -24,6 +24,7 @@ from typing import Any
 
 from origami.gui import files
 from origami.gui.files import HttpError
+from origami.gui.http import read_body
 
 __all__ = ["get_fields", "post_open_scaled", "post_upload", "read_upload"]
 
@@ -32,24 +33,11 @@ async def read_upload(request: Any, limit: int | None = None, name: str | None =
     """The raw body of an upload, refused (413) past ``limit`` bytes (default
     :data:`origami.gui.files.MAX_FILE`) before it is read whole."""
     limit = files.MAX_FILE if limit is None else limit
-    length = request.headers.get("content-length")
     name = name or request.query_params.get("name") or "the file"
     too_big = (f"{name} is larger than {limit} bytes ({limit / 2**20:.3g} MB), the "
                "largest file the GUI takes")
-    if length is not None:
-        try:
-            n = int(length)
-        except ValueError:
-            raise HttpError(400, "bad Content-Length") from None
-        if n > limit:
-            raise HttpError(413, too_big.replace("larger than", f"{n} bytes, larger than"))
-    chunks, size = [], 0
-    async for chunk in request.stream():
-        size += len(chunk)
-        if size > limit:
-            raise HttpError(413, too_big)
-        chunks.append(chunk)
-    return b"".join(chunks)
+    return await read_body(request, limit, too_big=too_big, declared_too_big=lambda n:
+                           too_big.replace("larger than", f"{n} bytes, larger than"))
 
 
 async def get_fields(request: Any) -> Any:

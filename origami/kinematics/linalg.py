@@ -36,6 +36,18 @@ __all__ = ["DENSE_MAX_HINGES", "SparseLS", "lstsq", "numerical_rank", "rot_x", "
            "sparse_det", "use_sparse"]
 
 
+def _plane_rotation(t, axis: int) -> np.ndarray:
+    """Rotations by angles ``t`` about coordinate ``axis``: (...,) -> (..., 3, 3) float."""
+    t = np.asarray(t, dtype=float)
+    i, j = [k for k in range(3) if k != axis]
+    c, s = np.cos(t), np.sin(t)
+    out = np.zeros(t.shape + (3, 3))
+    out[..., axis, axis] = 1.0
+    out[..., i, i], out[..., i, j] = c, -s
+    out[..., j, i], out[..., j, j] = s, c
+    return out
+
+
 def rot_x(t):
     """Rotations about x by angles ``t``: (...,) float -> (..., 3, 3) float.
 
@@ -43,13 +55,7 @@ def rot_x(t):
     >>> rot_x(np.pi / 2).round(12) @ [0.0, 1.0, 0.0]
     array([0., 0., 1.])
     """
-    t = np.asarray(t, dtype=float)
-    c, s = np.cos(t), np.sin(t)
-    out = np.zeros(t.shape + (3, 3))
-    out[..., 0, 0] = 1.0
-    out[..., 1, 1], out[..., 1, 2] = c, -s
-    out[..., 2, 1], out[..., 2, 2] = s, c
-    return out
+    return _plane_rotation(t, 0)
 
 
 def rot_z(a):
@@ -59,13 +65,7 @@ def rot_z(a):
     >>> rot_z(np.pi / 2).round(12) @ [1.0, 0.0, 0.0]
     array([0., 1., 0.])
     """
-    a = np.asarray(a, dtype=float)
-    c, s = np.cos(a), np.sin(a)
-    out = np.zeros(a.shape + (3, 3))
-    out[..., 2, 2] = 1.0
-    out[..., 0, 0], out[..., 0, 1] = c, -s
-    out[..., 1, 0], out[..., 1, 1] = s, c
-    return out
+    return _plane_rotation(a, 2)
 
 
 def lstsq(a, b, cond=LSTSQ_RCOND):

@@ -16,15 +16,10 @@ __all__ = ["StudyError"]
 class StudyError(OrigamiError, ValueError):
     """A study description (or a study's results folder) has a wrong value.
 
-    Parameters
-    ----------
-    message : str
-        What is wrong and what was expected.
-    key : str, optional
-        The key path of the offending value (``parameters.kp.range``, ``optimize.budget``,
-        ``metrics[1]``; a CLI option such as ``--workers``).
-    source : str, optional
-        The study file (or results folder) it came from.
+    Constructed as :class:`~origami.errors.OrigamiError` is: ``message``, ``key`` (the key
+    path of the offending value: ``parameters.kp.range``, ``optimize.budget``,
+    ``metrics[1]``; a CLI option such as ``--workers``) and ``source`` (the study file or
+    results folder).
 
     Attributes
     ----------
@@ -32,6 +27,3 @@ class StudyError(OrigamiError, ValueError):
     detail : str
         The message without the source and key prefixes (for re-raising under another key).
     """
-
-    def __init__(self, message: str, *, key: str | None = None, source: str | None = None):
-        super().__init__(message, key=key, source=source)
