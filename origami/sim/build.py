@@ -36,9 +36,13 @@ solref, servo damping, what set the step).
 Module layout
 -------------
 :mod:`origami.sim.sheet` (mesh, masses, start shape), :mod:`origami.sim.bending` (the
-force-free bending blocks), :mod:`origami.sim.timestep` (derived options); this module only
-assembles the MjSpec (:func:`build_spec` returns it with a typed :class:`BuildPlan`) and
-compiles it (:func:`build_model`).
+force-free bending blocks), :mod:`origami.sim.timestep` (derived options),
+:mod:`origami.sim.elements` (the MjSpec element writers: vertex block, flexes, ground,
+objects, actuators, contact bits, :func:`~origami.sim.elements.mujoco_stretch_parameters`),
+:mod:`origami.sim.compiled` (:class:`BuiltModel`, :func:`fold_drive`, :func:`mjcf_exact`,
+:func:`rest_force`); this module only assembles the MjSpec (:func:`build_spec` returns it
+with a typed :class:`BuildPlan`), compiles it and computes the post-compile bending edits
+(:func:`build_model`).  Every name above stays importable from here.
 
 Lean model
 ----------
@@ -76,6 +80,19 @@ from origami.sim.bending import (
     rest_stencils,
     sheet_stencils,
 )
+from origami.sim.compiled import BuiltModel, fold_drive, mjcf_exact, rest_force
+from origami.sim.elements import (
+    SHEET_BITS,
+    add_actuators,
+    add_flex,
+    add_ground,
+    add_hinge_flexes,
+    add_objects,
+    check_vertex_ids,
+    has_contact,
+    mujoco_stretch_parameters,
+    vertex_block,
+)
 from origami.sim.measure import check_start_shape
 from origami.sim.scene import Scene
 from origami.sim.sheet import (
@@ -83,7 +100,6 @@ from origami.sim.sheet import (
     MIN_VERTEX_INERTIA,
     MIN_VERTEX_MASS,
     SheetMesh,
-    euler_matrix,
     extend_start,
     scene_mesh,
     start_positions,
@@ -93,7 +109,6 @@ from origami.sim.sheet import (
     vertex_masses,
 )
 from origami.sim.timestep import EDGE_TIMECONST, DerivedOptions, derive_options
-from origami.tolerances import DEFAULT_FRICTION
 
 __all__ = [
     "EDGE_TIMECONST",
@@ -109,16 +124,13 @@ __all__ = [
     "fold_bending_block",
     "fold_drive",
     "mjcf_exact",
+    "mujoco_stretch_parameters",
     "rest_force",
     "start_positions",
     "triangulate_sheet",
     "vertex_inertias",
     "vertex_masses",
 ]
-
-_SHEET_BITS = (2, 1)
-_GROUND_BITS = (1, 2)
-_OBJECT_BITS = (1, 3)
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -137,7 +149,7 @@ class BuildPlan:
     vertex_body_ids : (V,) int
         Body id of each vertex in the compiled model, -1 for a pinned vertex (on the world
         body).  The vertex bodies are the first bodies and their joints the first joints,
-        in vertex order (:func:`_vertex_block`), so ids are known before compiling.
+        in vertex order (:func:`~origami.sim.elements.vertex_block`), so ids are known before compiling.
     vertex_joint_ids : tuple of tuple of (joint id, (3,) axis)
     flexes, hinges : tuple of spec flexes
         Sheet flexes (one, or one per face) and the per-face layout's hinge flexes.
@@ -211,7 +223,7 @@ def build_spec(scene: Scene, *, layout: str | None = None):
     fold_rest = fold_rest_angles(scene, mesh, start_angles)
     dt = opts.timestep
     scale = max(mesh.pattern.scale, 1e-9)
-    spec, joint_names, vertex_body_ids, vertex_joint_ids = _vertex_block(
+    spec, joint_names, vertex_body_ids, vertex_joint_ids = vertex_block(
         kinds, x0, masses, vertex_inertias(mesh, masses))
     spec.modelname = scene.name
     o = spec.option
@@ -223,7 +235,7 @@ def build_spec(scene: Scene, *, layout: str | None = None):
         mujoco.mjtSolver.mjSOL_NEWTON)
     o.iterations = scene.sim.iterations
     o.gravity = list(scene.gravity)
-    contact = _has_contact(scene)
+    contact = has_contact(scene)
     dis = 0
     if not contact:
         dis |= mujoco.mjtDisableBit.mjDSBL_CONTACT
@@ -238,23 +250,14 @@ def build_spec(scene: Scene, *, layout: str | None = None):
     spec.visual.headlight.ambient = [0.45, 0.45, 0.45]
     spec.visual.headlight.diffuse = [0.6, 0.6, 0.6]
 
-    # ground
-    ground = None
-    if scene.ground is not None:
-        g = spec.worldbody.add_geom(name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE,
-                                    size=[5 * scale, 5 * scale, 0.1 * scale],
-                                    pos=[0, 0, scene.ground.height],
-                                    friction=_fr(scene.ground.friction), solref=csolref,
-                                    rgba=[0.75, 0.78, 0.8, 1])
-        g.contype, g.conaffinity = _GROUND_BITS
-        ground = g
+    ground = add_ground(spec, scene, scale, csolref)
 
-    # vertex bodies and joints: _vertex_block, above (the first bodies and joints)
+    # vertex bodies and joints: vertex_block, above (the first bodies and joints)
     radius = scene.contact.radius or max(mat.thickness / 2, 1e-3 * scale)
     names_by_vertex = ["world" if kind == "pinned" else f"v{v}"
                        for v, (kind, _) in enumerate(kinds)]
 
-    sheet_bits = _SHEET_BITS if (scene.contact.sheet and contact) else (0, 0)
+    sheet_bits = SHEET_BITS if (scene.contact.sheet and contact) else (0, 0)
     if scene.contact.self_collision != "none":
         sheet_bits = (2, 3)
     selfc = {"none": mujoco.mjtFlexSelf.mjFLEXSELF_NONE,
@@ -267,7 +270,7 @@ def build_spec(scene: Scene, *, layout: str | None = None):
     if elastic and layout != "single":
         raise SceneError("an elastic sheet needs layout 'single' (its face bending is set "
                          "per edge after compiling)", key="material.in_plane")
-    flexes, hinges = [], []
+    flexes = []
     groups = ([np.arange(len(mesh.triangles))] if layout == "single" else
               [np.flatnonzero(mesh.triangle_face == f)
                for f in range(int(mesh.triangle_face.max()) + 1)])
@@ -280,75 +283,20 @@ def build_spec(scene: Scene, *, layout: str | None = None):
             # the bending blocks are replaced after compiling, so young/poisson here are the
             # membrane's (mujoco_stretch_parameters)
             e_mj, nu_mj = mujoco_stretch_parameters(mat.young, mat.poisson)
-            flexes.append(_add_flex(spec, name, mesh.triangles[tids], names_by_vertex, x0,
-                                    radius, e_mj, mat, sheet_bits, selfc,
-                                    scene.contact.self_collision != "none", csolref, None,
-                                    poisson=nu_mj, elastic2d=3))
+            flexes.append(add_flex(spec, name, mesh.triangles[tids], names_by_vertex, x0,
+                                   radius, e_mj, mat, sheet_bits, selfc,
+                                   scene.contact.self_collision != "none", csolref, None,
+                                   poisson=nu_mj, elastic2d=3))
             continue
-        flexes.append(_add_flex(spec, name, mesh.triangles[tids], names_by_vertex, x0, radius,
-                                young_face, mat, sheet_bits, selfc,
-                                scene.contact.self_collision != "none", csolref,
-                                opts.edge_solref))
-    hinge_edges = []
-    if layout == "per_face":
-        for i, e in enumerate(mesh.fold_edges):
-            if fold_k[i] <= 0:
-                continue
-            tri = mesh.triangles[mesh.pairs[e]]
-            a, b = mesh.pattern.edges_vertices[e]
-            length = float(np.linalg.norm(mesh.pattern.vertices_coords[b]
-                                          - mesh.pattern.vertices_coords[a]))
-            area = 0.5 * sum(float(np.linalg.norm(np.cross(
-                mesh.pattern.vertices_coords[t[1]] - mesh.pattern.vertices_coords[t[0]],
-                mesh.pattern.vertices_coords[t[2]] - mesh.pattern.vertices_coords[t[0]])))
-                for t in tri)
-            d_needed = fold_k[i] * area / length**2
-            young = d_needed * 12 * (1 - mat.poisson**2) / mat.thickness**3
-            hinges.append(_add_flex(spec, f"fold{int(e)}", tri, names_by_vertex, x0, radius,
-                                    young, mat, (0, 0), mujoco.mjtFlexSelf.mjFLEXSELF_NONE,
-                                    False, csolref, None))
-            hinge_edges.append(int(e))
-
-    # objects
-    object_bodies, object_geoms = {}, {}
-    for ob in scene.objects:
-        body = spec.worldbody.add_body(name=ob.name, pos=list(ob.pos),
-                                       quat=_quat(ob.euler).tolist())
-        if not ob.fixed:
-            body.add_freejoint(name=f"{ob.name}_free")
-        kw = dict(name=ob.name, mass=ob.mass, friction=_fr(ob.friction), rgba=list(ob.rgba),
-                  solref=csolref)
-        if ob.shape == "mesh":
-            mesh_el = spec.add_mesh(name=f"{ob.name}_mesh")
-            mesh_el.uservert = np.asarray(ob.mesh_vertices, float).ravel().tolist()
-            mesh_el.userface = np.asarray(ob.mesh_faces, int).ravel().tolist()
-            geom = body.add_geom(type=mujoco.mjtGeom.mjGEOM_MESH, meshname=f"{ob.name}_mesh",
-                                 **kw)
-        else:
-            gtype = {"sphere": mujoco.mjtGeom.mjGEOM_SPHERE, "box": mujoco.mjtGeom.mjGEOM_BOX,
-                     "capsule": mujoco.mjtGeom.mjGEOM_CAPSULE}[ob.shape]
-            size = list(ob.size) + [0.0] * (3 - len(ob.size))
-            geom = body.add_geom(type=gtype, size=size, **kw)
-        geom.contype, geom.conaffinity = _OBJECT_BITS
-        object_bodies[ob.name], object_geoms[ob.name] = body, geom
-
-    # actuators
-    for a in scene.actuators:
-        act = spec.add_actuator(name=a.name, target=a.joint,
-                                trntype=mujoco.mjtTrn.mjTRN_JOINT)
-        if a.kind == "position":
-            act.set_to_position(kp=a.kp, kv=opts.kv[a.name])
-        elif a.kind == "velocity":
-            act.set_to_velocity(kv=a.kv)
-        else:
-            act.set_to_motor()
-        act.gear = [a.gear, 0, 0, 0, 0, 0]
-        if a.ctrlrange is not None:
-            act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
-            act.ctrlrange = list(a.ctrlrange)
-        if a.forcerange is not None:
-            act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
-            act.forcerange = list(a.forcerange)
+        flexes.append(add_flex(spec, name, mesh.triangles[tids], names_by_vertex, x0, radius,
+                               young_face, mat, sheet_bits, selfc,
+                               scene.contact.self_collision != "none", csolref,
+                               opts.edge_solref))
+    hinges, hinge_edges = (add_hinge_flexes(spec, mesh, fold_k, names_by_vertex, x0, radius,
+                                            mat, csolref)
+                           if layout == "per_face" else ([], []))
+    object_bodies, object_geoms = add_objects(spec, scene, csolref)
+    add_actuators(spec, scene, opts.kv)
 
     plan = BuildPlan(mesh=mesh, start=x0, masses=masses, options=opts, layout=layout,
                      joint_names=tuple(joint_names), vertex_body_ids=vertex_body_ids,
@@ -357,117 +305,6 @@ def build_spec(scene: Scene, *, layout: str | None = None):
                      fold_k=fold_k, fold_rest=fold_rest, start_angles=start_angles,
                      object_bodies=object_bodies, object_geoms=object_geoms, ground=ground)
     return spec, plan
-
-
-def _vertex_block(kinds, x0: np.ndarray, masses: np.ndarray, inertias: np.ndarray):
-    """A new MjSpec holding one body per moving vertex and its slide joints.
-
-    The bodies and joints are written as one MJCF block and parsed by MuJoCo: the same
-    elements as ``add_body``/``add_joint`` calls (a test compares the compiled models byte
-    for byte), but one call instead of four per vertex, which was the Python-bound part of
-    building a large sheet.  Numbers are written with ``repr`` (exact round trip).
-
-    Returns
-    -------
-    spec : mujoco.MjSpec
-    joint_names : list of str
-    vertex_body_ids : (V,) int
-        Body id of each vertex, -1 for pinned vertices (they sit on the world body).
-    vertex_joint_ids : tuple of tuple of (int, (3,) float)
-    """
-    parts = ["<mujoco><worldbody>"]
-    joint_names: list[str] = []
-    body_ids = np.full(len(kinds), -1, dtype=np.int64)
-    joint_ids: list = []
-    nb = nj = 0
-    for v, (kind, axes) in enumerate(kinds):
-        if kind == "pinned":
-            joint_ids.append(())
-            continue
-        nb += 1
-        body_ids[v] = nb
-        p = x0[v].tolist()  # Python floats: repr is the shortest exact form
-        i = float(inertias[v])
-        parts.append(f'<body name="v{v}" pos="{p[0]!r} {p[1]!r} {p[2]!r}"><inertial pos="0 0 0" '
-                     f'mass="{float(masses[v])!r}" diaginertia="{i!r} {i!r} {i!r}"/>')
-        joints = []
-        for a, ax in axes:
-            ax = np.array(ax, dtype=float)
-            c = ax.tolist()
-            parts.append(f'<joint name="v{v}_{a}" type="slide" '
-                         f'axis="{c[0]!r} {c[1]!r} {c[2]!r}"/>')
-            joint_names.append(f"v{v}_{a}")
-            joints.append((nj, ax))
-            nj += 1
-        parts.append("</body>")
-        joint_ids.append(tuple(joints))
-    parts.append("</worldbody></mujoco>")
-    spec = mujoco.MjSpec.from_string("".join(parts))
-    return spec, joint_names, body_ids, tuple(joint_ids)
-
-
-def _check_vertex_ids(m: mujoco.MjModel, body_ids: np.ndarray, joint_ids) -> None:
-    """The compiled model names the first and last vertex body and joint as planned."""
-    moving = np.flatnonzero(body_ids >= 0)
-    for v in moving[[0, -1]] if len(moving) else ():
-        if mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"v{v}") != body_ids[v]:
-            raise AssertionError(f"vertex {v}: body id differs from the build plan")
-        for j, _ in joint_ids[v]:
-            if not mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j).startswith(f"v{v}_"):
-                raise AssertionError(f"vertex {v}: joint {j} differs from the build plan")
-
-
-def mujoco_stretch_parameters(young: float, poisson: float) -> tuple[float, float]:
-    """MuJoCo flex ``(young, poisson)`` that give a membrane of plane-stress ``(E, nu)``.
-
-    The identity: MuJoCo 4.1.0's flex stretch (``elastic2d`` stretch/both) was measured to
-    be plane stress (a uniaxially stretched strip gives ``E`` and ``nu`` to 1.5e-4 and 6.5e-5,
-    :func:`origami.validate.continuum.strip_stretch`), so nothing needs converting.
-    """
-    return float(young), float(poisson)
-
-
-def _fr(f) -> list:
-    f = list(f) + list(DEFAULT_FRICTION[1:])[len(f) - 1:]
-    return f[:3]
-
-
-def _quat(euler_deg) -> np.ndarray:
-    q = np.zeros(4)
-    mujoco.mju_mat2Quat(q, euler_matrix(euler_deg).ravel())
-    return q
-
-
-def _add_flex(spec, name, tris, names_by_vertex, x0, radius, young, mat, bits, selfc, selfon,
-              csolref, edge_solref, *, poisson=None, elastic2d=1):
-    verts = sorted(set(tris.ravel().tolist()))
-    local = {v: i for i, v in enumerate(verts)}
-    vertbody = [names_by_vertex[v] for v in verts]
-    vert = []
-    for v, body in zip(verts, vertbody, strict=True):
-        vert.extend(x0[v].tolist() if body == "world" else [0.0, 0.0, 0.0])
-    elem = [local[v] for v in tris.ravel().tolist()]
-    fl = spec.add_flex(name=name, dim=2, radius=radius, vertbody=vertbody, vert=vert, elem=elem,
-                       young=young, poisson=mat.poisson if poisson is None else poisson,
-                       thickness=mat.thickness, damping=mat.damping, elastic2d=elastic2d)
-    fl.contype, fl.conaffinity = bits
-    fl.rgba = [0.93, 0.88, 0.74, 1.0]
-    fl.selfcollide = selfc
-    fl.solref = list(csolref)
-    if not selfon:
-        fl.selfcollide = mujoco.mjtFlexSelf.mjFLEXSELF_NONE
-    if edge_solref is not None and any(b != "world" for b in vertbody):
-        spec.add_equality(type=mujoco.mjtEq.mjEQ_FLEX, name=f"{name}_edges", name1=name,
-                          solref=list(edge_solref))
-    return fl
-
-
-
-def _has_contact(scene: Scene) -> bool:
-    sheet_touch = scene.contact.sheet and (scene.ground is not None or bool(scene.objects))
-    objects_touch = bool(scene.objects) and (scene.ground is not None or len(scene.objects) > 1
-                                             or scene.contact.sheet)
-    return bool(sheet_touch or objects_touch or scene.contact.self_collision != "none")
 
 
 def build_model(scene: Scene, *, layout: str | None = None) -> BuiltModel:
@@ -497,7 +334,7 @@ def build_model(scene: Scene, *, layout: str | None = None) -> BuiltModel:
         raise SceneError(f"MuJoCo rejected the model: {text}") from None
     mesh = plan.mesh
     vertex_body = plan.vertex_body_ids
-    _check_vertex_ids(m, vertex_body, plan.vertex_joint_ids)
+    check_vertex_ids(m, vertex_body, plan.vertex_joint_ids)
     vertex_qpos = [[(int(m.jnt_qposadr[j]), ax) for j, ax in joints]
                    for joints in plan.vertex_joint_ids]
     flex_ids = np.array([f.id for f in plan.flexes], dtype=np.int64)
@@ -551,7 +388,7 @@ def _bending_edits(m: mujoco.MjModel, plan: BuildPlan, flex_ids, hinge_ids, d_fa
     all_adr, all_st, all_k, all_rest, all_side, all_edge = [], [], [], [], [], []
     for f, tris in targets:
         adr, num = int(m.flex_edgeadr[f]), int(m.flex_edgenum[f])
-        local = np.unique(tris.ravel())  # a flex's local vertices: its sorted list (_add_flex)
+        local = np.unique(tris.ravel())  # a flex's local vertices: its sorted list (add_flex)
         inner, st, edge, side = sheet_stencils(mesh, m.flex_edge[adr: adr + num],
                                                m.flex_edgeflap[adr: adr + num], local)
         fp = fold_pos[edge]
@@ -592,179 +429,3 @@ class _Edits:
     stencil: np.ndarray
     side: np.ndarray
     k: np.ndarray
-
-
-def fold_drive(built: BuiltModel, pattern_edges):
-    """A function ``set_rest(model, rest)`` that moves the rest angles of fold springs.
-
-    Parameters
-    ----------
-    built : BuiltModel
-    pattern_edges : sequence of int
-        Pattern edges whose springs are driven (every mesh piece of each).
-
-    Returns
-    -------
-    callable
-        ``set_rest(model, rest)`` writes, for each driven edge, the force-free block
-        (:func:`origami.sim.bending.force_free_blocks`) of its spring at rest angle
-        ``rest[i]`` (radians) into ``model.flex_bending`` (a drive that moves the rest
-        angle leaves no in-plane force at the moving rest, unlike a cos/sin blend of two
-        blocks, which is force-free only at its two ends).
-
-    Examples
-    --------
-    >>> from origami.sim.scene import load_scene, _SQUARE_FOLD
-    >>> b = build_model(load_scene({"version": 1, "pattern": {"fold": _SQUARE_FOLD},
-    ...     "folds": {"default": {"model": "spring", "stiffness": 1.0}}}))
-    >>> set_rest = fold_drive(b, [4])
-    >>> set_rest(b.model, [0.5]); rest_force(b) > 0
-    True
-    """
-    src = built.mesh.source_edge[built.edit_edge]
-    groups = []
-    for e in pattern_edges:
-        sel = np.flatnonzero(src == int(e))
-        if not len(sel):
-            raise SceneError(f"edge {int(e)} has no fold spring to drive (a spring fold "
-                             "between two triangles is needed)", key="folds")
-        groups.append(sel)
-
-    def set_rest(model: mujoco.MjModel, rest) -> None:
-        sel = np.concatenate(groups)
-        r = np.concatenate([np.full(len(g), float(a)) for g, a in zip(groups, rest,
-                                                                      strict=True)])
-        x = rest_stencils(built.edit_stencil[sel], built.edit_side[sel], r)
-        bend = model.flex_bending.reshape(-1, 17)
-        bend[built.edit_adr[sel]] = force_free_blocks(x, built.edit_k[sel])
-
-    return set_rest
-
-
-# ----------------------------------------------------------------------------- built model
-@dataclasses.dataclass(eq=False)
-class BuiltModel:
-    """A compiled model and the maps between scene and MuJoCo indices.
-
-    Attributes
-    ----------
-    model : mujoco.MjModel
-    spec : mujoco.MjSpec
-    scene : Scene
-    mesh : SheetMesh
-    start : (V, 3) float
-        Start positions (the compile positions: joint displacements are measured from them).
-    masses : (V,) float
-    vertex_body : (V,) int
-        Body id of each vertex (-1 for pinned vertices, which sit on the world body).
-    vertex_qpos : list of list of (qpos address, (3,) axis)
-    joint_names, actuator_names : tuple of str
-    flex_ids : (nflex,) int
-        Sheet flexes (faces for ``per_face``; the single flex otherwise); hinge flexes of
-        spring folds in ``hinge_flex_ids``.
-    fold_edges : (N,) int
-        Triangulated edges that are folds (index into ``mesh.pattern``).
-    fold_k : (N,) float
-        Torsional stiffness (N m/rad) of each fold edge (0 for free).
-    fold_rest : (N,) float
-        Rest angle (rad) of each fold edge.
-    rest_lengths : (E,) float
-        Edge lengths of the start shape.
-    object_body, object_geom : dict of str -> int
-    ground_geom : int
-        -1 without ground.
-    options : DerivedOptions
-        :func:`~origami.sim.timestep.derive_options` of the scene.
-    edit_adr : (n,) int
-        Flex edge addresses whose bending coefficients are written after compiling.
-    edit_blocks : (n, 17) float
-        The coefficients (not expressible in MJCF).
-    edit_edge : (n,) int
-        Mesh edge of each edited block.
-    edit_stencil : (n, 4, 3) float
-        Start positions of each edited stencil (MuJoCo's vertex order).
-    edit_side : (n,) bool
-        Orientation of each stencil (:func:`origami.sim.bending.rest_stencils`).
-    edit_k : (n,) float
-        Hinge stiffness of each edited block.
-    layout : str
-    """
-
-    model: mujoco.MjModel
-    spec: mujoco.MjSpec
-    scene: Scene
-    mesh: SheetMesh
-    start: np.ndarray
-    masses: np.ndarray
-    vertex_body: np.ndarray
-    vertex_qpos: list
-    joint_names: tuple
-    actuator_names: tuple
-    flex_ids: np.ndarray
-    hinge_flex_ids: np.ndarray
-    fold_edges: np.ndarray
-    fold_k: np.ndarray
-    fold_rest: np.ndarray
-    rest_lengths: np.ndarray
-    object_body: dict
-    object_geom: dict
-    ground_geom: int
-    options: DerivedOptions
-    edit_adr: np.ndarray
-    edit_blocks: np.ndarray
-    edit_edge: np.ndarray
-    edit_stencil: np.ndarray
-    edit_side: np.ndarray
-    edit_k: np.ndarray
-    layout: str
-
-    @property
-    def triangles(self) -> np.ndarray:
-        """(T, 3) triangles of the sheet."""
-        return self.mesh.triangles
-
-    @property
-    def edits(self) -> list:
-        """``[(flex edge address, (17,) block), ...]`` written after compiling."""
-        return list(zip(self.edit_adr.tolist(), self.edit_blocks, strict=True))
-
-    def apply_edits(self, model: mujoco.MjModel | None = None) -> None:
-        """Write the post-compile bending coefficients into ``model`` (default own model)."""
-        m = self.model if model is None else model
-        if not len(self.edit_adr):
-            return
-        bend = m.flex_bending.reshape(-1, 17)
-        bend[self.edit_adr] = self.edit_blocks
-        mujoco.mj_setConst(m, mujoco.MjData(m))
-
-
-def mjcf_exact(built: BuiltModel) -> bool:
-    """True when ``built.spec.to_xml()`` reproduces the model exactly (no post-compile edits).
-
-    >>> from origami.sim.scene import load_scene, _SQUARE_FOLD
-    >>> doc = {"version": 1, "pattern": {"fold": _SQUARE_FOLD}}
-    >>> mjcf_exact(build_model(load_scene(doc)))
-    False
-    >>> doc["sim"] = {"layout": "per_face"}
-    >>> mjcf_exact(build_model(load_scene(doc)))
-    True
-    """
-    return not len(built.edit_adr)
-
-
-def rest_force(built: BuiltModel) -> float:
-    """Largest passive (spring) force, N, at the start shape at rest: the prestress certificate.
-
-    Zero up to round-off when every bending block is force-free at the start (all rest
-    angles at their start values); gravity, contacts and actuators do not enter.
-
-    >>> from origami.sim.scene import load_scene, _SQUARE_FOLD
-    >>> b = build_model(load_scene({"version": 1, "pattern": {"fold": _SQUARE_FOLD},
-    ...     "folds": {"default": {"model": "spring", "stiffness": 1.0}}}))
-    >>> rest_force(b) < 1e-12
-    True
-    """
-    m = built.model
-    d = mujoco.MjData(m)
-    mujoco.mj_forward(m, d)
-    return float(np.abs(d.qfrc_spring).max(initial=0.0))

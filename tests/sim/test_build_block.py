@@ -50,7 +50,7 @@ def _bytes(m: mujoco.MjModel) -> bytes:
 def test_vertex_block_compiles_to_the_api_model(doc, monkeypatch):
     scene = load_scene(doc)
     fast = build.build_model(scene)
-    monkeypatch.setattr(build, "_vertex_block", _api_vertex_block)
+    monkeypatch.setattr(build, "vertex_block", _api_vertex_block)
     slow = build.build_model(scene)
     assert _bytes(fast.model) == _bytes(slow.model)
     np.testing.assert_array_equal(fast.vertex_body, slow.vertex_body)
