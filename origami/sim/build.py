@@ -149,7 +149,8 @@ class BuildPlan:
     vertex_body_ids : (V,) int
         Body id of each vertex in the compiled model, -1 for a pinned vertex (on the world
         body).  The vertex bodies are the first bodies and their joints the first joints,
-        in vertex order (:func:`~origami.sim.elements.vertex_block`), so ids are known before compiling.
+        in vertex order (:func:`~origami.sim.elements.vertex_block`), so ids are known
+        before compiling.
     vertex_joint_ids : tuple of tuple of (joint id, (3,) axis)
     flexes, hinges : tuple of spec flexes
         Sheet flexes (one, or one per face) and the per-face layout's hinge flexes.

@@ -250,7 +250,7 @@ def test_warning_after_many_steps_names_the_step_that_warned():
 def test_killed_rerun_is_detectable(tmp_path, monkeypatch):
     """Kill a second save right after the new results.npz lands: the folder then holds the
     new results.npz beside the old summary.json; read_results must refuse it."""
-    import origami.sim.run as run
+    import origami.sim.results as results
     from origami.errors import OrigamiError
     from origami.sim.run import read_results
 
@@ -261,7 +261,7 @@ def test_killed_rerun_is_detectable(tmp_path, monkeypatch):
     assert summary["steps"] == first.summary["steps"]
     np.testing.assert_array_equal(data["time"], first["time"])
     second = simulate(sc.replace(sim={"duration": 0.04}))
-    real = run.atomic_output
+    real = results.atomic_output
     written = []
 
     def killing(path, *a, **k):
@@ -270,10 +270,10 @@ def test_killed_rerun_is_detectable(tmp_path, monkeypatch):
         written.append(path)
         return real(path, *a, **k)
 
-    monkeypatch.setattr(run, "atomic_output", killing)
+    monkeypatch.setattr(results, "atomic_output", killing)
     with pytest.raises(KeyboardInterrupt):
         second.save(tmp_path)
-    monkeypatch.setattr(run, "atomic_output", real)
+    monkeypatch.setattr(results, "atomic_output", real)
     assert (tmp_path / "results.npz").is_file() and (tmp_path / "summary.json").is_file()
     with pytest.raises(OrigamiError, match="did not finish"):
         read_results(tmp_path)
