@@ -7,11 +7,22 @@ from gui_helpers import BASE
 
 
 @pytest.fixture
-def session(tmp_path):
+def dof_workers():
+    """DOF worker processes of the session (None: the server's default).  A test module
+    that counts no DOF overrides this fixture with 0: starting and stopping a worker process
+    per test costs seconds on shared cores."""
+    return None
+
+
+@pytest.fixture
+def session(tmp_path, dof_workers):
     pytest.importorskip("starlette", reason="the gui extra (starlette, uvicorn) is not installed")
     from origami.gui.server import GuiSession
 
-    return GuiSession(tmp_path)
+    s = GuiSession(tmp_path)
+    if dof_workers is not None:
+        s.dof_workers = dof_workers
+    return s
 
 
 @pytest.fixture

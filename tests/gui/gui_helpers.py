@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 BASE = "http://127.0.0.1:8765"
 
 
@@ -22,3 +24,87 @@ def draw_folded_square(client) -> list[int]:
     edit(client, op="define_face", x=0.7, y=0.3)
     edit(client, op="define_face", x=0.3, y=0.7)
     return ids
+
+
+CHROMIUM = os.environ.get("ORIGAMI_CHROMIUM", "/usr/bin/chromium")
+#: Headless Chromium with software WebGL (SwiftShader) and no network of its own.
+CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+                 "--no-first-run", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync", "--use-gl=angle",
+                 "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
+
+
+def free_port() -> int:
+    """A TCP port on 127.0.0.1 that is free right now."""
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def serve_app(session):
+    """Serve ``create_app(session)`` with uvicorn in a thread; a generator yielding its URL
+    (use it from a fixture: ``yield from serve_app(session)``-style, see the browser tests)."""
+    import threading
+    import time
+
+    import pytest
+
+    uvicorn = pytest.importorskip("uvicorn", reason="the gui extra (uvicorn) is not installed")
+    from origami.gui.server import create_app
+
+    port = free_port()
+    srv = uvicorn.Server(uvicorn.Config(create_app(session), host="127.0.0.1", port=port,
+                                        log_level="warning", lifespan="on"))
+    thread = threading.Thread(target=srv.run, daemon=True)
+    thread.start()
+    deadline = time.monotonic() + 20
+    while not srv.started:
+        if time.monotonic() > deadline or not thread.is_alive():
+            pytest.fail("the GUI server did not start")
+        time.sleep(0.02)
+    try:
+        yield f"http://127.0.0.1:{port}/"
+    finally:
+        srv.should_exit = True
+        thread.join(timeout=10)
+
+
+def chromium_page(url, profile, viewport):
+    """A headless Chromium page on ``url`` that may talk to this machine only; a generator
+    yielding ``(page, offsite, errors)``: the refused off-machine URLs and the page's errors
+    (console errors other than the 4xx answers of refused edits, which the page shows)."""
+    import pytest
+
+    sync_api = pytest.importorskip("playwright.sync_api",
+                                   reason="playwright is not installed (pip install playwright)")
+    if not (os.path.isfile(CHROMIUM) and os.access(CHROMIUM, os.X_OK)):
+        pytest.skip(f"no Chromium at {CHROMIUM} (apt-get install chromium, or set "
+                    "ORIGAMI_CHROMIUM)")
+    with sync_api.sync_playwright() as p:
+        ctx = p.chromium.launch_persistent_context(
+            str(profile), executable_path=CHROMIUM, headless=True, args=CHROMIUM_ARGS,
+            viewport=viewport)
+        offsite: list[str] = []
+
+        def guard(route):
+            u = route.request.url
+            if u.startswith(("http://127.0.0.1:", "ws://127.0.0.1:")):
+                route.continue_()
+            else:
+                offsite.append(u)
+                route.abort()
+
+        ctx.route("**/*", guard)
+        page = ctx.pages[0] if ctx.pages else ctx.new_page()
+        errors: list[str] = []
+        page.on("pageerror", lambda exc: errors.append(str(exc)))
+        page.on("console", lambda m: errors.append(m.text) if m.type == "error" and
+                "the server responded with a status of 4" not in m.text else None)
+        page.goto(url)
+        page.wait_for_function("window.__app && window.__app.ready", timeout=20_000)
+        try:
+            yield page, offsite, errors
+        finally:
+            ctx.close()

@@ -9,91 +9,33 @@ the reason) only where Playwright or Chromium is missing.
 from __future__ import annotations
 
 import os
-import socket
-import threading
 import time
 from pathlib import Path
 
 import numpy as np
 import pytest
+from gui_helpers import chromium_page, serve_app
 
 pytestmark = pytest.mark.browser
 
-CHROMIUM = os.environ.get("ORIGAMI_CHROMIUM", "/usr/bin/chromium")
-ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-        "--disable-background-networking", "--disable-component-update", "--disable-sync",
-        "--use-gl=angle", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
 SHOTS = Path(os.environ.get("ORIGAMI_GUI_SHOTS", "")) if os.environ.get("ORIGAMI_GUI_SHOTS") \
     else None
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 @pytest.fixture(scope="module")
 def server(tmp_path_factory):
     pytest.importorskip("starlette", reason="the gui extra (starlette) is not installed")
-    uvicorn = pytest.importorskip("uvicorn", reason="the gui extra (uvicorn) is not installed")
-    from origami.gui.server import GuiSession, create_app
+    from origami.gui.server import GuiSession
 
-    root = tmp_path_factory.mktemp("gui-root")
-    session = GuiSession(root)
-    port = _free_port()
-    config = uvicorn.Config(create_app(session), host="127.0.0.1", port=port,
-                            log_level="warning", lifespan="on")
-    srv = uvicorn.Server(config)
-    thread = threading.Thread(target=srv.run, daemon=True)
-    thread.start()
-    deadline = time.monotonic() + 20
-    while not srv.started:
-        if time.monotonic() > deadline or not thread.is_alive():
-            pytest.fail("the GUI server did not start")
-        time.sleep(0.02)
-    yield session, f"http://127.0.0.1:{port}/"
-    srv.should_exit = True
-    thread.join(timeout=10)
+    session = GuiSession(tmp_path_factory.mktemp("gui-root"))
+    for url in serve_app(session):
+        yield session, url
 
 
 @pytest.fixture(scope="module")
 def browser_page(server, tmp_path_factory):
-    sync_api = pytest.importorskip("playwright.sync_api",
-                                   reason="playwright is not installed (pip install playwright)")
-    if not (os.path.isfile(CHROMIUM) and os.access(CHROMIUM, os.X_OK)):
-        pytest.skip(f"no Chromium at {CHROMIUM} (apt-get install chromium, or set "
-                    "ORIGAMI_CHROMIUM)")
-    profile = tmp_path_factory.mktemp("chromium-profile")
-    with sync_api.sync_playwright() as p:
-        ctx = p.chromium.launch_persistent_context(
-            str(profile), executable_path=CHROMIUM, headless=True, args=ARGS,
-            viewport={"width": 1400, "height": 820})
-        offsite: list[str] = []
-
-        def guard(route):
-            url = route.request.url
-            if url.startswith(("http://127.0.0.1:", "ws://127.0.0.1:")):
-                route.continue_()
-            else:
-                offsite.append(url)
-                route.abort()
-
-        ctx.route("**/*", guard)
-        page = ctx.pages[0] if ctx.pages else ctx.new_page()
-        errors: list[str] = []
-        page.on("pageerror", lambda exc: errors.append(str(exc)))
-
-        def console(msg):
-            # refused edits answer 4xx on purpose (the page shows their message)
-            if msg.type == "error" and "the server responded with a status of 4" not in msg.text:
-                errors.append(msg.text)
-
-        page.on("console", console)
-        page.goto(server[1])
-        page.wait_for_function("window.__app && window.__app.ready", timeout=20_000)
-        yield page, offsite, errors
-        ctx.close()
+    yield from chromium_page(server[1], tmp_path_factory.mktemp("chromium-profile"),
+                             {"width": 1400, "height": 820})
 
 
 def click_world(page, x, y, *, shift=False):

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,17 +14,13 @@ import pytest
 from origami.pattern import io as pio
 from origami.pattern.library import miura_ori
 
+#: ``../shared/patterns`` beside the repository (real pattern files; tests skip without it).
+SHARED = Path(__file__).resolve().parents[2].parent / "shared" / "patterns"
 
 @pytest.fixture
-def session(tmp_path):
-    """The conftest's session without the DOF worker process (these tests count no DOF;
-    starting and stopping a process per test costs seconds on the shared cores)."""
-    pytest.importorskip("starlette", reason="the gui extra (starlette, uvicorn) is not installed")
-    from origami.gui.server import GuiSession
-
-    s = GuiSession(tmp_path)
-    s.dof_workers = 0
-    return s
+def dof_workers():
+    """These tests count no DOF: the session runs without a DOF worker process."""
+    return 0
 
 
 def _fold_bytes(tmp_path_factory, **kw) -> bytes:
@@ -182,7 +179,7 @@ def test_origami_simulator_svg_uploaded_scaled_and_folded(client, session):
     targets kept, folded to them; the scene Run builds is accepted."""
     from gui_helpers import edit
 
-    src = "/work/shared/patterns/miura-ori.svg"
+    src = str(SHARED / "miura-ori.svg")
     if not os.path.isfile(src):
         pytest.skip(f"{src} is not on this machine")
     with open(src, "rb") as f:

@@ -16,7 +16,7 @@ import pytest
 from test_browser import browser_page, screenshot_pixels, server, settle  # noqa: F401
 
 pytestmark = pytest.mark.browser
-PATTERNS = Path("/work/shared/patterns")
+PATTERNS = Path(__file__).resolve().parents[2].parent / "shared" / "patterns"  # ../shared/patterns
 
 
 def _load(page, session, cp, name):

@@ -13,7 +13,7 @@ from gui_helpers import edit
 from origami.pattern import io as pio
 from origami.pattern.library import miura_ori
 
-PATTERNS = Path("/work/shared/patterns")
+PATTERNS = Path(__file__).resolve().parents[2].parent / "shared" / "patterns"  # ../shared/patterns
 OS_SVGS = ["miura-ori.svg", "waterbomb.svg", "flappingBird.svg", "traditionalCrane.svg",
            "huffmanWaterbomb.svg", "honeycombKiri.svg", "singlesquaretwist.svg"]
 

@@ -10,91 +10,40 @@ from __future__ import annotations
 
 import json
 import os
-import socket
-import threading
 import time
 from pathlib import Path
 
 import numpy as np
 import pytest
+from gui_helpers import chromium_page, serve_app
 
 from origami.pattern import io as pio
 from origami.pattern.library import miura_ori
 
 pytestmark = pytest.mark.browser
 
-CHROMIUM = os.environ.get("ORIGAMI_CHROMIUM", "/usr/bin/chromium")
-ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-        "--disable-background-networking", "--disable-component-update", "--disable-sync",
-        "--use-gl=angle", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
 SHOTS = Path(os.environ.get("ORIGAMI_GUI_SHOTS") or os.environ.get("TMPDIR", "/tmp"))
-PATTERNS = Path("/work/shared/patterns")
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+PATTERNS = Path(__file__).resolve().parents[2].parent / "shared" / "patterns"  # ../shared/patterns
 
 
 @pytest.fixture(scope="module")
 def server(tmp_path_factory):
     pytest.importorskip("starlette", reason="the gui extra (starlette) is not installed")
-    uvicorn = pytest.importorskip("uvicorn", reason="the gui extra (uvicorn) is not installed")
-    from origami.gui.server import GuiSession, create_app
+    from origami.gui.server import GuiSession
 
     session = GuiSession(tmp_path_factory.mktemp("view-root"))
     session.dof_workers = 0  # tiny sheets: counted in the server, no extra process
     # a reload on 2 shared cores can take longer than the 3 s after which a run nobody
     # watches stops; these tests check what the reloaded page shows, not that timing
     session.sim.orphan_grace = 30.0
-    port = _free_port()
-    srv = uvicorn.Server(uvicorn.Config(create_app(session), host="127.0.0.1", port=port,
-                                        log_level="warning", lifespan="on"))
-    thread = threading.Thread(target=srv.run, daemon=True)
-    thread.start()
-    deadline = time.monotonic() + 20
-    while not srv.started:
-        if time.monotonic() > deadline or not thread.is_alive():
-            pytest.fail("the GUI server did not start")
-        time.sleep(0.02)
-    yield session, f"http://127.0.0.1:{port}/"
-    srv.should_exit = True
-    thread.join(timeout=10)
+    for url in serve_app(session):
+        yield session, url
 
 
 @pytest.fixture(scope="module")
 def browser(server, tmp_path_factory):
-    sync_api = pytest.importorskip("playwright.sync_api",
-                                   reason="playwright is not installed (pip install playwright)")
-    if not (os.path.isfile(CHROMIUM) and os.access(CHROMIUM, os.X_OK)):
-        pytest.skip(f"no Chromium at {CHROMIUM} (apt-get install chromium, or set "
-                    "ORIGAMI_CHROMIUM)")
-    profile = tmp_path_factory.mktemp("chromium-view-profile")
-    with sync_api.sync_playwright() as p:
-        ctx = p.chromium.launch_persistent_context(
-            str(profile), executable_path=CHROMIUM, headless=True, args=ARGS,
-            viewport={"width": 1400, "height": 900})
-        offsite: list[str] = []
-
-        def guard(route):
-            url = route.request.url
-            if url.startswith(("http://127.0.0.1:", "ws://127.0.0.1:")):
-                route.continue_()
-            else:
-                offsite.append(url)
-                route.abort()
-
-        ctx.route("**/*", guard)
-        page = ctx.pages[0] if ctx.pages else ctx.new_page()
-        errors: list[str] = []
-        page.on("pageerror", lambda exc: errors.append(str(exc)))
-        page.on("console", lambda m: errors.append(m.text) if m.type == "error" and
-                "the server responded with a status of 4" not in m.text else None)
-        page.goto(server[1])
-        ready(page)
-        yield page, offsite, errors
-        ctx.close()
+    yield from chromium_page(server[1], tmp_path_factory.mktemp("chromium-view-profile"),
+                             {"width": 1400, "height": 900})
 
 
 def ready(page):

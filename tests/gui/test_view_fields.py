@@ -16,15 +16,9 @@ RNG = np.random.default_rng(14)
 
 
 @pytest.fixture
-def session(tmp_path):
-    """The conftest's session without the DOF worker process (these tests count no DOF;
-    starting and stopping a process per test costs seconds on the shared cores)."""
-    pytest.importorskip("starlette", reason="the gui extra (starlette, uvicorn) is not installed")
-    from origami.gui.server import GuiSession
-
-    s = GuiSession(tmp_path)
-    s.dof_workers = 0
-    return s
+def dof_workers():
+    """These tests count no DOF: the session runs without a DOF worker process."""
+    return 0
 
 
 def _strain_from_edge_lengths(X, x):

@@ -136,9 +136,7 @@ def test_stiff_faces_do_not_turn_constraint_modes_into_soft_modes():
 
     from origami.pattern.cli import load_pattern
 
-    path = Path(__file__).resolve().parents[2] / ".." / "shared" / "patterns" / "hypar.svg"
-    if not path.exists():
-        path = Path("/work/shared/patterns/hypar.svg")
+    path = Path(__file__).resolve().parents[2].parent / "shared" / "patterns" / "hypar.svg"
     if not path.exists():
         pytest.skip("shared patterns not found")
     cp = load_pattern(str(path))

@@ -70,22 +70,27 @@ def test_explicit_step_bound_is_an_upper_bound_on_the_bending_frequency():
     of MuJoCo's own passive forces)."""
     sc = miura().replace(gravity=(0.0, 0.0, 0.0))
     b = build_model(sc)
-    m, d = b.model, mujoco.MjData(b.model)
+    w = _passive_frequency(b.model, 1e-7)
+    moving = moving_vertices(sc, sc.pattern.num_vertices)
+    bound = stiffness_omega(sc, b.mesh, b.masses, moving, fold_stiffness(sc, b.mesh))
+    assert w <= bound * 1.001
+    assert w > 0.1 * bound  # and not wildly loose
+
+
+def _passive_frequency(m, h: float) -> float:
+    """Largest angular frequency of M^-1 K, K by forward differences (step ``h``) of MuJoCo's
+    passive forces at ``qpos0``; slide joints, so M is diagonal."""
+    d = mujoco.MjData(m)
     mujoco.mj_forward(m, d)
     f0 = d.qfrc_passive.copy()
     k = np.zeros((m.nv, m.nv))
-    h = 1e-7
     for j in range(m.nv):
         d.qpos[:] = m.qpos0
         d.qpos[j] += h
         mujoco.mj_forward(m, d)
         k[:, j] = -(d.qfrc_passive - f0) / h
-    mass = m.body_mass[m.dof_bodyid]  # slide joints: a diagonal mass matrix
-    w2 = np.linalg.eigvalsh(0.5 * (k + k.T) / np.sqrt(np.outer(mass, mass))).max()
-    moving = moving_vertices(sc, sc.pattern.num_vertices)
-    bound = stiffness_omega(sc, b.mesh, b.masses, moving, fold_stiffness(sc, b.mesh))
-    assert math.sqrt(w2) <= bound * 1.001
-    assert math.sqrt(w2) > 0.1 * bound  # and not wildly loose
+    mass = m.body_mass[m.dof_bodyid]
+    return math.sqrt(np.linalg.eigvalsh(0.5 * (k + k.T) / np.sqrt(np.outer(mass, mass))).max())
 
 
 @pytest.mark.parametrize("name", ["implicit", "implicitfast", "IMPLICIT"])
@@ -223,22 +228,11 @@ def test_membrane_bound_is_an_upper_bound_on_the_stretching_frequency():
     sc = _elastic_strip()
     sc = sc.replace(gravity=(0.0, 0.0, 0.0))
     b = build_model(sc)
-    m, d = b.model, mujoco.MjData(b.model)
-    mujoco.mj_forward(m, d)
-    f0 = d.qfrc_passive.copy()
-    k = np.zeros((m.nv, m.nv))
-    h = 1e-9
-    for j in range(m.nv):
-        d.qpos[:] = m.qpos0
-        d.qpos[j] += h
-        mujoco.mj_forward(m, d)
-        k[:, j] = -(d.qfrc_passive - f0) / h
-    mass = m.body_mass[m.dof_bodyid]
-    w2 = np.linalg.eigvalsh(0.5 * (k + k.T) / np.sqrt(np.outer(mass, mass))).max()
+    w = _passive_frequency(b.model, 1e-9)
     moving = moving_vertices(sc, sc.pattern.num_vertices)
     bound = membrane_omega(sc, b.mesh, b.masses, moving)
-    assert math.sqrt(w2) <= bound * 1.001
-    assert math.sqrt(w2) > 0.1 * bound  # and not wildly loose
+    assert w <= bound * 1.001
+    assert w > 0.1 * bound  # and not wildly loose
 
 
 def test_explicit_elastic_sheet_gets_a_stable_derived_step():
