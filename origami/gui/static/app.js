@@ -1347,7 +1347,8 @@ $('ground').addEventListener('change', () => edit({ op: 'set_ground', enabled: $
 $('ground-z').addEventListener('change', () => edit({ op: 'set_ground', height: val('ground-z') ?? 0 }));
 // fold to targets: springs resting at a percent of each edge's target (signed by M/V)
 function foldToTargets() {
-  const req = { op: 'fold_to_targets', percent: Number($('fold-percent').value),
+  // the slider starts at 0 % (the flat sheet it shows): the button then means the whole way
+  const req = { op: 'fold_to_targets', percent: Number($('fold-percent').value) || 100,
     stiffness: val('fold-k') ?? 0.01 };
   const angle = val('fold-angle');
   if (angle !== null) req.angle = angle;
