@@ -239,6 +239,19 @@ def cli_ratio(cells: int, fold: float, repeats: int = 2) -> dict:
             "ratio": dof / info, "load": list(os.getloadavg())}
 
 
+def _run_and_print(method: str, cells: int, kind: str, timeout: float, width: int) -> dict:
+    """One case in its own process, printed as a table row; returns the row."""
+    r = run_case(method, cells, kind, timeout)
+    if "error" in r:
+        print(f"{method:8} {kind:{width}} {r['V']:7d} {'':>7} {r['error']}")
+        return r
+    ok = "-" if r["correct"] is None else ("yes" if r["correct"] else "NO")
+    count = "-" if r["count"] is None else str(r["count"])
+    print(f"{method:8} {kind:{width}} {r['V']:7d} {r['E']:7d} {r['seconds']:9.4f} "
+          f"{count:>7} {ok:>4} {r['rss_growth_mb']:8.1f} {r['py_peak_mb']:8.1f}", flush=True)
+    return r
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true", help="sizes up to 10^4 vertices")
@@ -267,40 +280,16 @@ def main(argv=None) -> int:
     rows = []
     print(f"{'method':8} {'kind':8} {'V':>7} {'E':>7} {'seconds':>9} {'count':>7} "
           f"{'ok':>4} {'rss MB':>8} {'py MB':>8}")
-    for kind in ("generic", "flat"):
-        for method in methods:
-            limit = LIMITS[method][0 if args.quick else 1]
-            for cells in cells_list:
-                if (cells + 1) ** 2 > limit:
-                    continue
-                r = run_case(method, cells, kind, args.timeout)
-                rows.append(r)
-                if "error" in r:
-                    print(f"{method:8} {kind:8} {r['V']:7d} {'':>7} {r['error']}")
-                    continue
-                ok = "-" if r["correct"] is None else ("yes" if r["correct"] else "NO")
-                count = "-" if r["count"] is None else str(r["count"])
-                print(f"{method:8} {kind:8} {r['V']:7d} {r['E']:7d} {r['seconds']:9.4f} "
-                      f"{count:>7} {ok:>4} {r['rss_growth_mb']:8.1f} {r['py_peak_mb']:8.1f}",
-                      flush=True)
     miura_methods = [m.strip() for m in args.miura_methods.split(",") if m.strip()]
     miura_cells = [9, 20, 49, 99] if args.quick else [9, 20, 49, 99, 315]
-    for kind in MIURA_KINDS:
-        for method in miura_methods:
-            limit = LIMITS[method][0 if args.quick else 1]
-            for cells in miura_cells:
-                if (cells + 1) ** 2 > limit:
-                    continue
-                r = run_case(method, cells, kind, args.timeout)
-                rows.append(r)
-                if "error" in r:
-                    print(f"{method:8} {kind:12} {r['V']:7d} {'':>7} {r['error']}")
-                    continue
-                ok = "-" if r["correct"] is None else ("yes" if r["correct"] else "NO")
-                count = "-" if r["count"] is None else str(r["count"])
-                print(f"{method:8} {kind:12} {r['V']:7d} {r['E']:7d} {r['seconds']:9.4f} "
-                      f"{count:>7} {ok:>4} {r['rss_growth_mb']:8.1f} {r['py_peak_mb']:8.1f}",
-                      flush=True)
+    for kinds, kind_methods, sizes, width in ((("generic", "flat"), methods, cells_list, 8),
+                                              (MIURA_KINDS, miura_methods, miura_cells, 12)):
+        for kind in kinds:
+            for method in kind_methods:
+                limit = LIMITS[method][0 if args.quick else 1]
+                for cells in sizes:
+                    if (cells + 1) ** 2 <= limit:
+                        rows.append(_run_and_print(method, cells, kind, args.timeout, width))
     print("\ngrowth exponents (time ~ V^k between consecutive sizes):")
     for (method, kind), ks in _slopes(rows).items():
         print(f"  {method:8} {kind:8} " + " ".join(f"{k:5.2f}" for k in ks))

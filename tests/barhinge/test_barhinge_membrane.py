@@ -15,25 +15,15 @@ import pytest
 from origami.barhinge import barhinge_model, solve_displacement
 from origami.barhinge.laws import truss_plate_ratio
 from origami.barhinge.reference import kresling_states, kresling_vertices
-from origami.sim.fields import membrane_strain
 
 N, R, H, TWIST = 6, 1.0, 1.5, np.radians(100.0)
 E, T, NU = 1e3, 1e-2, 1 / 3
 
 
 def _plane_stress_energy(x0, x, faces):
-    strain, _ = membrane_strain(x0, x, faces)
-    C = E / (1 - NU**2) * np.array([[1, NU, 0], [NU, 1, 0], [0, 0, (1 - NU) / 2]])
-    total = 0.0
-    for k, f in enumerate(faces):
-        p = x0[f]
-        n = np.cross(p[1] - p[0], p[2] - p[0])
-        ex = (p[1] - p[0]) / np.linalg.norm(p[1] - p[0])
-        ey = np.cross(n / np.linalg.norm(n), ex)
-        S = strain[k]
-        e = np.array([ex @ S @ ex, ey @ S @ ey, 2 * ex @ S @ ey])  # engineering shear
-        total += 0.5 * 0.5 * np.linalg.norm(n) * T * e @ C @ e
-    return total
+    from analysis.kresling_membrane import plane_stress_energy
+
+    return plane_stress_energy(x0, x, faces, E, T, NU)
 
 
 def test_truss_matches_the_plate_only_for_the_equilateral_triangle():

@@ -123,6 +123,7 @@ def _record_count(counts_file: Path, target: str, doc: dict, seconds: float) -> 
     counts[target] = {"inputs": doc["count"], "seconds": seconds,
                       "memory_cap_mb": round(doc["mem_cap_bytes"] / 2**20)}
     counts["total_inputs"] = sum(v["inputs"] for k, v in counts.items() if k in SHARE)
+    counts["load"] = list(os.getloadavg())
     counts_file.parent.mkdir(parents=True, exist_ok=True)
     atomic_write_text(counts_file, json.dumps(counts, indent=2) + "\n")
 

@@ -7,6 +7,36 @@ import os
 BASE = "http://127.0.0.1:8765"
 
 
+def ws_until(ws, pred, limit=600):
+    """The first JSON text message on the test-client WebSocket ``ws`` that ``pred`` accepts
+    (fails after ``limit`` messages)."""
+    import json
+
+    for _ in range(limit):
+        m = ws.receive()
+        if m.get("text"):
+            msg = json.loads(m["text"])
+            if pred(msg):
+                return msg
+    raise AssertionError("no such message")
+
+
+def write_lift_scene(folder, name: str, *, to: float, end: float) -> None:
+    """Write ``name``: a unit-square sheet, three corners pinned, the fourth lifted along z by
+    a position servo ramping from 0 to ``to`` m until ``end`` s, no gravity."""
+    import json
+    from pathlib import Path
+
+    from origami.sim.scene import _SQUARE_FOLD
+
+    doc = {"version": 1, "pattern": {"fold": _SQUARE_FOLD}, "gravity": [0, 0, 0],
+           "joints": [{"vertices": [0, 1, 2], "type": "pinned"},
+                      {"vertex": 3, "type": "slide", "axes": "xyz"}],
+           "actuators": [{"name": "lift", "joint": "v3_z", "type": "position", "kp": 100.0,
+                          "signal": {"type": "ramp", "from": 0.0, "to": to, "end": end}}]}
+    (Path(folder) / name).write_text(json.dumps(doc))
+
+
 def edit(client, **request):
     """POST one edit; fail with the server's message when it is refused."""
     r = client.post("/api/edit", json=request)

@@ -8,7 +8,7 @@ import tomllib
 
 import numpy as np
 import pytest
-from gui_helpers import BASE, draw_folded_square, edit
+from gui_helpers import BASE, draw_folded_square, edit, write_lift_scene, ws_until
 from test_model_ops import _scene_with_mesh
 
 from origami.gui.simulation import decode_frame
@@ -92,27 +92,6 @@ def test_mesh_objects_are_kept_through_the_page_api(client, session, tmp_path):
         client.post("/api/sim", json={"action": "stop"})
 
 
-def _ramp_scene(tmp_path):
-    from origami.sim.scene import _SQUARE_FOLD
-
-    doc = {"version": 1, "pattern": {"fold": _SQUARE_FOLD}, "gravity": [0, 0, 0],
-           "joints": [{"vertices": [0, 1, 2], "type": "pinned"},
-                      {"vertex": 3, "type": "slide", "axes": "xyz"}],
-           "actuators": [{"name": "lift", "joint": "v3_z", "type": "position", "kp": 100.0,
-                          "signal": {"type": "ramp", "from": 0.0, "to": 0.4, "end": 2.0}}]}
-    (tmp_path / "ramp.scene.json").write_text(json.dumps(doc))
-
-
-def _until(ws, pred, limit=400):
-    for _ in range(limit):
-        m = ws.receive()
-        if m.get("text"):
-            msg = json.loads(m["text"])
-            if pred(msg):
-                return msg
-    raise AssertionError("no such message")
-
-
 def test_actuators_follow_their_signal_until_moved_and_back(client, session, tmp_path):
     _ramp_scene(tmp_path)
     assert client.post("/api/open", json={"path": "ramp.scene.json"}).status_code == 200
@@ -167,3 +146,10 @@ def test_frames_and_ctrl_messages_interleave(client):
         client.post("/api/sim", json={"action": "stop"})
     assert kinds[0] == "sim" and "ctrl" in kinds and kinds.count("frame") > 20
     np.testing.assert_equal(kinds.count("error"), 0)
+
+
+def _ramp_scene(tmp_path):
+    write_lift_scene(tmp_path, "ramp.scene.json", to=0.4, end=2.0)
+
+
+_until = ws_until

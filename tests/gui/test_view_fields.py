@@ -4,11 +4,11 @@ error per crease, against hand cases and an independent edge-length derivation, 
 
 from __future__ import annotations
 
-import json
 import time
 
 import numpy as np
 import pytest
+from gui_helpers import write_lift_scene, ws_until
 
 from origami.gui.view_fields import crease_error, crease_ribbons, triangle_strain
 
@@ -101,38 +101,17 @@ def test_crease_error_refuses_mismatched_references_and_ribbons_find_apexes():
 WS = "ws://127.0.0.1:8765/ws"
 
 
-def _until(ws, pred, limit=600):
-    for _ in range(limit):
-        m = ws.receive()
-        if m.get("text"):
-            msg = json.loads(m["text"])
-            if pred(msg):
-                return msg
-    raise AssertionError("no such message")
-
-
-def _lift_scene(tmp_path):
-    from origami.sim.scene import _SQUARE_FOLD
-
-    doc = {"version": 1, "pattern": {"fold": _SQUARE_FOLD}, "gravity": [0, 0, 0],
-           "joints": [{"vertices": [0, 1, 2], "type": "pinned"},
-                      {"vertex": 3, "type": "slide", "axes": "xyz"}],
-           "actuators": [{"name": "lift", "joint": "v3_z", "type": "position", "kp": 100.0,
-                          "signal": {"type": "ramp", "from": 0.0, "to": 0.5, "end": 0.5}}]}
-    (tmp_path / "lift.scene.json").write_text(json.dumps(doc))
-
-
 def test_fields_endpoint_on_a_run(client, session, tmp_path):
     from origami.gui.simulation import decode_frame
 
     r = client.get("/api/run_fields")
     assert r.status_code == 200 and r.json() == {"available": False,
                                                  "message": "no run to show; press Run"}
-    _lift_scene(tmp_path)
+    write_lift_scene(tmp_path, "lift.scene.json", to=0.5, end=0.5)
     assert client.post("/api/open", json={"path": "lift.scene.json"}).status_code == 200
     with client.websocket_connect(WS) as ws:
         assert client.post("/api/sim", json={"action": "start"}).status_code == 200
-        _until(ws, lambda m: m["type"] == "ctrl" and m["time"] > 0.6)
+        ws_until(ws, lambda m: m["type"] == "ctrl" and m["time"] > 0.6)
         client.post("/api/sim", json={"action": "pause"})
         time.sleep(0.1)
         hello = session.sim.describe()
