@@ -1,13 +1,16 @@
 """The bar-and-hinge model: assembly from a crease pattern, energy, internal force, tangent.
 
 A sheet is reduced to its vertices (3 translational degrees of freedom each), *bars* along
-every edge of a triangulation of its faces (stretching and shear of the panels), *fold
+every edge of a triangulation of its faces (stretching and shear of the panels; or, with
+``in_plane="cst"``, exact plane-stress constant-strain triangles,
+:mod:`origami.barhinge.membrane`), *fold
 hinges* on the creases and *panel-bending hinges* on the diagonals that split a panel
 (Schenk & Guest 2011; Filipov et al. 2017; Liu & Paulino 2017).  The stiffness laws and their
 sources are in :mod:`origami.barhinge.laws`, the element derivatives in
 :mod:`origami.barhinge.elements`.
 
-The total energy ``E(x)`` is the sum of the bar and hinge energies; the internal force is
+The total energy ``E(x)`` is the sum of the bar (or membrane) and hinge energies; the internal
+force is
 ``f(x) = dE/dx`` (3V,) and the tangent stiffness ``K(x) = d2E/dx2`` (a ``scipy.sparse``
 CSR matrix), both assembled from the exact element derivatives.  Degrees of freedom are
 ordered ``(x0, y0, z0, x1, ...)``.
@@ -35,6 +38,7 @@ from origami.barhinge.laws import (
     panel_bending_stiffness,
     triangle_bar_stiffness,
 )
+from origami.barhinge.membrane import EDGE_PAIRS, cst_matrices, cst_terms
 from origami.errors import OrigamiError
 from origami.tolerances import DEGENERACY_RTOL, scaled
 
@@ -69,7 +73,15 @@ class BarHingeModel:
     limit : float
         ``rho1`` of the enhanced law, rad.
     bar_residual : float
-        Largest per-triangle mismatch of the bar law (see ``laws.triangle_bar_stiffness``).
+        Largest per-triangle mismatch of the bar law (see ``laws.triangle_bar_stiffness``);
+        0 with ``in_plane="cst"``.
+    in_plane : str
+        ``"bars"`` (the bars carry stretching and shear) or ``"cst"`` (no bars: every
+        triangle is a plane-stress constant-strain membrane, :mod:`origami.barhinge.membrane`).
+    cst_q : (T, 3, 3) float or None
+        The membrane matrices ``Q`` of the triangles (``in_plane="cst"``), N/m^3.
+    cst_rest_sq : (T, 3) float or None
+        Reference squared edge lengths of the triangles, m^2.
     """
 
     nodes: np.ndarray
@@ -85,6 +97,9 @@ class BarHingeModel:
     law: str = "linear"
     limit: float = float(np.radians(135.0))
     bar_residual: float = 0.0
+    in_plane: str = "bars"
+    cst_q: np.ndarray | None = None
+    cst_rest_sq: np.ndarray | None = None
 
     @property
     def num_vertices(self) -> int:
@@ -93,6 +108,21 @@ class BarHingeModel:
     @property
     def ndof(self) -> int:
         return 3 * self.num_vertices
+
+    @property
+    def in_plane_stiffness(self) -> float:
+        """The largest in-plane stiffness, N/m: of the bars, or ``max Q l^4 / l^2`` of the
+        membrane triangles (a force scale for the solvers' tolerances)."""
+        k = float(self.bar_k.max(initial=0.0))
+        if self.cst_q is not None and len(self.cst_q):
+            k = max(k, float((np.abs(self.cst_q).max(axis=(1, 2))
+                              * self.cst_rest_sq.max(axis=1)).max()))
+        return k
+
+    def _membrane(self, x, hessian):
+        if self.cst_q is None:
+            return np.zeros(0), np.zeros((0, 9)), np.zeros((0, 9, 9)) if hessian else None
+        return cst_terms(x, self.triangles, self.cst_q, self.cst_rest_sq, hessian=hessian)
 
     # -- evaluation --------------------------------------------------------------------
     def _x(self, x) -> np.ndarray:
@@ -122,14 +152,15 @@ class BarHingeModel:
         return e, m, s
 
     def energies(self, x) -> dict:
-        """``{"bars", "folds", "panels", "total"}`` elastic energies, J."""
+        """``{"bars", "membrane", "folds", "panels", "total"}`` elastic energies, J."""
         x = self._x(x)
         eb, _, _ = bar_terms(x, self.bars, self.bar_k, self.bar_rest)
+        em, _, _ = self._membrane(x, False)
         eh, _, _ = self._hinge_laws(self.fold_angles(x))
         fold = self.hinge_kind == "fold"
-        out = {"bars": float(eb.sum()), "folds": float(eh[fold].sum()),
-               "panels": float(eh[~fold].sum())}
-        out["total"] = out["bars"] + out["folds"] + out["panels"]
+        out = {"bars": float(eb.sum()), "membrane": float(em.sum()),
+               "folds": float(eh[fold].sum()), "panels": float(eh[~fold].sum())}
+        out["total"] = out["bars"] + out["membrane"] + out["folds"] + out["panels"]
         return out
 
     def energy(self, x) -> float:
@@ -156,6 +187,7 @@ class BarHingeModel:
         x = self._x(x)
         n = self.ndof
         eb, gb, hb = bar_terms(x, self.bars, self.bar_k, self.bar_rest)
+        em, gm, hm = self._membrane(x, tangent)
         raw, gh, hh = dihedral_terms(x, self.hinges, hessian=tangent)
         rho = self.hinge_rest + np.angle(np.exp(1j * (raw - self.hinge_rest)))
         eh, mh, sh = self._hinge_laws(rho)
@@ -165,19 +197,24 @@ class BarHingeModel:
                                 "the enhanced law); reduce the load step")
         dof_b = (3 * self.bars[:, :, None] + np.arange(3)).reshape(len(self.bars), 6)
         dof_h = (3 * self.hinges[:, :, None] + np.arange(3)).reshape(len(self.hinges), 12)
+        nm = len(em)
+        dof_m = (3 * self.triangles[:nm, :, None] + np.arange(3)).reshape(nm, 9)
         f = np.zeros(n)
         np.add.at(f, dof_b, gb)
+        np.add.at(f, dof_m, gm)
         np.add.at(f, dof_h, mh[:, None] * gh)
         K = None
         if tangent:
             kh = sh[:, None, None] * gh[:, :, None] * gh[:, None, :] + mh[:, None, None] * hh
             rows = np.concatenate([np.repeat(dof_b, 6, axis=1).ravel(),
+                                   np.repeat(dof_m, 9, axis=1).ravel(),
                                    np.repeat(dof_h, 12, axis=1).ravel()])
             cols = np.concatenate([np.tile(dof_b, (1, 6)).ravel(),
+                                   np.tile(dof_m, (1, 9)).ravel(),
                                    np.tile(dof_h, (1, 12)).ravel()])
-            vals = np.concatenate([hb.ravel(), kh.ravel()])
+            vals = np.concatenate([hb.ravel(), hm.ravel(), kh.ravel()])
             K = sp.coo_matrix((vals, (rows, cols)), shape=(n, n)).tocsr()
-        return float(eb.sum() + eh.sum()), f, K
+        return float(eb.sum() + em.sum() + eh.sum()), f, K
 
 
 # ----------------------------------------------------------------------------- assembly
@@ -219,7 +256,7 @@ def barhinge_model(vertices, faces, edges=None, assignment=None, *, young: float
                    thickness: float, poisson: float = 0.3, fold_stiffness: float = 0.0,
                    fold_k=None, fold_rest=None, law: str = "linear",
                    limit: float = float(np.radians(135.0)),
-                   panel_factor: float = 1.0) -> BarHingeModel:
+                   panel_factor: float = 1.0, in_plane: str = "bars") -> BarHingeModel:
     """Build a bar-and-hinge model from vertices and (consistently oriented) faces.
 
     Parameters
@@ -249,10 +286,21 @@ def barhinge_model(vertices, faces, edges=None, assignment=None, *, young: float
         ``rho1`` of the enhanced law, rad.
     panel_factor : float
         Multiplies the panel-bending stiffness (1 = Filipov et al.'s law).
+    in_plane : {"bars", "cst"}
+        In-plane law of the panels: bars matched to each triangle by non-negative least
+        squares (:func:`~origami.barhinge.laws.triangle_bar_stiffness`), or the exact
+        plane-stress constant-strain triangle (:mod:`origami.barhinge.membrane`; no bars).
 
     Returns
     -------
     BarHingeModel
+
+    Examples
+    --------
+    >>> m = barhinge_model([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]], young=1.0,
+    ...                    thickness=1.0, poisson=0.3, in_plane="cst")
+    >>> len(m.bars), m.cst_q.shape, m.energies(m.nodes * 1.01)["membrane"] > 0
+    (0, (1, 3, 3), True)
     """
     x = np.array(vertices, dtype=float)
     if x.ndim != 2 or x.shape[1] not in (2, 3):
@@ -264,15 +312,23 @@ def barhinge_model(vertices, faces, edges=None, assignment=None, *, young: float
     if young <= 0 or thickness <= 0 or not -1 < poisson < 0.5:
         raise BarHingeError(f"material must have E > 0, t > 0, -1 < nu < 0.5 (got {young}, "
                             f"{thickness}, {poisson})")
+    if in_plane not in ("bars", "cst"):
+        raise BarHingeError(f"in_plane must be 'bars' or 'cst', got {in_plane!r}")
     scale = float(np.ptp(x, axis=0).max()) if len(x) else 1.0
     tris, diags = _triangulate(x, faces, scaled(DEGENERACY_RTOL, scale**2))
     # bars from every triangle edge, with the per-triangle stiffness law
     stiff: dict[tuple[int, int], float] = {}
     worst = 0.0
-    for t in tris:
+    cst_q = cst_rest = None
+    if in_plane == "cst":
+        cst_q = cst_matrices(x, tris, young, thickness, poisson)
+        cst_rest = np.column_stack([np.einsum("ij,ij->i", x[tris[:, j]] - x[tris[:, i]],
+                                              x[tris[:, j]] - x[tris[:, i]])
+                                    for i, j in EDGE_PAIRS])
+    for t in tris if in_plane == "bars" else ():
         k3, res = triangle_bar_stiffness(x[t], young, thickness, poisson)
         worst = max(worst, res)
-        for (i, j), kk in zip(((0, 1), (1, 2), (2, 0)), k3, strict=True):
+        for (i, j), kk in zip(EDGE_PAIRS, k3, strict=True):
             key = (min(t[i], t[j]), max(t[i], t[j]))
             stiff[key] = stiff.get(key, 0.0) + float(kk)
     keys = sorted(stiff)
@@ -339,7 +395,8 @@ def barhinge_model(vertices, faces, edges=None, assignment=None, *, young: float
     return BarHingeModel(nodes=x, triangles=tris, bars=bars, bar_k=bar_k, bar_rest=bar_rest,
                          hinges=h, hinge_k=hk_a, hinge_rest=rest,
                          hinge_kind=np.array(kind, dtype="<U5"), hinge_edge=hedge_a,
-                         law=law, limit=float(limit), bar_residual=worst)
+                         law=law, limit=float(limit), bar_residual=worst, in_plane=in_plane,
+                         cst_q=cst_q, cst_rest_sq=cst_rest)
 
 
 def model_from_pattern(cp, positions=None, **kw) -> BarHingeModel:

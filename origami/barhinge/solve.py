@@ -122,7 +122,7 @@ class _System:
         self.scale = scale
         # force scale: hinge moments over the size, or a round-off-level bar force
         self.f_ref = max(float(model.hinge_k.max(initial=0.0)) / scale,
-                         1e-6 * float(model.bar_k.max(initial=0.0)) * scale, 1e-300)
+                         1e-6 * model.in_plane_stiffness * scale, 1e-300)
 
     def solve(self, K, rhs):
         Kff = K[self.free][:, self.free].tocsc()
