@@ -1,14 +1,18 @@
 """Figure (j): the MuJoCo sheet against the bar-and-hinge model and the analytic references.
 
-Left: a Miura sheet (2 x 2 cells, 5 cm panels, alpha = 60 deg) compressed in-plane by servos
+(a) A Miura sheet (2 x 2 cells, 5 cm panels, alpha = 60 deg) compressed in-plane by servos
 on one side, quasi-statically: force against displacement from MuJoCo (the whole ramp and
 the final hold), the bar-and-hinge model and rigid folding with the same fold springs.
-Middle: the in-plane Poisson's ratio against Schenk & Guest's -tan^2(alpha) cos^2(theta),
-both models at two folding states.  Right: a Kresling cell's energy against its height,
-bar-and-hinge vs the truss model: two stable states and the barrier between them (the MuJoCo
-sheet cannot snap until it is elastic in-plane, so it is not drawn).
+(b) The in-plane Poisson's ratio against Schenk & Guest's -tan^2(alpha) cos^2(theta), both
+models at two folding states.  (c) A Kresling cell's energy against its height, bar-and-hinge
+(rigid polygons) vs the truss model: two stable states and the barrier between them.
+(d) The same cell with elastic panels driven through its snap by servos on the top ring's
+heights: the MuJoCo elastic sheet (``material.in_plane = "elastic"``, quasi-static ramp),
+the bar-and-hinge model with the exact plane-stress triangles (``in_plane="cst"``, the same
+law) and with the NNLS-matched bars (drawn x10).
 
-``python paper_figs/fig_barhinge.py [-o OUT] [--data DIR]`` (computes its data, ~10 s)
+``python paper_figs/fig_barhinge.py [-o OUT] [--data DIR]`` (computes its data: two Miura
+runs and one 300 s Kresling ramp, ~1 min of CPU)
 """
 
 from __future__ import annotations
@@ -36,15 +40,17 @@ THETAS = (30.0, 50.0)
 def compute() -> dict:
     """Fresh runs: two Miura cases (MuJoCo + bar-and-hinge + analytic) and the Kresling path."""
     from origami.validate.barhinge_compare import MiuraCase, kresling_landscape, run_miura
+    from origami.validate.barhinge_kresling import KreslingCase, run_kresling
 
     miura = {f"{t:g}": run_miura(MiuraCase(theta_deg=t)) for t in THETAS}
-    return {"miura": miura, "kresling": kresling_landscape(), "alpha_deg": 60.0}
+    return {"miura": miura, "kresling": kresling_landscape(), "alpha_deg": 60.0,
+            "kresling_elastic": run_kresling(KreslingCase(), static_states=3)}
 
 
 def plot(data: dict):
     """The three-panel figure."""
     style.setup()
-    fig, (ax, bx, cx) = plt.subplots(1, 3, figsize=(7.2, 2.7))
+    fig, ((ax, bx), (cx, dx)) = plt.subplots(2, 2, figsize=(7.2, 5.4))
     r = data["miura"][f"{THETAS[0]:g}"]
     mj, bh = r["mujoco"]["curve"], r["barhinge"]["curve"]
     ax.plot(-np.asarray(mj["displacement_m"]) * 1e3, -np.asarray(mj["force_N"]) * 1e3,
@@ -83,6 +89,28 @@ def plot(data: dict):
     cx.set_ylabel("elastic energy (mJ)")
     cx.set_title("Kresling n = 6, R = 1 m")
     cx.legend(fontsize=6.5, frameon=False, loc="lower center")
+    ke = data["kresling_elastic"]
+    h0 = ke["case"]["height"]
+    mj = ke["mujoco"]["curve"]
+    dx.plot(h0 + np.asarray(mj["displacement_m"]), np.asarray(mj["force_N"]) * 1e3,
+            color="#d62728", lw=1.0,
+            label=f"MuJoCo elastic sheet ({ke['case']['ramp_time']:g} s ramp)")
+    cst, bars = ke["cst"]["curve"], ke["bars"]["curve"]
+    dx.plot(h0 + np.asarray(cst["displacement_m"])[::4], np.asarray(cst["force_N"])[::4] * 1e3,
+            "s", ms=3, mfc="white", mec="#08519c", label="bar-and-hinge, CST membrane")
+    dx.plot(h0 + np.asarray(bars["displacement_m"]), np.asarray(bars["force_N"]) * 1e4,
+            color="#6baed6", lw=1.0, ls="--", label=r"bar-and-hinge, bars ($\times$10)")
+    dx.axhline(0.0, color="#bbbbbb", lw=0.6)
+    for s in ke["stable_m"]:
+        dx.axvline(s, color="#bbbbbb", lw=0.6, ls=":")
+    dx.set_xlabel("top ring height $h$ (m)")
+    dx.set_ylabel("force on the top ring (mN)")
+    dx.set_title(f"Kresling, elastic panels (E = {ke['case']['young']:g} Pa, "
+                 f"t = {ke['case']['thickness'] * 1e3:g} mm)")
+    dx.invert_xaxis()
+    dx.legend(fontsize=6.5, frameon=False, loc="lower right")
+    for k, a in zip("abcd", (ax, bx, cx, dx), strict=True):
+        a.text(-0.14, 1.04, f"({k})", transform=a.transAxes, fontsize=9, fontweight="bold")
     fig.tight_layout()
     return fig
 

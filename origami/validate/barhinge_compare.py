@@ -11,9 +11,19 @@ its ``reason``):
   the rigid-folding force ``F = E'(theta) / X'(theta)`` of its fold springs
   (:func:`origami.barhinge.reference.miura_rigid_force`).
 * :func:`kresling_rows` - the Kresling cell's two stable heights and energy barrier from the
-  bar-and-hinge model against the truss model.  The MuJoCo run of this case needs an
-  in-plane elastic sheet (panels must stretch to pass the snap); with today's inextensible
-  edge constraints it cannot snap, so its MuJoCo column is empty and the row says so.
+  bar-and-hinge model (polygon bars 1e4 x stiffer) against the truss model (rigid polygons).
+  This reference has no MuJoCo counterpart (MuJoCo's sheet has no rigid polygons), so its
+  MuJoCo column is empty and the rows point to the next case.
+* :mod:`origami.validate.barhinge_kresling` - the same cell with all panels elastic, driven
+  through its snap by servos on the top ring's heights: the MuJoCo elastic sheet
+  (``material.in_plane = "elastic"``) against the bar-and-hinge model
+  with the exact plane-stress triangles (``in_plane="cst"``) and with the NNLS bars.
+  MuJoCo's flex stretch and the ``"cst"`` membrane are the same Saint Venant-Kirchhoff
+  plane-stress law: the static identity check reads MuJoCo's passive forces at the
+  bar-and-hinge equilibria and finds them equal to round-off, so what remains between the
+  two curves is the dynamics of the servo ramp (inertia of the top ring's twist), which
+  shrinks as the ramp gets slower.  The bars snap with ~13x less energy (they are 0.03-1.7x
+  as stiff as the plane-stress triangle over the uniform strains of these triangles).
 
 The MuJoCo runs use :func:`origami.sim.loading.quasi_static_load` (servo displacement control,
 the force read at the final hold where the servo is at rest); the bar-and-hinge runs use
@@ -22,9 +32,10 @@ the force read at the final hold where the servo is at rest); the bar-and-hinge 
 
 Validation family (:mod:`origami.validate.cases`): :func:`cases` registers
 ``barhinge_kresling`` (fast: the bar-and-hinge landscape against the truss model, a few
-seconds, no MuJoCo; its MuJoCo column stays pending) and ``barhinge_miura_30`` /
-``barhinge_miura_50`` (standard: one MuJoCo loading run and one bar-and-hinge path each,
-about 5 s of CPU).  Their rows are in ``CaseResult.extra["rows"]``.
+seconds, no MuJoCo), ``barhinge_miura_30`` / ``barhinge_miura_50`` (standard: one MuJoCo
+loading run and one bar-and-hinge path each, about 5 s of CPU) and
+``barhinge_kresling_elastic`` (standard: one 300 s MuJoCo servo ramp, about 20 s of CPU).
+Their rows are in ``CaseResult.extra["rows"]``.
 
 >>> rows = kresling_rows()
 >>> [(r["quantity"], abs(r["err_barhinge"]) < 1e-4, r["mujoco"]) for r in rows][:2]
@@ -250,7 +261,8 @@ def miura_stiffness_rows(case: MiuraCase = MiuraCase(), result: dict | None = No
 
 def kresling_rows(n: int = 6, radius: float = 1.0, height: float = 1.5,
                   twist_deg: float = 100.0) -> list:
-    """Kresling bistability: bar-and-hinge vs the truss model; MuJoCo pending (module notes)."""
+    """Kresling bistability: bar-and-hinge vs the truss model; no MuJoCo column (module
+    notes)."""
     d = kresling_landscape(n, radius, height, twist_deg)
     hs = np.array(d["height_m"])
     e_bh, ref = np.array(d["energy_barhinge_J"]), np.array(d["energy_truss_J"])
@@ -260,8 +272,8 @@ def kresling_rows(n: int = 6, radius: float = 1.0, height: float = 1.5,
     mins = sorted(_local_minima(hs, e_bh))
     if len(mins) != 2:
         raise RuntimeError(f"expected two energy minima on the Kresling path, found {mins}")
-    pending = ("MuJoCo: pending -- the inextensible sheet cannot snap; needs the elastic "
-               "in-plane sheet of issue 11 item 4")
+    pending = ("MuJoCo: none for this reference (rigid polygons); the elastic MuJoCo sheet "
+               "is compared in barhinge_kresling_elastic")
     name = f"kresling n={n} h0={height:g} phi0={twist_deg:g} deg"
     why = "polygon bars 1e4 x stiffer than the diagonals (the reference's are rigid)"
     return [
@@ -311,13 +323,22 @@ def _local_minima(x, y):
     return out
 
 
-def comparison_rows(cases=(MiuraCase(theta_deg=30.0), MiuraCase(theta_deg=50.0))) -> list:
-    """All rows: the Miura cases (Poisson and stiffness, one MuJoCo run each) and Kresling."""
+def comparison_rows(cases=(MiuraCase(theta_deg=30.0), MiuraCase(theta_deg=50.0)),
+                    kresling="default") -> list:
+    """All rows: the Miura cases (Poisson and stiffness, one MuJoCo run each), the Kresling
+    truss reference and (unless ``kresling`` is None) the elastic Kresling run of that
+    :class:`~origami.validate.barhinge_kresling.KreslingCase` (``"default"``: its defaults)."""
     rows: list = []
     for c in cases:
         r = run_miura(c)
         rows += miura_poisson_rows(c, r) + miura_stiffness_rows(c, r)
-    return rows + kresling_rows()
+    rows += kresling_rows()
+    if kresling is not None:
+        from origami.validate.barhinge_kresling import KreslingCase, kresling_elastic_rows
+
+        case = KreslingCase() if kresling == "default" else kresling
+        rows += kresling_elastic_rows(case=case)
+    return rows
 
 
 # ----------------------------------------------------------------------------- validation family
@@ -336,7 +357,7 @@ _MIURA_SETTINGS = ("young", "thickness", "density", "face_rigidity")
 def _summary(rows: list) -> str:
     def err(r, model):
         if r[model] is None:
-            return "pending"
+            return "n/a"
         if r["analytic"] == 0:
             return f"{r[model]:.3g} {r['unit']}"
         return f"{100 * r['err_' + model]:+.3g}%"
@@ -401,7 +422,7 @@ def _miura_case(theta_deg: float):
 def _kresling_case():
     name = "barhinge_kresling"
     desc = ("Kresling n=6 bistability: bar-and-hinge energy landscape vs the truss model "
-            "(MuJoCo column pending: needs an in-plane elastic sheet)")
+            "(rigid polygons; the MuJoCo sheet is compared in barhinge_kresling_elastic)")
 
     def run(st):
         import time
@@ -412,8 +433,8 @@ def _kresling_case():
                   abs(r["err_barhinge"]) <= KRESLING_TOLERANCE for r in rows}
         return _result(name, desc, rows, checks, st, t0,
                        {"tolerance": KRESLING_TOLERANCE,
-                        "mujoco": "pending: the inextensible MuJoCo sheet cannot pass the "
-                                  "snap (panels must stretch)"})
+                        "mujoco": "see barhinge_kresling_elastic (this reference has rigid "
+                                  "polygons, which the MuJoCo sheet has not)"})
 
     from origami.validate.result import Case
 
@@ -422,14 +443,16 @@ def _kresling_case():
 
 
 def cases() -> list:
-    """The validation family: ``barhinge_kresling`` (fast), ``barhinge_miura_30`` and
-    ``barhinge_miura_50`` (standard); see the module notes.
+    """The validation family: ``barhinge_kresling`` (fast), ``barhinge_miura_30``,
+    ``barhinge_miura_50`` and ``barhinge_kresling_elastic`` (standard); see the module notes.
 
     >>> [(c.name, c.tier) for c in cases()]  # doctest: +NORMALIZE_WHITESPACE
     [('barhinge_kresling', 'fast'), ('barhinge_miura_30', 'standard'),
-     ('barhinge_miura_50', 'standard')]
+     ('barhinge_miura_50', 'standard'), ('barhinge_kresling_elastic', 'standard')]
     """
-    return [_kresling_case(), _miura_case(30.0), _miura_case(50.0)]
+    from origami.validate.barhinge_kresling import kresling_elastic_case
+
+    return [_kresling_case(), _miura_case(30.0), _miura_case(50.0), kresling_elastic_case()]
 
 
 def format_rows(rows: list) -> str:

@@ -53,12 +53,12 @@ def test_miura_inplane_force_in_both_models(miura40):
     assert abs(f[0]) < 1e-9 and np.sign(f[-1]) == np.sign(row["analytic"])
 
 
-def test_kresling_rows_match_the_truss_model_and_say_mujoco_is_pending():
+def test_kresling_rows_match_the_truss_model_and_point_to_the_elastic_case():
     rows = kresling_rows()
     assert {r["quantity"] for r in rows} == {"barrier energy", "barrier height",
                                               "stable height 1", "stable height 2"}
     for r in rows:
-        assert r["mujoco"] is None and "pending" in r["reason"]
+        assert r["mujoco"] is None and "barhinge_kresling_elastic" in r["reason"]
         assert abs(r["err_barhinge"]) < 1e-4, r
 
 

@@ -11,7 +11,8 @@ from origami.validate.cases import CASES, FAMILIES, fast_cases, run_case, standa
 def test_family_is_registered_with_honest_tiers():
     assert "barhinge_compare" in FAMILIES
     assert CASES["barhinge_kresling"].tier == "fast"  # no MuJoCo, a few seconds
-    for name in ("barhinge_miura_30", "barhinge_miura_50"):  # one MuJoCo run each
+    for name in ("barhinge_miura_30", "barhinge_miura_50",
+                 "barhinge_kresling_elastic"):  # one MuJoCo run each
         assert CASES[name].tier == "standard" and name in standard_cases()
         assert name not in fast_cases()
     assert all(c.family == "barhinge_compare" and c.kind == "mechanics"
@@ -22,8 +23,10 @@ def test_kresling_case_passes_and_its_checks_can_fail(monkeypatch):
     r = run_case("barhinge_kresling")
     assert r.passed and len(r.checks) == 4 and all(r.checks.values())
     rows = r.extra["rows"]
-    assert all(row["mujoco"] is None and "pending" in row["reason"] for row in rows)
-    assert "pending" in r.extra["mujoco"] and "pending" in r.extra["summary"]
+    assert all(row["mujoco"] is None and "barhinge_kresling_elastic" in row["reason"]
+               for row in rows)
+    assert "barhinge_kresling_elastic" in r.extra["mujoco"]
+    assert "mujoco n/a" in r.extra["summary"] and "pending" not in r.extra["summary"]
     assert max(abs(row["err_barhinge"]) for row in rows) < barhinge_compare.KRESLING_TOLERANCE
     # the same run against a bound below its own error fails
     worst = max(abs(row["err_barhinge"]) for row in rows)
