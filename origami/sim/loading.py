@@ -3,7 +3,7 @@
 :func:`quasi_static_load` drives chosen actuators of a scene slowly and records, at every
 sample, the displacement of each driven joint (m, from the start shape), the force its
 actuator applies (N; at equilibrium it is the reaction of the sheet), the kinetic energy and
-the work done by the drivers.
+the work done by the drivers, and the *reaction* of the sheet on each driven joint.
 
 * ``mode="displacement"``: the actuators must be ``position`` servos; their targets follow
   ``amplitude * s(t / ramp_time)`` with the smooth ramp ``s(u) = 3u^2 - 2u^3`` (zero velocity at
@@ -11,6 +11,17 @@ the work done by the drivers.
   the joint's *actual* position (a servo lags its target by ``force / kp``).
 * ``mode="force"``: the actuators must be ``motor`` actuators; their force (N, times
   ``gear``) follows the same ramp.
+
+Two force columns.  ``force`` is MuJoCo's ``actuator_force`` as the step leaves it; a
+position servo's is computed from the control of the step just taken against the state
+before it, so during a ramp it leads the sheet's force by about ``kp dt dq/dt`` (measured on
+the Kresling cell: 0.006 N per servo at ``kp = 1e3 N/m``, ``dt = 2 ms``, ``3 mm/s``, 12 % of the
+peak force at a 150 s ramp, falling as 1/ramp time).  ``reaction`` is the sheet's own force
+on each driven joint at the recorded state, ``-(qfrc_passive + qfrc_constraint)`` on the
+joint's degree of freedom after ``mj_forward`` (elastic, fold and constraint forces; no
+inertia of the driven vertex): what a quasi-static driver must apply, and the quantity a
+static model (the bar-and-hinge ``solve_displacement`` force) computes.  At a hold both
+columns agree.
 
 Quasi-static criterion (checked, reported, and enforced with ``require=True``): after the
 first quarter of the ramp, the kinetic energy stays below ``ke_fraction`` times the work done by
@@ -79,7 +90,8 @@ class LoadingRecord:
     displacement : (S, n) m
         Actual displacement of each driven joint from the start shape.
     force : (S, n) N
-        Force of each driver on the sheet (the sheet's reaction at equilibrium).
+        Force of each driver on the sheet (``actuator_force``; the sheet's reaction at
+        equilibrium, see the module notes for its lead during a ramp).
     target : (S, n)
         The ramped control: target displacement (m) or force (N).
     kinetic : (S,) J;  work : (S,) J
@@ -106,6 +118,13 @@ class LoadingRecord:
         "time": "s", "displacement": "m", "force": "N", "kinetic": "J", "work": "J"})
     #: the :class:`~origami.sim.build.BuiltModel` of the run (for its fields)
     built: object = None
+    #: (S, n) N: the sheet's force on each driven joint at the recorded state (module notes)
+    reaction: np.ndarray | None = None
+
+    @property
+    def total_reaction(self) -> np.ndarray:
+        """(S,) sum of the sheet's reactions on the driven joints, N."""
+        return self.reaction.sum(axis=1)
 
     @property
     def total_force(self) -> np.ndarray:
@@ -122,10 +141,12 @@ class LoadingRecord:
         out = {"time_s": self.time.tolist(),
                "mean_displacement_m": self.mean_displacement.tolist(),
                "total_force_N": self.total_force.tolist(),
+               "total_reaction_N": self.total_reaction.tolist(),
                "kinetic_J": self.kinetic.tolist(), "work_J": self.work.tolist()}
         for i, d in enumerate(self.drives):
             out[f"{d}_displacement_m"] = self.displacement[:, i].tolist()
             out[f"{d}_force_N"] = self.force[:, i].tolist()
+            out[f"{d}_reaction_N"] = self.reaction[:, i].tolist()
         return out
 
     def save(self, path: str | os.PathLike, *, meta: Mapping | None = None) -> Path:
@@ -229,13 +250,19 @@ def quasi_static_load(scene, drives: Sequence[str] | None = None, *, amplitude=N
 
     controls = {d: (lambda t, a=a: a * float(smooth_ramp(t / ramp_time)))
                 for d, a in zip(drives, amp, strict=True)}
+    import mujoco
+
     sim = Simulation(sc, controls=controls)
     ids = [sim.built.actuator_names.index(d) for d in drives]
+    mm = sim.model
+    dofs = np.array([int(mm.jnt_dofadr[mm.actuator_trnid[i, 0]])
+                     if mm.actuator_trntype[i] == mujoco.mjtTrn.mjTRN_JOINT else -1
+                     for i in ids])
     dt = sim.timestep
     total = ramp_time + hold_time
     nsteps = max(1, int(np.ceil(total / dt - 1e-9)))
     every = record_every or max(1, nsteps // max(1, samples))
-    rows = {k: [] for k in ("t", "q", "f", "c", "ke", "x")}
+    rows = {k: [] for k in ("t", "q", "f", "c", "ke", "x", "r")}
 
     def record():
         d = sim.data
@@ -245,6 +272,11 @@ def quasi_static_load(scene, drives: Sequence[str] | None = None, *, amplitude=N
         rows["c"].append(d.ctrl[ids].copy())
         rows["ke"].append(sim.energies()["kinetic"])
         rows["x"].append(sim.vertex_positions())
+        # the derived quantities of the recorded state (a step leaves them one step old);
+        # mj_forward changes no state variable
+        mujoco.mj_forward(mm, d)
+        r = -(d.qfrc_passive[dofs] + d.qfrc_constraint[dofs])
+        rows["r"].append(np.where(dofs >= 0, r, np.nan))
 
     record()
     done = 0
@@ -273,11 +305,11 @@ def quasi_static_load(scene, drives: Sequence[str] | None = None, *, amplitude=N
                               f"{max_ratio:.3g} x the driver work (bound {ke_fraction:.3g}); "
                               f"increase ramp_time (now {ramp_time:.3g} s) or add damping")
     units = {"time": "s", "displacement": "m", "force": "N", "kinetic": "J", "work": "J",
-             "target": "m" if mode == "displacement" else "N"}
+             "reaction": "N", "target": "m" if mode == "displacement" else "N"}
     return LoadingRecord(time=t, displacement=q, force=f, target=np.array(rows["c"]),
                          kinetic=ke, work=work, positions=np.array(rows["x"]),
                          drives=list(drives), mode=mode, quasi_static=qs, units=units,
-                         built=sim.built)
+                         built=sim.built, reaction=np.array(rows["r"]))
 
 
 #: Files :func:`run_scene_loading` writes into its output directory.

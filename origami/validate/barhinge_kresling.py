@@ -201,10 +201,13 @@ def run_kresling(case: KreslingCase = KreslingCase(), *, static_states: int = 5)
     rec = quasi_static_load(scene, drives, amplitude=amp, ramp_time=case.ramp_time,
                             hold_time=case.hold_time, samples=case.samples)
     cpu = time.process_time() - t0
-    u_mj, f_mj = rec.mean_displacement, rec.total_force
+    # the sheet's reaction on the servos' joints (actuator_force leads it by kp dt dq/dt:
+    # origami.sim.loading)
+    u_mj, f_mj = rec.mean_displacement, rec.total_reaction
     ramp = rec.time <= case.ramp_time + 1e-9
     out = {"case": dataclasses.asdict(case), "stable_m": [h0, h1],
            "mujoco": {"curve": {"displacement_m": u_mj.tolist(), "force_N": f_mj.tolist(),
+                                "actuator_force_N": rec.total_force.tolist(),
                                 "time_s": rec.time.tolist(),
                                 "kinetic_J": rec.kinetic.tolist()},
                       "quasi_static": rec.quasi_static, "cpu_s": cpu,

@@ -56,6 +56,28 @@ def test_displacement_control_reaction_balances_the_fold_spring():
     np.testing.assert_allclose(rec.work[-1], K * (1 - np.cos(rho[-1])), rtol=0.04)
 
 
+def test_reaction_follows_the_static_law_along_the_ramp_and_force_leads_by_kp_dt_v():
+    """The sheet's reaction on the driven joint matches the static moment balance during the
+    ramp (to 1e-3), while ``actuator_force`` leads it by ``kp dt dq/dt`` (module notes)."""
+    kp = 200.0
+    rec = quasi_static_load(_scene("position", kp=kp), ["push"], amplitude=0.3,
+                            ramp_time=3.0, hold_time=0.3)
+    rho = np.array([_rho(x) for x in rec.positions])
+    expect = K * np.sin(rho) / (H * np.cos(rho))
+    ramp = (rec.time > 0.3) & (rec.time < 2.7)
+    np.testing.assert_allclose(rec.reaction[ramp, 0], expect[ramp], rtol=1e-3,
+                               atol=1e-3 * expect.max())
+    v = np.gradient(rec.displacement[:, 0], rec.time)
+    lead = kp * rec.quasi_static["timestep_s"] * v
+    # "about": measured within 10 % over the ramp (the rest is the driven vertex's inertia and
+    # the servo's kv acting on the step's velocity change)
+    np.testing.assert_allclose((rec.force - rec.reaction)[ramp, 0], lead[ramp], rtol=0.15,
+                               atol=0.02 * lead[ramp].max())
+    hold = rec.time > 3.05
+    np.testing.assert_allclose(rec.reaction[hold, 0], rec.force[hold, 0], rtol=1e-4)
+    assert rec.units["reaction"] == "N" and "push_reaction_N" in rec.columns()
+
+
 def test_force_control_turns_the_fold_to_the_analytic_angle():
     F = 1.0
     rec = quasi_static_load(_scene("motor"), ["push"], amplitude=F, mode="force",
@@ -126,7 +148,7 @@ def test_scene_loading_section_round_trips_and_gives_the_spring_law(tmp_path):
     csv, js = (tmp_path / "out" / f for f in RECORD_FILES)
     doc = json.loads(js.read_text())
     assert doc["units"] == {"time": "s", "displacement": "m", "force": "N", "kinetic": "J",
-                            "work": "J", "target": "m"}
+                            "work": "J", "target": "m", "reaction": "N"}
     assert doc["loading"]["amplitude"] == 0.3 and doc["quasi_static"]["ok"] is True
     data = np.loadtxt(csv, delimiter=",", skiprows=1)
     head = csv.read_text().splitlines()[0].split(",")
