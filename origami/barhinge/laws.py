@@ -43,7 +43,9 @@ with ``d`` the length of that diagonal (:func:`panel_bending_stiffness`).  The `
 captures that a thin panel bends over a band whose width grows with ``(d/t)^(1/3)``.
 Caution: the paper is not in the project's shared papers and ``C_B = 0.55`` was written from
 its N4B5 model as published; one public implementation of the N5B8 model uses
-``0.441 D (L/t)^(1/3)`` with ``L`` the panel side instead.  Check ``C_B`` against the paper
+``0.441 D (L/t)^(1/3)`` with ``L`` the panel side instead.  The paper's text could not be
+read here (only its title page is reachable through the search tool), so neither ``0.55``
+nor the shell cases it was fitted to were checked against it.  Check ``C_B`` against the paper
 before relying on absolute panel stiffness; the validation cases here use stiffened panels
 (``panel_factor``).  What can be derived: by dimensional analysis a hinge standing for a
 Kirchhoff plate in pure (developable) bending is ``D`` times a function of the in-plane shape
@@ -58,6 +60,9 @@ panels the law is stiffer than the plate.
 
 Bars -- a truss matched to the plane-stress stiffness of each triangle (derived here)
 ------------------------------------------------------------------------------------
+(The exact alternative, ``barhinge_model(..., in_plane="cst")``, replaces the bars by
+plane-stress constant-strain triangles: :mod:`origami.barhinge.membrane`.)
+
 Filipov et al. give bar areas for rectangular-ish N5B8/N4B5 panels.  For triangulated panels
 of any shape this package matches, triangle by triangle, the in-plane stiffness of the truss
 to that of a constant-strain plane-stress triangle (:func:`triangle_bar_stiffness`).  Under a

@@ -36,6 +36,11 @@ or a time series to ``.xdmf`` (self-contained XML: mesh of the start shape,
 ``displacement`` as point data: ParaView's *Warp By Vector* shows the motion).  In a single
 frame, triangle fields and crease fields are two cell blocks (triangles and lines), each field
 NaN on the other block; a time series puts the crease fields in ``<stem>_creases.xdmf``.
+The series stays text XML on purpose: meshio 5.3's other XDMF formats are ``HDF`` (needs
+h5py, which bundles its own libhdf5, a heavy dependency for this) and ``Binary``, which
+writes one raw ``.bin`` file per array into the *current directory*, named after the
+(temporary) file's stem -- neither beside the ``.xdmf`` nor atomic.  The single-frame ``.vtu``
+is already binary (meshio's default: base64, zlib-compressed).
 meshio is the optional dependency ``origami[fields]``.  :func:`plot_field` draws a triangle
 field on the sheet (matplotlib), :func:`animate_field` writes a GIF (pillow) or MP4 (ffmpeg).
 """

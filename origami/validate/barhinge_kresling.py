@@ -18,7 +18,9 @@ What the comparison finds (the rows' ``reason`` and :data:`KRESLING_ELASTIC_NOTE
   squared edge lengths).
 * The dynamic MuJoCo curve differs from the static one by the ramp's inertia: the top ring
   twists by ~40 deg while it descends, and the twist is a slow membrane mode; the deviation
-  falls as the ramp gets slower.
+  falls as the ramp gets slower (:data:`KRESLING_ELASTIC_NOTE`: 5 % of the peak force at the
+  default 300 s ramp, whose kinetic energy reaches 2.5 % of the driver work, above the
+  package's 1 % quasi-static criterion: reported, not required).
 * The bars snap with ~13x less barrier energy and ~15x less peak force: over the uniform
   strains of these triangles the truss stores 0.03-1.7x the plane-stress energy
   (:func:`origami.barhinge.laws.truss_plate_ratio`).
@@ -45,10 +47,17 @@ __all__ = ["KRESLING_ELASTIC_NOTE", "KRESLING_ELASTIC_TOLERANCES", "KreslingCase
 #: (relative to the largest reaction; measured 1e-13) and, for the 300 s servo ramp, the
 #: largest deviation of the MuJoCo curve from the bar-and-hinge membrane's over the ramp
 #: relative to its peak force (a dynamic effect, see KRESLING_ELASTIC_NOTE).
-KRESLING_ELASTIC_TOLERANCES = {"static_identity": 1e-9, "curve_deviation": 0.2}
+KRESLING_ELASTIC_TOLERANCES = {"static_identity": 1e-9, "curve_deviation": 0.1}
 #: Why the dynamic MuJoCo curve deviates from the static one (measured by ramp time).
-KRESLING_ELASTIC_NOTE = ("the largest deviation falls with the ramp time: 0.35 at 150 s, "
-                         "0.14 at 300 s, PLACEHOLDER (load 5-7)")
+KRESLING_ELASTIC_NOTE = ("the largest deviation of the MuJoCo reaction from the static "
+                         "bar-and-hinge membrane path (relative to its peak force) falls with "
+                         "the ramp time as ~1/T^2, as an inertial (acceleration) effect "
+                         "does: 0.21 at a 150 s ramp, 0.053 at 300 s (peak push +4.4 %, "
+                         "barrier +1.3 %); with membrane damping 1 s it stays 0.059 at 300 s, "
+                         "so it is not a free vibration but the lag of the top ring's twist "
+                         "(~40 deg over the ramp, a slow membrane mode); the servo's "
+                         "actuator_force would add kp dt dq/dt (0.35 at 150 s), hence the "
+                         "sheet's reaction is compared")
 
 @dataclasses.dataclass(frozen=True)
 class KreslingCase:
@@ -233,10 +242,11 @@ def kresling_elastic_rows(result: dict | None = None, case: KreslingCase = Kresl
     name = (f"kresling n={case.n} h0={case.height:g} phi0={case.twist_deg:g} deg, elastic "
             f"sheet E={case.young:g} Pa t={case.thickness:g} m")
     si, mj, qs = r["static_identity"], r["mujoco"], r["mujoco"]["quasi_static"]
-    dyn = (f"MuJoCo: dynamic servo ramp of {case.ramp_time:g} s (KE/work <= "
-           f"{qs['max_ratio']:.2g}): the difference is inertia and the servo/integrator, "
-           "not the law -- MuJoCo's passive forces at the bar-and-hinge equilibria equal its "
-           f"reactions to {si['z_difference_rel']:.1g} (relative)")
+    dyn = (f"MuJoCo: the sheet's reaction during a servo ramp of {case.ramp_time:g} s "
+           f"(KE/work <= {qs['max_ratio']:.2g}): the difference is the ramp's inertia (the "
+           "top ring's twist lags; ~1/T^2), not the law -- MuJoCo's passive forces at the "
+           f"bar-and-hinge equilibria equal its reactions to {si['z_difference_rel']:.1g} "
+           "(relative)")
     bars = ("bar-and-hinge bars: NNLS-matched truss, 0.03-1.7x the plane-stress triangle's "
             "energy over the uniform strains of these triangles, so it snaps with less force")
     rows = [_row(name, "static passive force at the bar-and-hinge equilibria (max |dF|/F)",
