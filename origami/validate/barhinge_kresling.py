@@ -54,8 +54,8 @@ KRESLING_ELASTIC_NOTE = ("the largest deviation of the MuJoCo reaction from the 
                          "the ramp time as ~1/T^2, as an inertial (acceleration) effect "
                          "does: 0.21 at a 150 s ramp, 0.053 at 300 s (peak push +4.4 %, "
                          "barrier +1.3 %); with membrane damping 1 s it stays 0.059 at 300 s, "
-                         "so it is not a free vibration but the lag of the top ring's twist "
-                         "(~40 deg over the ramp, a slow membrane mode); the servo's "
+                         "so it is not a free vibration; most likely the lag of the top "
+                         "ring's twist (~40 deg over the ramp, a slow membrane mode); the servo's "
                          "actuator_force would add kp dt dq/dt (0.35 at 150 s), hence the "
                          "sheet's reaction is compared")
 
