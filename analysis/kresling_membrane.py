@@ -12,7 +12,9 @@ solved by :func:`origami.barhinge.solve_displacement`.  Only the in-plane law di
 
 ``python analysis/kresling_membrane.py [-o DIR] [--heights N]`` writes
 ``kresling_membrane.json``: energies and forces along the path, the barrier and peak-force
-ratios, and the truss/plate eigenvalue range of the cell's triangles.
+ratios, the truss/plate eigenvalue range of the cell's triangles, and the bar-and-hinge model
+with the exact plane-stress triangles (``in_plane="cst"``) along the same heights: it
+reproduces the BFGS membrane (``cst_vs_membrane_max_rel``).
 """
 
 from __future__ import annotations
@@ -88,11 +90,18 @@ def compute(heights: int = 31) -> dict:
     m = barhinge_model(x0, faces, young=E, thickness=T, poisson=NU)
     e_b = np.asarray(solve_displacement(m, np.arange(3 * N), 3 * np.arange(N, 2 * N) + 2,
                                         1.0, hs - H).energy)
+    # the bar-and-hinge model with the exact plane-stress triangles (in_plane="cst"): the
+    # same energy as the BFGS membrane above, minimised by Newton instead
+    mc = barhinge_model(x0, faces, young=E, thickness=T, poisson=NU, in_plane="cst")
+    e_c = np.asarray(solve_displacement(mc, np.arange(3 * N), 3 * np.arange(N, 2 * N) + 2,
+                                        1.0, hs - H).energy)
     e_m = np.array(e_m)
     f_m, f_b = np.gradient(e_m, hs), np.gradient(e_b, hs)
     lam = np.array([truss_plate_ratio(x0[f], E, T, NU) for f in faces])
     return {"height_m": hs.tolist(), "energy_membrane_J": e_m.tolist(),
-            "energy_barhinge_J": e_b.tolist(), "force_membrane_N": (-f_m).tolist(),
+            "energy_barhinge_J": e_b.tolist(), "energy_barhinge_cst_J": e_c.tolist(),
+            "cst_vs_membrane_max_rel": float(np.abs(e_c - e_m).max() / e_m.max()),
+            "force_membrane_N": (-f_m).tolist(),
             "force_barhinge_N": (-f_b).tolist(),
             "barrier_ratio": float(e_m.max() / e_b.max()),
             "peak_force_ratio": float(np.abs(f_m).max() / np.abs(f_b).max()),
@@ -112,7 +121,8 @@ def main(argv=None) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     path = atomic_write_text(out / "kresling_membrane.json", json.dumps(d, indent=1) + "\n")
-    print(f"barrier energy ratio membrane / bar-and-hinge {d['barrier_ratio']:.3g}, peak "
+    print(f"bar-and-hinge cst vs membrane {d['cst_vs_membrane_max_rel']:.2g} (max rel); "
+          f"barrier energy ratio membrane / bar-and-hinge {d['barrier_ratio']:.3g}, peak "
           f"force ratio {d['peak_force_ratio']:.3g}; truss/plate energy eigenvalues "
           f"{d['truss_plate_eigenvalues'][0]:.3g}-{d['truss_plate_eigenvalues'][1]:.3g}: "
           f"{path}")

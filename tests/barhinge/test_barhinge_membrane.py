@@ -63,5 +63,7 @@ def test_analysis_script_membrane_snap_needs_many_times_the_bar_and_hinge_energy
     d = json.loads((tmp_path / "kresling_membrane.json").read_text())
     assert 8 < d["barrier_ratio"] < 18 and d["peak_force_ratio"] > 6
     assert d["truss_plate_eigenvalues"][0] < 0.05
+    # the exact plane-stress triangles of the bar-and-hinge model are the same membrane
+    assert d["cst_vs_membrane_max_rel"] < 1e-6
     # both start stress-free at the design height
     assert d["energy_membrane_J"][0] < 1e-12 and abs(d["energy_barhinge_J"][0]) < 1e-12
