@@ -87,7 +87,7 @@ def plot(data: dict):
         cx.axvline(s, color="#bbbbbb", lw=0.6, ls=":")
     cx.set_xlabel("cell height $h$ (m)")
     cx.set_ylabel("elastic energy (mJ)")
-    cx.set_title("Kresling n = 6, R = 1 m")
+    cx.set_title("Kresling n = 6, R = 1 m, rigid polygons")
     cx.legend(fontsize=6.5, frameon=False, loc="lower center")
     ke = data["kresling_elastic"]
     h0 = ke["case"]["height"]
@@ -105,8 +105,8 @@ def plot(data: dict):
         dx.axvline(s, color="#bbbbbb", lw=0.6, ls=":")
     dx.set_xlabel("top ring height $h$ (m)")
     dx.set_ylabel("force on the top ring (mN)")
-    dx.set_title(f"Kresling, elastic panels (E = {ke['case']['young']:g} Pa, "
-                 f"t = {ke['case']['thickness'] * 1e3:g} mm)")
+    dx.set_title(f"Kresling, elastic panels: E = {ke['case']['young']:g} Pa, "
+                 f"t = {ke['case']['thickness'] * 1e3:g} mm", fontsize=8.5, loc="right")
     dx.invert_xaxis()
     dx.legend(fontsize=6.5, frameon=False, loc="lower right")
     for k, a in zip("abcd", (ax, bx, cx, dx), strict=True):
