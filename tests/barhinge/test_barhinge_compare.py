@@ -62,7 +62,7 @@ def test_kresling_rows_match_the_truss_model_and_point_to_the_elastic_case():
         assert abs(r["err_barhinge"]) < 1e-4, r
 
 
-@pytest.mark.slow  # four Miura MuJoCo runs, the Kresling paths and one 300 s elastic ramp (~50 s CPU)
+@pytest.mark.slow  # four Miura MuJoCo runs, the Kresling paths, one 300 s ramp (~50 s CPU)
 def test_figure_j_is_written(tmp_path):
     sys.path.insert(0, str(ROOT))
     from paper_figs import fig_barhinge
