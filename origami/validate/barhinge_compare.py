@@ -173,7 +173,8 @@ def run_miura(case: MiuraCase = MiuraCase()) -> dict:
                              hold_time=0.5)
     mj["force_unloaded"] = float(rest.total_force[-1])
     mj["curve"] = {"displacement_m": rec.mean_displacement.tolist(),
-                   "force_N": rec.total_force.tolist(), "time_s": rec.time.tolist()}
+                   "force_N": rec.total_reaction.tolist(),  # the sheet's (origami.sim.loading)
+                   "actuator_force_N": rec.total_force.tolist(), "time_s": rec.time.tolist()}
     model, fixed, driven = case.barhinge()
     u = np.linspace(0.0, mj["displacement"], 5)  # the displacement MuJoCo reached
     p = solve_displacement(model, fixed, driven, 1.0, u)
