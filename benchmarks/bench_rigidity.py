@@ -30,6 +30,19 @@ Growth exponents are log-log slopes between consecutive sizes.  Run::
     python benchmarks/bench_rigidity.py --quick      # up to 10^4 vertices, ~1 minute
     python benchmarks/bench_rigidity.py              # up to 10^5 vertices
     python benchmarks/bench_rigidity.py --json out.json
+
+Named rows (the issue-12 targets, a few minutes), each in its own process, CPU seconds after
+a warm-up call (imports excluded), optionally interleaved with a frozen earlier tree::
+
+    python benchmarks/bench_rigidity.py --rows all --repeats 2 --before /work/wt/before
+    python benchmarks/bench_rigidity.py --rows grid-1e4,miura-1e5-folded
+
+writes ``benchmarks/out/bench_rigidity_rows.json`` (``--json`` to change).  Rows:
+``grid-1e4`` / ``grid-1e5`` (the perturbed triangulated grid, heights 0.05 x spacing, seed
+7, 10,201 / 100,489 vertices: :func:`~origami.kinematics.counting.pattern_isometry_count`
+from the pattern), ``miura-1e4-folded`` / ``miura-1e4-flat`` / ``miura-1e5-folded`` (whole
+:func:`~origami.kinematics.counting.dof_report` of ``miura_ori`` with 99 / 315 cells, fold
+angle 40 deg or flat).
 """
 
 from __future__ import annotations
@@ -166,6 +179,106 @@ def worker(method: str, cells: int, kind: str) -> dict:
     }
 
 
+#: Named target rows: (cells, kind, what is timed, targets in CPU seconds on a quiet machine).
+ROWS = {
+    "grid-1e4": (100, "grid", "count", 0.5),
+    "grid-1e5": (316, "grid", "count", 5.0),
+    "miura-1e4-folded": (99, "miura-folded", "dof", 2.0),
+    "miura-1e4-flat": (99, "miura-flat", "dof", 2.0),
+    "miura-1e5-folded": (315, "miura-folded", "dof", 20.0),
+}
+
+
+def row_worker(name: str) -> dict:
+    """One named row in this process (works on older trees too: public API only)."""
+    import resource
+
+    from origami.kinematics.counting import dof_report, pattern_isometry_count
+    from origami.pattern import library
+
+    cells, kind, what, _target = ROWS[name]
+    if kind == "grid":
+        make = lambda c: library.triangulated_grid(c, noise=0.05, seed=7)  # noqa: E731
+    else:
+        fold = 40.0 if kind == "miura-folded" else 0.0
+        make = lambda c: (library.miura_ori(m=c, n=c, fold_angle=fold) if fold  # noqa: E731
+                          else library.miura_ori(m=c, n=c))
+    warm = make(4)  # imports and first-call costs out of the timing
+    (pattern_isometry_count if what == "count" else dof_report)(warm)
+    cp = make(cells)
+    c0, t0 = time.process_time(), time.perf_counter()
+    if what == "count":
+        r = pattern_isometry_count(cp)
+        out = {"count": int(r.count), "method": r.method, "margin": float(r.margin),
+               "ambiguous": bool(r.ambiguous), "expected": 4 * cells + 3}
+    else:
+        r = dof_report(cp)
+        out = {"count": int(r["isometries"]), "planar": int(r["planar_faces_isometries"]),
+               "method": r["method"], "planar_method": r["planar_faces_method"],
+               "margin": float(r["margin"]), "ambiguous": bool(r["ambiguous"]),
+               "expected": ((cells + 1) ** 2 + 3 if kind == "miura-flat" else 4 * cells + 3),
+               "expected_planar": 2 * cells + 4 if kind == "miura-flat" else 7}
+    cpu, wall = time.process_time() - c0, time.perf_counter() - t0
+    out.update({"row": name, "V": (cells + 1) ** 2, "cpu": cpu, "wall": wall,
+                "rss_peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024})
+    out["correct"] = bool(out["count"] == out["expected"]
+                          and out.get("planar", 7) == out.get("expected_planar", 7))
+    return out
+
+
+def run_rows(names, repeats: int, before: str | None, timeout: float) -> list[dict]:
+    """The named rows, each in its own process; with ``before`` interleaved run by run."""
+    trees = [("after", ROOT, sys.executable)]
+    if before:
+        py = os.path.join(before, ".venv", "bin", "python")
+        trees.insert(0, ("before", os.path.abspath(before), py if os.path.exists(py)
+                         else sys.executable))
+    out = []
+    for name in names:
+        for rep in range(repeats):
+            for label, root, py in trees:
+                env = dict(os.environ, PYTHONPATH=root)
+                cmd = [py, os.path.abspath(__file__), "--row-worker", name]
+                load = os.getloadavg()[0]
+                try:
+                    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout,
+                                          env=env, cwd=root)
+                    if proc.returncode:
+                        raise RuntimeError((proc.stderr.strip().splitlines() or ["failed"])[-1])
+                    r = json.loads(proc.stdout.strip().splitlines()[-1])
+                except (subprocess.TimeoutExpired, RuntimeError) as exc:
+                    r = {"row": name, "error": str(exc)[:200]}
+                r.update({"tree": label, "repeat": rep, "load_before": load})
+                out.append(r)
+                if "error" in r:
+                    print(f"{name:18} {label:6} error: {r['error']}", flush=True)
+                else:
+                    print(f"{name:18} {label:6} V={r['V']:6d} cpu {r['cpu']:7.3f} s wall "
+                          f"{r['wall']:7.3f} s count {r['count']} "
+                          f"{'ok' if r['correct'] else 'WRONG'} (load {load:.1f})", flush=True)
+    return out
+
+
+def summarize_rows(rows: list[dict]) -> dict:
+    """Per row and tree: min and median CPU seconds, the target, and after/before ratio."""
+    import statistics
+
+    summary: dict[str, dict] = {}
+    for name in dict.fromkeys(r["row"] for r in rows):
+        entry: dict = {"target_cpu_s": ROWS[name][3]}
+        for tree in ("before", "after"):
+            cpus = [r["cpu"] for r in rows if r["row"] == name and r.get("tree") == tree
+                    and "cpu" in r]
+            if cpus:
+                entry[tree] = {"min_cpu_s": min(cpus), "median_cpu_s": statistics.median(cpus),
+                               "runs": len(cpus)}
+        if "before" in entry and "after" in entry:
+            entry["after_over_before"] = (entry["after"]["median_cpu_s"]
+                                          / entry["before"]["median_cpu_s"])
+        summary[name] = entry
+    return summary
+
+
 def run_case(method: str, cells: int, kind: str, timeout: float) -> dict:
     cmd = [sys.executable, os.path.abspath(__file__), "--worker", method, str(cells), kind]
     env = dict(os.environ, PYTHONPATH=ROOT + os.pathsep + os.environ.get("PYTHONPATH", ""))
@@ -264,7 +377,42 @@ def main(argv=None) -> int:
                    help="skip the whole-CLI dof/info CPU ratio")
     p.add_argument("--worker", nargs=3, metavar=("METHOD", "CELLS", "KIND"),
                    help=argparse.SUPPRESS)
+    p.add_argument("--rows", help="named rows only (comma separated, or 'all'): "
+                   + ", ".join(ROWS))
+    p.add_argument("--repeats", type=int, default=1, help="runs per named row and tree")
+    p.add_argument("--before", metavar="TREE",
+                   help="also run the named rows on this tree (its .venv), interleaved")
+    p.add_argument("--row-worker", help=argparse.SUPPRESS)
     args = p.parse_args(argv)
+    if args.row_worker:
+        print(json.dumps(row_worker(args.row_worker)))
+        return 0
+    if args.rows:
+        names = list(ROWS) if args.rows == "all" else [n.strip() for n in args.rows.split(",")]
+        unknown = [n for n in names if n not in ROWS]
+        if unknown:
+            p.error(f"unknown rows {unknown}; known: {', '.join(ROWS)}")
+        load0 = os.getloadavg()
+        rows = run_rows(names, args.repeats, args.before, args.timeout)
+        summary = summarize_rows(rows)
+        for name, entry in summary.items():
+            parts = [f"{t} median {entry[t]['median_cpu_s']:.3f} s" for t in ("before", "after")
+                     if t in entry]
+            ratio = (f", after/before {entry['after_over_before']:.2f}"
+                     if "after_over_before" in entry else "")
+            print(f"{name:18} " + ", ".join(parts) + ratio
+                  + f" (target < {entry['target_cpu_s']} s)")
+        out = args.json or os.path.join(ROOT, "benchmarks", "out", "bench_rigidity_rows.json")
+        doc = {"rows": rows, "summary": summary, "blas": _blas(), "load_start": list(load0),
+               "load_end": list(os.getloadavg()), "before_tree": args.before,
+               "cpu_count": os.cpu_count()}
+        os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
+        tmp = out + ".tmp"
+        with open(tmp, "w") as fh:
+            json.dump(doc, fh, indent=1)
+        os.replace(tmp, out)
+        print(f"wrote {out}")
+        return 1 if any(r.get("correct") is False for r in rows) else 0
     if args.worker:
         m, c, k = args.worker
         print(json.dumps(worker(m, int(c), k)))

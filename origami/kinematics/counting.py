@@ -343,8 +343,11 @@ def sheet_bars(cp) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[list[int]]]
         raise KinematicsError(f"cannot find the faces of the pattern: {exc}") from None
     x = np.array(cp.vertices_coords, dtype=float)
     faces = cp.faces_vertices
-    if all(len(f) == 3 for f in faces):  # already triangulated: nothing to clip
-        tris = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+    # one C-level pass over the face lengths (a generator over 2 x 10^4 tuples cost 0.2 s)
+    lengths = np.fromiter(map(len, faces), dtype=np.int64, count=len(faces))
+    if np.all(lengths == 3):  # already triangulated: nothing to clip
+        tris = np.fromiter(itertools.chain.from_iterable(faces), dtype=np.int64,
+                           count=3 * len(faces)).reshape(-1, 3)
         polygons: list[list[int]] = []
     else:
         tris, _parent, polygons = triangulate_faces(x, faces)

@@ -6,7 +6,7 @@
 * :func:`gram_factor` -- one symbolic analysis of ``A^T A`` shared by the shifted solve of
   the kernel search and the pinned-column certificate.
 * :func:`single_blas_thread` -- the dense parts here are small or tall-and-skinny; one BLAS
-  thread is faster on a loaded machine.
+  thread (and one OpenMP thread, CHOLMOD's pool) is faster on a loaded machine.
 
 The reasoning that turns a successful factorisation into a certificate is in
 :mod:`origami.kinematics.rank`.
@@ -23,6 +23,7 @@ import numpy as np
 import scipy.sparse as sp
 
 __all__ = [
+    "GramFactor",
     "cholesky_backend",
     "gram_factor",
     "lower_gram",
@@ -53,7 +54,7 @@ def _blas_controller():
 
 
 def single_blas_thread(func):
-    """Run ``func`` with one BLAS thread when threadpoolctl is available.
+    """Run ``func`` with one BLAS and one OpenMP thread when threadpoolctl is available.
 
     The dense parts here are small or tall-and-skinny (a few hundred columns at most); on
     a loaded 2-core machine a multithreaded SVD of a 147 x 112 matrix took 60 times longer
@@ -68,7 +69,9 @@ def single_blas_thread(func):
     @functools.wraps(func)
     def wrapper(*args, **kwargs):
         controller = _blas_controller()
-        ctx = (controller.limit(limits=1, user_api="blas") if controller is not None
+        # every pool: BLAS and OpenMP (CHOLMOD links libgomp; a limit on BLAS alone left
+        # its OpenMP pool at the core count)
+        ctx = (controller.limit(limits=1) if controller is not None
                else contextlib.nullcontext())
         with ctx:
             return func(*args, **kwargs)
@@ -152,8 +155,20 @@ def lower_gram(a: sp.spmatrix) -> sp.csc_matrix:
            [2., 4., 0.],
            [0., 0., 0.]])
     """
+    a = sp.csr_matrix(a)
     n = a.shape[1]
-    g = sp.tril(sp.csc_matrix(a.T @ a), format="coo")
+    # A^T A is symmetric: its CSR arrays are those of its CSC, and the upper triangle of
+    # the CSR is the lower triangle of the CSC (one masked copy instead of COO round trips)
+    g = sp.csr_matrix(a.T.tocsr() @ a)
+    g.sum_duplicates()
+    g.sort_indices()
+    row = np.repeat(np.arange(n), np.diff(g.indptr))
+    if np.count_nonzero(g.indices == row) == n:
+        keep = g.indices >= row
+        counts = np.bincount(row[keep], minlength=n)
+        indptr = np.concatenate([[0], np.cumsum(counts)])
+        return sp.csc_matrix((g.data[keep], g.indices[keep], indptr), shape=(n, n))
+    g = sp.tril(sp.csc_matrix(g), format="coo")  # some diagonal entry not stored
     idx = np.arange(n)
     g = sp.coo_matrix((np.concatenate([g.data, np.zeros(n)]),
                        (np.concatenate([g.row, idx]), np.concatenate([g.col, idx]))),
@@ -169,13 +184,7 @@ def gram_factor(a: sp.spmatrix, sigma: float, backend: str):
     ``solve(b)`` solves ``(A^T A + sigma I) x = b``; ``certify(pinned, tau)`` decides
     whether ``A_S^T A_S - tau I`` is positive definite, ``A_S`` being ``A`` without the
     ``pinned`` columns, returning ``(ok, info)`` like :func:`positive_definite_gram`.
-
-    With CHOLMOD both factorisations share one symbolic analysis (ordering and supernodal
-    structure of ``A^T A``): the certificate factors ``G' - tau I`` where ``G'`` is
-    ``A^T A`` with the pinned rows and columns replaced by those of ``(1 + tau) I``, stored
-    in the same pattern.  ``G' - tau I`` is block diagonal (``A_S^T A_S - tau I`` and
-    ``I``), so by Sylvester's law of inertia it is positive definite exactly when
-    ``A_S^T A_S - tau I`` is: the certificate is the one of the deleted-column matrix.
+    A thin wrapper of :class:`GramFactor` (which see).
 
     Examples
     --------
@@ -185,42 +194,103 @@ def gram_factor(a: sp.spmatrix, sigma: float, backend: str):
     >>> certify([1], 1e-6)[0], certify([], 1e-6)[0]
     (True, False)
     """
-    a = sp.csr_matrix(a)
-    n = a.shape[1]
-    if backend == "cholmod":
-        from sksparse.cholmod import CholmodNotPositiveDefiniteError, analyze
+    gf = GramFactor(a, backend)
+    return gf.shifted_solver(sigma), gf.certify
 
-        g = lower_gram(a)
-        # AMD: CHOLMOD's default also tries METIS on large meshes, whose analysis cost
-        # more than its smaller fill saves over the two factorisations (measured at
-        # 10^5 vertices: 6.1 s analysis + 2 x 5.2 s against 0.7 s + 2 x 7 s)
-        factor = analyze(g, ordering_method="amd")
-        factor.cholesky_inplace(g, beta=sigma)
 
-        def certify(pinned, tau):
-            info: dict[str, Any] = {"backend": backend, "symbolic_analysis": "shared"}
-            pin = np.zeros(n, dtype=bool)
-            pin[np.asarray(pinned, dtype=np.int64)] = True
-            cols = np.repeat(np.arange(n), np.diff(g.indptr))
-            rows = g.indices
-            data = g.data.copy()
-            data[pin[rows] | pin[cols]] = 0.0
-            data[pin[rows] & (rows == cols)] = 1.0 + tau
-            g2 = sp.csc_matrix((data, g.indices, g.indptr), shape=g.shape)
-            try:
-                factor.cholesky_inplace(g2, beta=-tau)
-                d = factor.D()
-            except CholmodNotPositiveDefiniteError:
-                return False, info
-            return bool(np.all(np.isfinite(d)) and np.all(d > 0)), info
+class GramFactor:
+    """Factorisations of ``A^T A`` sharing one symbolic analysis (CHOLMOD).
 
-        return factor, certify
-    gram = sp.csc_matrix(a.T @ a) + sigma * sp.identity(n, format="csc")
-    lu = _symmetric_splu(gram)
+    * :meth:`shifted_solver` ``(sigma)``: solves with ``A^T A + sigma I``;
+    * :meth:`certify` ``(pinned, tau)``: is ``A_S^T A_S - tau I`` positive definite
+      (``A_S`` = ``A`` without the ``pinned`` columns)?  After a success,
+      :meth:`pinned_solve` solves with that matrix on the kept columns (pinned entries
+      of the right-hand side must be zero; they stay zero).
 
-    def certify_superlu(pinned, tau):
-        keep = np.setdiff1d(np.arange(n), pinned)
-        return positive_definite_gram(sp.csr_matrix(sp.csc_matrix(a)[:, keep].T), tau,
-                                       backend)
+    With CHOLMOD the certificate factors ``G' - tau I`` where ``G'`` is ``A^T A`` with the
+    pinned rows and columns replaced by those of ``(1 + tau) I``, stored in the same
+    pattern.  ``G' - tau I`` is block diagonal (``A_S^T A_S - tau I`` and ``I``), so by
+    Sylvester's law of inertia it is positive definite exactly when ``A_S^T A_S - tau I``
+    is: the certificate is the one of the deleted-column matrix.  Each numeric
+    factorisation overwrites the previous one (one factor in memory).
 
-    return lu.solve, certify_superlu
+    Examples
+    --------
+    >>> gf = GramFactor(sp.csr_matrix([[1.0, 0.0], [0.0, 0.0]]), "superlu")
+    >>> gf.certify([1], 1e-6)[0]
+    True
+    """
+
+    def __init__(self, a: sp.spmatrix, backend: str):
+        self.a = sp.csr_matrix(a)
+        self.n = self.a.shape[1]
+        self.backend = backend
+        self._factor = None
+        self._state = None
+        if backend == "cholmod":
+            from sksparse.cholmod import analyze
+
+            self._g = lower_gram(self.a)
+            # AMD: CHOLMOD's default also tries METIS on large meshes, whose analysis cost
+            # more than its smaller fill saves over the factorisations (measured at
+            # 10^5 vertices: 6.1 s analysis + 2 x 5.2 s against 0.7 s + 2 x 7 s)
+            self._factor = analyze(self._g, ordering_method="amd")
+
+    def shifted_solver(self, sigma: float):
+        """A solver of ``(A^T A + sigma I) x = b`` (factorises now)."""
+        if self.backend == "cholmod":
+            self._factor.cholesky_inplace(self._g, beta=sigma)
+            self._state = ("shifted", sigma)
+            factor = self._factor
+            state = self._state
+
+            def solve(b):
+                if self._state is not state:
+                    raise RuntimeError("the shifted factor was overwritten")
+                return factor(b)
+
+            return solve
+        gram = sp.csc_matrix(self.a.T @ self.a) + sigma * sp.identity(self.n, format="csc")
+        return _symmetric_splu(gram).solve
+
+    def certify(self, pinned, tau: float) -> tuple[bool, dict]:
+        """Is ``A_S^T A_S - tau I`` positive definite?  ``(ok, info)``."""
+        pinned = np.asarray(pinned, dtype=np.int64)
+        if self.backend != "cholmod":
+            keep = np.setdiff1d(np.arange(self.n), pinned)
+            return positive_definite_gram(sp.csr_matrix(sp.csc_matrix(self.a)[:, keep].T), tau,
+                                          self.backend)
+        from sksparse.cholmod import CholmodNotPositiveDefiniteError
+
+        g, n = self._g, self.n
+        info: dict[str, Any] = {"backend": self.backend, "symbolic_analysis": "shared"}
+        pin = np.zeros(n, dtype=bool)
+        pin[pinned] = True
+        cols = np.repeat(np.arange(n), np.diff(g.indptr))
+        rows = g.indices
+        data = g.data.copy()
+        data[pin[rows] | pin[cols]] = 0.0
+        data[pin[rows] & (rows == cols)] = 1.0 + tau
+        g2 = sp.csc_matrix((data, g.indices, g.indptr), shape=g.shape)
+        self._state = ("pinned", tau)
+        try:
+            self._factor.cholesky_inplace(g2, beta=-tau)
+            d = self._factor.D()
+        except CholmodNotPositiveDefiniteError:
+            self._state = None
+            return False, info
+        ok = bool(np.all(np.isfinite(d)) and np.all(d > 0))
+        if not ok:
+            self._state = None
+        self._pin = pin
+        return ok, info
+
+    def pinned_solve(self, b: np.ndarray) -> np.ndarray:
+        """Solve with ``A_S^T A_S - tau I`` after a successful :meth:`certify` (CHOLMOD)."""
+        if self.backend != "cholmod" or self._state is None or self._state[0] != "pinned":
+            raise RuntimeError("pinned_solve needs a successful CHOLMOD certify first")
+        b = np.array(b, dtype=float, copy=True)
+        b[self._pin] = 0.0
+        out = np.asarray(self._factor(b))
+        out[self._pin] = 0.0
+        return out

@@ -66,8 +66,8 @@ import scipy.sparse as sp
 
 from origami.errors import KinematicsError
 from origami.kinematics.factorize import (
+    GramFactor,
     cholesky_backend,
-    gram_factor,
     positive_definite_gram,
     single_blas_thread,
 )
@@ -352,6 +352,7 @@ def certified_nullity(
     max_block_entries: float = 6e7,
     iterations: int = 6,
     seed: int = 0,
+    extra_pins: int = 8,
 ) -> RankResult | None:
     """Certified nullity of a row-normalised sparse matrix of any rank (kernel search).
 
@@ -371,6 +372,10 @@ def certified_nullity(
         Inverse-iteration sweeps per block size.
     seed : int
         Seed of the random start block.
+    extra_pins : int
+        With ``known`` and CHOLMOD, first try the one-factorisation certificate of
+        :func:`_overpinned_nullity` with this many columns pinned beyond those of the
+        known kernel (0: skip it).
 
     Returns
     -------
@@ -397,13 +402,23 @@ def certified_nullity(
     c = shift * smax
     tol = rank_tolerance((m, n), smax, rtol)
     try:
-        solve, certify = gram_factor(a, c * c, backend)
+        gf = GramFactor(a, backend)
+    except Exception:  # noqa: BLE001 - a failed analysis proves nothing
+        return None
+    at = a.T.tocsr()
+    k0 = 0 if known is None else int(np.atleast_2d(known).shape[0])
+    if k0 and backend == "cholmod" and extra_pins > 0:
+        res = _overpinned_nullity(a, at, np.atleast_2d(known), gf, smax, c, tol, shift,
+                                  ambiguous_margin, extra_pins)
+        if res is not None:
+            return res
+    try:
+        solve = gf.shifted_solver(c * c)
     except Exception:  # noqa: BLE001 - a failed factorisation proves nothing
         return None
+    certify = gf.certify
     rng = np.random.default_rng(seed)
-    k0 = 0 if known is None else int(np.atleast_2d(known).shape[0])
     block = min(max(2 * k0, k0 + 8, 8), n)
-    at = sp.csr_matrix(a)
     while True:
         if block * n > max_block_entries or block > max_kernel + 8:
             return None
@@ -416,7 +431,7 @@ def certified_nullity(
             y = solve(q)
             q, _ = np.linalg.qr(np.asarray(y))
             # Rayleigh-Ritz on A itself (not on the squared system)
-            w = np.asarray(at @ q)
+            w = np.asarray(a @ q)
             _, sv, vt = np.linalg.svd(w, full_matrices=False)
             q = q @ vt.T[:, ::-1]
             sv = sv[::-1]
@@ -434,7 +449,7 @@ def certified_nullity(
         block = min(2 * block, n)
     t = q[:, :k].T  # (k, n) orthonormal, ascending residuals
     # ||R T^T||_2 <= ||R T^T||_F: a rigorous upper bound on the k smallest singular values
-    delta = float(np.linalg.norm(np.asarray(at @ t.T))) if k else 0.0
+    delta = float(np.linalg.norm(np.asarray(a @ t.T))) if k else 0.0
     if delta > tol:
         # singular values between tol and c: the count at the rank threshold is not
         # decided by this certificate (near-flat states); the caller falls back or refuses
@@ -469,6 +484,132 @@ def certified_nullity(
         bool(margin < ambiguous_margin or noise > 10.0 / ambiguous_margin),
         "kernel-search", info,
     )
+
+
+def _overpinned_nullity(a, at, known, gf, smax, c, tol, shift, ambiguous_margin, extra):
+    """Certified nullity from ONE factorisation: more columns pinned than the kernel needs.
+
+    Pin ``P``: the ``k0`` columns where the known kernel is best conditioned plus ``extra``
+    spread columns (``k = |P|``).  Factor ``A_S^T A_S - c^2 I`` (``S`` the other columns);
+    success gives ``sigma_min(A_S) > c``.  The vectors ``v_p = e_p - A_S^+ a_p``
+    (``p`` in ``P``; least squares refined against ``A`` with that factor) span a space
+    ``span V`` that meets the ``S``-supported vectors ``U`` only in 0 and holds every
+    kernel vector of ``A``.  With ``Q`` an orthonormal basis of ``span V`` and the SVD of
+    ``A Q``: its ``k'`` singular values ``<= tol`` give ``k'`` orthonormal vectors ``T``
+    with ``sigma_{n-k'+1}(A) <= delta = ||A T^T||_F <= tol`` (min-max).  Lower side: if
+    ``k' = k`` interlacing gives ``sigma_{n-k}(A) >= sigma_min(A_S) > c``.  Otherwise let
+    ``rho`` be the next singular value of ``A Q`` and ``eps = ||A_S^T A Q||`` (small: the
+    least-squares residual); on the ``(n - k')``-dimensional space ``X = U + Q Y`` (``Y``
+    the right singular vectors of ``A Q`` beyond the first ``k'``), for ``x = u + Q y``:
+    ``|A x|^2 >= c^2 |u|^2 + rho^2 |y|^2 - 2 eps |u| |y| >= (min(c, rho)^2 - eps)
+    (|u|^2 + |y|^2)`` and ``|x|^2 <= 2 (|u|^2 + |y|^2)``, so
+    ``sigma_{n-k'}(A) >= sqrt((min(c, rho)^2 - eps) / 2)`` (max-min).  The count ``k'``
+    is returned when that lower bound exceeds ``tol``; None (no conclusion) otherwise,
+    or when the pinned factorisation fails (more kernel than pins, or badly placed pins).
+    """
+    m, n = a.shape
+    k0 = known.shape[0]
+    stride = max(1, n // 4096)  # a spread subset keeps the pivoted QR small
+    p0 = _pinned_columns(known, np.arange(0, n, stride)) if k0 <= n // stride else None
+    if p0 is None:
+        return None
+    spread = np.round(np.linspace(0, n - 1, extra + 2)[1:-1]).astype(np.int64)
+    spread = (spread + np.arange(len(spread)) % 3) % n  # vary the coordinate
+    pins = np.union1d(p0, spread)
+    k = len(pins)
+    if k >= n or n - k > m:
+        return None
+    try:
+        ok, info = gf.certify(pins, c * c)
+    except Exception:  # noqa: BLE001 - a failed factorisation proves nothing
+        return None
+    if not ok:
+        return None
+    v = np.zeros((n, k))
+    v[pins, np.arange(k)] = 1.0
+    # least squares A_S x_S = -a_p, refined against A itself; the certificate below holds
+    # for any V with V_P = I (inexact least squares only enlarge ``delta`` and ``eps``),
+    # so it is tried after every step and the first success is returned
+    found = None
+    for _ in range(3):
+        r = -np.asarray(at @ np.asarray(a @ v))
+        r[pins] = 0.0
+        v += gf.pinned_solve(r)
+        found = _overpinned_bounds(a, at, v, pins, c, tol)
+        if found is not None:
+            break
+    if found is None:
+        return None
+    kk, lower, delta, cross = found
+    margin, noise = lower / tol, delta / tol
+    info.update({
+        "kind": "over-pinned: shifted Cholesky of R_S^T R_S (k columns pinned), kernel in "
+                "the span of e_p - R_S^+ r_p",
+        "factorizations": 1,
+        "shift": shift,
+        "sigma_min_lower": lower,
+        "kernel_residual": delta,
+        "pinned": int(k),
+        "least_squares_cross_term": cross,
+        "pinned_columns": pins.tolist() if k <= 64 else k,
+    })
+    return RankResult(n - kk, kk, tol, smax, lower, delta, margin, noise,
+                      bool(margin < ambiguous_margin or noise > 10.0 / ambiguous_margin),
+                      "kernel-search", info)
+
+
+def _tall_r(w: np.ndarray, rows: int = 16384) -> np.ndarray:
+    """The R factor of a tall (m, k) matrix by Householder QR of row blocks (TSQR).
+
+    Stacking the blocks' R factors and factoring again is backward stable like one QR, and
+    much faster for ``m >> k`` (each block stays in cache): the singular values and right
+    singular vectors of ``R`` are those of ``w``.
+    """
+    m, k = w.shape
+    if m <= 2 * rows or k == 0:
+        return np.linalg.qr(w, mode="r")
+    rs = [np.linalg.qr(w[i:i + rows], mode="r") for i in range(0, m, rows)]
+    return np.linalg.qr(np.vstack(rs), mode="r")
+
+
+def _orthonormal_columns(v: np.ndarray) -> np.ndarray:
+    """An orthonormal basis (n, k) of the columns of a full-rank tall ``v``: ``v R^{-1}``
+    with the TSQR factor ``R``, then once more (orthogonal to rounding)."""
+    import scipy.linalg as sla
+
+    q = v
+    for _ in range(2):
+        r = _tall_r(q)
+        if not np.all(np.isfinite(r)) or np.any(np.abs(np.diag(r)) == 0):
+            return np.linalg.qr(v)[0]
+        q = q @ sla.solve_triangular(r, np.eye(len(r)), lower=False)  # BLAS-3, k x k
+    return q
+
+
+def _overpinned_bounds(a, at, v, pins, c, tol):
+    """``(k', lower, delta, eps)`` of :func:`_overpinned_nullity` for one ``V``, or None."""
+    k = v.shape[1]
+    q = _orthonormal_columns(v)
+    w = np.asarray(a @ q)
+    _, sv, yt = np.linalg.svd(_tall_r(w), full_matrices=False)  # those of w itself
+    sv, y = sv[::-1], yt[::-1].T
+    kk = int(np.count_nonzero(sv <= tol))
+    t = (q @ y[:, :kk]).T
+    delta = float(np.linalg.norm(np.asarray(a @ t.T))) if kk else 0.0
+    if delta > tol:
+        return None
+    if kk == k:
+        return kk, c, delta, 0.0
+    z = np.asarray(at @ (w @ y[:, kk:]))  # A^T A Q Y on the kept columns
+    z[pins] = 0.0
+    cross = float(np.linalg.norm(z))
+    val = min(c, float(sv[kk])) ** 2 - cross
+    if not val > 0:
+        return None
+    lower = float(np.sqrt(val / 2.0))
+    if not lower > tol:
+        return None
+    return kk, lower, delta, cross
 
 
 def _pinned_columns(kernel: np.ndarray, candidates: np.ndarray | None = None) -> np.ndarray:

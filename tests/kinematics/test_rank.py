@@ -153,3 +153,57 @@ def test_kernel_search_refuses_gap_below_resolution():
     x, e, _ = grid_sheet(9, z=1e-9, seed=0)
     a = rigidity_matrix(x, e, normalize=True)
     assert rank.certified_nullity(a) is None
+
+
+def _miura_planar(cells, fold=40.0):
+    """Rows of a folded Miura sheet with its quads kept planar (7 isometries), normalised."""
+    from origami.kinematics.counting import sheet_bars
+    from origami.kinematics.rigidity import planarity_matrix
+    from origami.pattern import library
+
+    x, _t, bars, polys = sheet_bars(library.miura_ori(m=cells, n=cells, fold_angle=fold))
+    a = sp.vstack([rigidity_matrix(x, bars, normalize=True), planarity_matrix(x, polys)],
+                  format="csr")
+    return x, rank.normalize_rows(a)
+
+
+@pytest.mark.skipif(rank.cholesky_backend() != "cholmod", reason="needs CHOLMOD")
+@pytest.mark.parametrize("cells", [4, 8])
+def test_overpinned_certificate_uses_one_factorisation_and_matches_dense(cells):
+    """More pins than kernel (k' < k): the one-factorisation bound, against dense SVD."""
+    x, a = _miura_planar(cells)
+    ref, lo, hi = _svd_nullity(a)
+    assert ref == 7 and lo > 1e6 * hi
+    res = rank.certified_nullity(a, known=rigid_motions(x), backend="cholmod")
+    assert res is not None and res.certificate["factorizations"] == 1
+    assert res.certificate["pinned"] > res.nullity  # the k' < k branch of the bound
+    assert res.nullity == ref
+    # both sides of the gap, and the lower bound below the true smallest nonzero value
+    assert res.sigma_below <= res.tolerance < res.sigma_above <= lo
+    assert not res.ambiguous
+    # the two-factorisation search (no extra pins) decides the same count
+    old = rank.certified_nullity(a, known=rigid_motions(x), backend="cholmod", extra_pins=0)
+    assert old is not None and "factorizations" not in old.certificate
+    assert old.nullity == res.nullity
+
+
+@pytest.mark.skipif(rank.cholesky_backend() != "cholmod", reason="needs CHOLMOD")
+def test_overpinned_certificate_falls_back_when_kernel_exceeds_pins():
+    """A folded grid with flat halves has more flexes than pins: the search decides."""
+    from kin_fixtures import folded_grid
+
+    x, e, _ = folded_grid(9, 1.0, seed=2)
+    a = rigidity_matrix(x, e, normalize=True)
+    ref, _lo, _hi = _svd_nullity(a)
+    assert ref > 6 + 8  # more than the pins of the one-factorisation attempt
+    res = rank.certified_nullity(a, known=rigid_motions(x), backend="cholmod")
+    assert res is not None and "factorizations" not in res.certificate
+    assert res.nullity == ref
+
+
+@pytest.mark.skipif(rank.cholesky_backend() != "cholmod", reason="needs CHOLMOD")
+def test_overpinned_certificate_refuses_gap_below_resolution():
+    """Near-flat (singular values between tol and the shift): no count, pins or not."""
+    x, e, _ = grid_sheet(9, z=1e-9, seed=0)
+    a = rigidity_matrix(x, e, normalize=True)
+    assert rank.certified_nullity(a, known=rigid_motions(x), backend="cholmod") is None
