@@ -20,6 +20,9 @@ that is right.  This module decides ranks three ways:
     singular ``R R^T`` (the trap reported in the notes: an unshifted factorisation can
     succeed on a singular matrix).  A failed factorisation proves nothing and the caller
     falls back to another method.
+``over-pinned`` (one factorisation; tried first by :func:`certified_nullity`)
+    More columns pinned than the kernel needs; the kernel from the same factor, both
+    sides of the gap certified (:func:`_overpinned_nullity` derives the bound).
 ``kernel search`` (any state: self-stresses and flexes together)
     :func:`certified_nullity` finds an approximate kernel ``T`` (k orthonormal rows) by
     block inverse iteration with the Cholesky factor of ``R^T R + c^2 I``

@@ -128,7 +128,8 @@ def _count_with_kernel(m, smax, rtol, amb, backend, method, kernel=None, candida
 
     Order: full row rank (one factorisation); the known kernel pinned (one factorisation,
     when ``pin_known``); the kernel search of :func:`~origami.kinematics.rank.certified_nullity`
-    seeded with the known kernel (two factorisations, any state); the dense SVD only for
+    seeded with the known kernel (one factorisation when its extra pins cover the kernel,
+    else two; any state); the dense SVD only for
     small matrices whose gap is below the squared-system resolution.
     """
     shape = m.shape if shape is None else shape
