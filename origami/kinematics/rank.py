@@ -533,11 +533,15 @@ def _overpinned_nullity(a, at, known, gf, smax, c, tol, shift, ambiguous_margin,
     # least squares A_S x_S = -a_p, refined against A itself; the certificate below holds
     # for any V with V_P = I (inexact least squares only enlarge ``delta`` and ``eps``),
     # so it is tried after every step and the first success is returned
+    # (one step leaves the -c^2 shift's error, about tol on a 10^4 Miura; two steps left
+    # 1e-5 tol there, so the bounds are first tried after two)
     found = None
-    for _ in range(3):
+    for step in range(3):
         r = -np.asarray(at @ np.asarray(a @ v))
         r[pins] = 0.0
         v += gf.pinned_solve(r)
+        if step == 0:
+            continue
         found = _overpinned_bounds(a, at, v, pins, c, tol)
         if found is not None:
             break
