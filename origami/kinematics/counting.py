@@ -72,6 +72,21 @@ __all__ = [
 ]
 
 
+def _sorted_unique(keys, return_counts: bool = False):
+    """``np.unique`` of 1-D integer keys by one sort and a mask.
+
+    NumPy 2's hash-based ``unique`` took 0.6 s on the 9 x 10^5 edge keys of a 10^5-vertex
+    sheet, a sort 0.06 s.  Same values (sorted) and counts as ``np.unique``.
+    """
+    s = np.sort(np.asarray(keys).ravel())
+    first = np.ones(len(s), dtype=bool)
+    first[1:] = s[1:] != s[:-1]
+    u = s[first]
+    if not return_counts:
+        return u
+    return u, np.diff(np.append(np.flatnonzero(first), len(s)))
+
+
 def predicted_generic(boundary_edges: int, euler_characteristic: int) -> int:
     """``D_generic = E_b + 3 chi`` (``= V_b + 3c - 3h`` with polygonal boundaries).
 
@@ -184,7 +199,7 @@ def mesh_topology(num_vertices: int, triangles, bars=None) -> MeshTopology:
     t = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
     nv = int(num_vertices)
     te = np.sort(np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]), axis=1)
-    tkeys, tcount = np.unique(te[:, 0] * nv + te[:, 1], return_counts=True)
+    tkeys, tcount = _sorted_unique(te[:, 0] * nv + te[:, 1], return_counts=True)
     if bars is None:
         b = np.column_stack([tkeys // nv, tkeys % nv]) if len(tkeys) else np.zeros((0, 2), int)
     else:
@@ -271,7 +286,7 @@ def locally_flat_interior_vertices(vertices, triangles, *, atol: float = GEOMETR
     n = np.cross(x[t[:, 1]] - x[t[:, 0]], x[t[:, 2]] - x[t[:, 0]])
     n /= np.linalg.norm(n, axis=1, keepdims=True)
     te = np.sort(np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]), axis=1)
-    u, c = np.unique(te[:, 0] * nv + te[:, 1], return_counts=True)  # 1-D keys: fast
+    u, c = _sorted_unique(te[:, 0] * nv + te[:, 1], return_counts=True)
     boundary = np.zeros(nv, dtype=bool)
     ub = u[c == 1]
     boundary[ub // nv] = True
@@ -358,7 +373,7 @@ def sheet_bars(cp) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[list[int]]]
     keys_edges = ev[:, 0] * nv + ev[:, 1]
     keys_tri = te[:, 0] * nv + te[:, 1]
     # (edges - cuts) | triangle sides: a cut edge that is also a triangle side stays a bar
-    keep = np.union1d(keys_edges[~cut], keys_tri)
+    keep = _sorted_unique(np.concatenate([keys_edges[~cut], keys_tri]))
     bars = np.column_stack([keep // nv, keep % nv]).astype(np.int64).reshape(-1, 2)
     return x, tris, bars, polygons
 

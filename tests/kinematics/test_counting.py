@@ -349,3 +349,16 @@ def test_nearly_flat_grid_warns_and_is_flagged_ambiguous():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert not isometry_count(x0, e0).ambiguous
+
+
+def test_sorted_unique_matches_numpy_unique():
+    """The sort-and-mask unique of the edge keys against ``np.unique`` (values, counts)."""
+    from origami.kinematics.counting import _sorted_unique
+
+    rng = np.random.default_rng(3)
+    for n in (0, 1, 7, 2000):
+        keys = rng.integers(0, 60, n)
+        u, c = np.unique(keys, return_counts=True)
+        u2, c2 = _sorted_unique(keys, return_counts=True)
+        np.testing.assert_array_equal(u2, u)
+        np.testing.assert_array_equal(c2, c)
