@@ -458,8 +458,8 @@ def dof_report(cp, *, bars=None, rtol: float | None = None, method: str = "auto"
     nv = len(x)
     faces = cp.faces_vertices
     ev = np.sort(np.asarray(cp.edges_vertices, dtype=np.int64).reshape(-1, 2), axis=1)
-    added = np.setdiff1d(default_bars[:, 0] * max(nv, 1) + default_bars[:, 1],
-                         ev[:, 0] * max(nv, 1) + ev[:, 1])
+    dkeys = default_bars[:, 0] * max(nv, 1) + default_bars[:, 1]  # sorted, unique
+    added = dkeys[~np.isin(dkeys, ev[:, 0] * max(nv, 1) + ev[:, 1])]  # = np.setdiff1d
     bars_arr = default_bars if bars is None else np.asarray(bars, dtype=np.int64).reshape(-1, 2)
     topo = mesh_topology(nv, tris, bars_arr)
     notes: list[str] = []
