@@ -50,7 +50,7 @@ def resolve_scene(arg: str | None):
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    from origami.sim.run import Simulation, simulate
+    from origami.sim.run import simulate
 
     scene = resolve_scene(args.scene)
     changes = {}
@@ -76,14 +76,17 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     paths = res.save(out)
     image = None
     if not args.no_render:
-        from origami.sim.render import render_image, rendering_available, set_sample_state
+        from origami.errors import SimulationError
+        from origami.sim.render import render_image, set_sample_state
 
-        ok, why = rendering_available()
-        if ok:
-            sim = Simulation(scene)
-            d = res.data
-            set_sample_state(sim, d["positions"][-1], d["object_pos"][-1] if "object_pos" in d
-                             else None, d["object_quat"][-1] if "object_quat" in d else None)
+        # the run's own simulation, back at the start and then put into the last sample:
+        # the same state as a freshly built Simulation(scene), without building it again
+        sim = res.simulation
+        sim.reset()
+        d = res.data
+        set_sample_state(sim, d["positions"][-1], d["object_pos"][-1] if "object_pos" in d
+                         else None, d["object_quat"][-1] if "object_quat" in d else None)
+        try:
             image = str(out / "final.png")
             render_image(sim, image)
             paths["final.png"] = image
@@ -91,8 +94,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
                 from origami.sim.render import render_animation
 
                 paths["animation"] = render_animation(sim, res, out / "animation.gif")
-        else:
-            print(f"origami simulate: no image: {why}", file=sys.stderr)
+        except SimulationError as exc:  # no offscreen OpenGL here: say why, skip images
+            print(f"origami simulate: no image: {exc}", file=sys.stderr)
     if args.fields:
         paths.update(_write_fields(out, res["positions"], res["time"], scene))
     s = res.summary

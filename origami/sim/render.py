@@ -10,7 +10,14 @@ The variable must be set before :mod:`mujoco` is first imported; ``origami simul
 PNG files are written with :mod:`zlib` (no dependency); GIF animations need Pillow
 (``pip install pillow``), else :func:`render_animation` writes numbered PNG frames into a
 directory.  When no OpenGL context can be created, :func:`rendering_available` says why and
-the CLI skips images with that message.  A 640x480 frame takes ~0.2-0.3 s with llvmpipe.
+the CLI skips images with that message.
+
+Cost (Mesa llvmpipe, 2 cores): creating a :class:`mujoco.Renderer` allocates the model's
+shadow map (``visual.quality.shadowsize``, 4096^2 by default) even when no light casts a
+shadow; the package's models have only the headlight, which casts none, so the renderers here
+use a zero-size shadow map for them (the same pixels, a test compares them; about 0.25 s less
+per renderer).  One renderer is made per image or animation: the first one made also answers
+:func:`rendering_available`, so ``origami simulate`` never makes a probe context.
 """
 
 from __future__ import annotations
@@ -27,6 +34,7 @@ from origami.atomic import atomic_output, atomic_write_bytes
 from origami.errors import SimulationError
 
 __all__ = [
+    "open_renderer",
     "render_animation",
     "render_image",
     "rendering_available",
@@ -37,23 +45,64 @@ __all__ = [
 _STATUS: tuple[bool, str] | None = None
 
 
+def _unavailable(exc: Exception) -> tuple[bool, str]:
+    backend = os.environ.get("MUJOCO_GL", "")
+    return (False, f"offscreen rendering unavailable (MUJOCO_GL={backend or 'unset'}): {exc}. "
+            "Install libosmesa6 libegl1 libegl-mesa0 libgl1-mesa-dri and set MUJOCO_GL=egl "
+            "or osmesa before mujoco is first imported (importing origami.sim before mujoco "
+            "does that automatically)")
+
+
 def rendering_available() -> tuple[bool, str]:
-    """(True, backend) if an offscreen OpenGL context works, else (False, reason)."""
+    """(True, backend) if an offscreen OpenGL context works, else (False, reason).
+
+    Answered once per process: by a 16x16 probe context, or by the first renderer this
+    module made (:func:`open_renderer`).
+    """
     global _STATUS
     if _STATUS is None:
-        backend = os.environ.get("MUJOCO_GL", "")
         try:
             m = mujoco.MjModel.from_xml_string("<mujoco><worldbody><geom size='1'/>"
                                                "</worldbody></mujoco>")
-            r = mujoco.Renderer(m, 16, 16)
-            r.close()
-            _STATUS = (True, backend or "default")
-        except Exception as exc:  # any GL failure means: no rendering here
-            _STATUS = (False, f"offscreen rendering unavailable (MUJOCO_GL={backend or 'unset'}"
-                       f"): {exc}. Install libosmesa6 libegl1 libegl-mesa0 libgl1-mesa-dri and "
-                       "set MUJOCO_GL=egl or osmesa before mujoco is first imported (importing "
-                       "origami.sim before mujoco does that automatically)")
+            open_renderer(m, 16, 16).close()
+        except SimulationError:
+            pass  # open_renderer recorded why
     return _STATUS
+
+
+def _casts_shadows(m: mujoco.MjModel) -> bool:
+    """Whether any light of ``m`` casts a shadow (the headlight never does)."""
+    return bool(m.nlight and np.any(m.light_castshadow))
+
+
+def open_renderer(m: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer:
+    """A :class:`mujoco.Renderer` for ``m`` (close it, or use it in a ``with`` block).
+
+    Without shadow-casting lights the shadow map is not allocated (``shadowsize`` 0 while
+    the context is made; ``m`` is left as it was).  Records the answer of
+    :func:`rendering_available`.
+
+    Raises
+    ------
+    SimulationError
+        When no offscreen OpenGL context can be created (the message says what to install).
+    """
+    global _STATUS
+    if _STATUS is not None and not _STATUS[0]:
+        raise SimulationError(_STATUS[1])
+    q = m.vis.quality
+    shadow = int(q.shadowsize)
+    if not _casts_shadows(m):
+        q.shadowsize = 0
+    try:
+        r = mujoco.Renderer(m, height, width)
+    except Exception as exc:  # any GL failure means: no rendering here
+        _STATUS = _unavailable(exc)
+        raise SimulationError(_STATUS[1]) from None
+    finally:
+        q.shadowsize = shadow
+    _STATUS = (True, os.environ.get("MUJOCO_GL", "") or "default")
+    return r
 
 
 def write_png(path: str | os.PathLike, rgb: np.ndarray) -> None:
@@ -120,14 +169,11 @@ def render_image(sim, path: str | os.PathLike | None = None, *, width: int = 640
     SimulationError
         When offscreen rendering is unavailable (the message says what to install).
     """
-    ok, why = rendering_available()
-    if not ok:
-        raise SimulationError(why)
     m = sim.model
     w = min(width, int(m.vis.global_.offwidth))
     h = min(height, int(m.vis.global_.offheight))
     objs = np.array([p for p, _ in sim.object_poses().values()]) if sim.built.object_body else None
-    with mujoco.Renderer(m, h, w) as r:
+    with open_renderer(m, h, w) as r:
         r.update_scene(sim.data, camera=_camera(sim.vertex_positions(), objs))
         img = r.render().copy()
     if path is not None:
@@ -142,9 +188,6 @@ def render_animation(sim, result, path: str | os.PathLike, *, max_frames: int = 
     Returns the path written: ``path`` (a ``.gif``) or, without Pillow, a directory
     ``<path stem>_frames`` of numbered PNGs.
     """
-    ok, why = rendering_available()
-    if not ok:
-        raise SimulationError(why)
     data = result.data
     n = len(data["time"])
     idx = np.unique(np.linspace(0, n - 1, min(max_frames, n)).round().astype(int))
@@ -154,7 +197,7 @@ def render_animation(sim, result, path: str | os.PathLike, *, max_frames: int = 
     h = min(height, int(m.vis.global_.offheight))
     cam = _camera(data["positions"].reshape(-1, 3),
                   data["object_pos"].reshape(-1, 3) if "object_pos" in data else None)
-    with mujoco.Renderer(m, h, w) as r:
+    with open_renderer(m, h, w) as r:
         for i in idx:
             set_sample_state(sim, data["positions"][i],
                              data["object_pos"][i] if "object_pos" in data else None,

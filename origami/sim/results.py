@@ -37,10 +37,15 @@ class SimResult:
     ``kinetic``/``potential``/``fold_energy (S,)``, ``object_pos (S, n_obj, 3)``,
     ``object_quat (S, n_obj, 4)``, ``ctrl``/``actuator_force (S, nu)``; plus the index arrays
     ``fold_edges``, ``fold_source_edges``, ``edges``, ``triangles``.
+
+    ``simulation`` is the :class:`~origami.sim.simulation.Simulation` that ran it (in its
+    final state; ``None`` when not given): ``origami simulate`` renders the final image with
+    it instead of building the model again.  It is not saved.
     """
 
     data: dict
     summary: dict
+    simulation: object = dataclasses.field(default=None, repr=False)
 
     def __getitem__(self, key: str) -> np.ndarray:
         return self.data[key]

@@ -178,7 +178,7 @@ def simulate(scene: Scene | BuiltModel | Mapping | str | os.PathLike, *,
     data["edges"] = built.mesh.pattern.edges_vertices.copy()
     data["triangles"] = built.mesh.triangles.copy()
     summary = _summary(sim, nsteps, wall, total, max_strain, data)
-    return SimResult(data=data, summary=summary)
+    return SimResult(data=data, summary=summary, simulation=sim)
 
 
 def _fold_angle_table(src: np.ndarray, fold_edges: np.ndarray, fa: np.ndarray) -> dict:

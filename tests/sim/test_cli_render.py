@@ -91,3 +91,58 @@ def test_animation(tmp_path):
                            height=60)
     assert out.endswith("a.gif") or out.endswith("_frames")
     assert (tmp_path / "a.gif").is_file() or (tmp_path / "a_frames").is_dir()
+
+
+def _png_pixels(path) -> np.ndarray:
+    """(H, W, 3) pixels of a PNG written by ``write_png`` (one IDAT, filter 0 rows)."""
+    import struct
+    import zlib
+
+    data = path.read_bytes()
+    w, h = struct.unpack(">II", data[16:24])
+    raw = zlib.decompress(data[data.index(b"IDAT") + 4: data.index(b"IEND") - 8])
+    rows = np.frombuffer(raw, dtype=np.uint8).reshape(h, 1 + 3 * w)
+    assert (rows[:, 0] == 0).all()
+    return rows[:, 1:].reshape(h, w, 3)
+
+
+def test_renderer_without_shadow_map_draws_the_same_pixels():
+    """The headlight casts no shadow: a zero-size shadow map changes no pixel."""
+    ok, why = rendering_available()
+    if not ok:
+        pytest.skip(why)
+    from origami.sim.render import open_renderer
+    from origami.sim.scene import builtin_scene_path
+
+    sim = Simulation(builtin_scene_path())
+    m = sim.model
+    assert m.vis.quality.shadowsize == 4096  # MuJoCo's default, left in the model
+    imgs = []
+    for make in (lambda: mujoco.Renderer(m, 120, 160), lambda: open_renderer(m, 120, 160)):
+        with make() as r:
+            r.update_scene(sim.data)
+            imgs.append(r.render().copy())
+    assert m.vis.quality.shadowsize == 4096  # restored
+    assert imgs[0].std() > 5
+    np.testing.assert_array_equal(imgs[1], imgs[0])
+
+
+def test_simulate_cli_image_is_the_last_sample(tmp_path, capsys):
+    """final.png (rendered with the run's own simulation) has the pixels of a freshly
+    built Simulation put into the last recorded sample."""
+    ok, why = rendering_available()
+    if not ok:
+        pytest.skip(why)
+    from origami.sim.render import render_image, set_sample_state
+    from origami.sim.results import read_results
+    from origami.sim.scene import builtin_scene_path, load_scene
+
+    assert main(["simulate", "--duration", "0.1", "-o", str(tmp_path)]) == 0
+    capsys.readouterr()
+    d, _ = read_results(tmp_path)
+    sim = Simulation(load_scene(builtin_scene_path()).replace(sim={"duration": 0.1}))
+    set_sample_state(sim, d["positions"][-1], d["object_pos"][-1], d["object_quat"][-1])
+    want = render_image(sim)
+    got = _png_pixels(tmp_path / "final.png")
+    assert got.shape == want.shape and want.std() > 5
+    np.testing.assert_array_equal(got, want)
