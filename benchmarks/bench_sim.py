@@ -584,41 +584,77 @@ def elastic_dt_table(youngs=(1e6, 1e8, 1e9, 1e10, 1e12),
     return rows
 
 
-def command_timing(repeats: int = 3) -> dict:
+def _run_command(python: str, cwd: str, extra: list) -> tuple[float, float, float]:
+    """One ``python -m origami simulate`` in a child process: (wall s, CPU s, the summary's
+    real-time factor).  ``cwd`` is the tree whose package the child imports."""
+    import resource
+    import subprocess
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        w0 = time.perf_counter()
+        subprocess.run([python, "-m", "origami", "simulate", "-o", tmp, *extra], check=True,
+                       capture_output=True, cwd=cwd)
+        wall = time.perf_counter() - w0
+        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime
+        with open(os.path.join(tmp, "summary.json"), encoding="utf-8") as fh:
+            rtf = json.load(fh)["realtime_factor"]
+    return wall, cpu, rtf
+
+
+def command_timing(repeats: int = 3, before: str | None = None) -> dict:
     """The default ``origami simulate`` (the seed-paper main scene): the whole command's wall
     and CPU time (a child process, ``--no-render`` and with the final image), and the
     real-time factor of the run itself from CPU time (``simulate`` in this process) next to
     the command's own wall-clock figure (its ``summary.json``).  The README's real-time
-    factor comes from this file."""
-    import resource
+    factor comes from this file.
+
+    ``before`` is another checkout of the package with its own ``.venv`` (e.g. the tree this
+    branch started from): its command runs interleaved with this tree's, round by round
+    (the order alternating), and the rows give both and their ratio.  The children inherit
+    this environment as it is (with ``PYTHONDONTWRITEBYTECODE=1`` and no ``__pycache__`` the
+    package's own modules are compiled from source in every run; ``bytecode_cached`` says
+    which)."""
     import statistics
-    import subprocess
-    import tempfile
 
     from origami.sim.run import simulate
     from origami.sim.scene import builtin_scene_path
 
-    out: dict = {}
+    here = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+    trees = {"after": (sys.executable, here)}
+    if before:
+        trees["before"] = (os.path.join(before, ".venv", "bin", "python"), before)
+    out: dict = {"bytecode_cached": not os.environ.get("PYTHONDONTWRITEBYTECODE"),
+                 "trees": {k: v[1] for k, v in trees.items()}}
     for label, extra in (("no_render", ["--no-render"]), ("with_render", [])):
-        walls, cpus, rtf_wall = [], [], []
-        for _ in range(repeats):
-            with tempfile.TemporaryDirectory() as tmp:
-                r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-                w0 = time.perf_counter()
-                subprocess.run([sys.executable, "-m", "origami", "simulate", "-o", tmp,
-                                *extra], check=True, capture_output=True)
-                walls.append(time.perf_counter() - w0)
-                r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-                cpus.append(r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime)
-                with open(os.path.join(tmp, "summary.json"), encoding="utf-8") as fh:
-                    rtf_wall.append(json.load(fh)["realtime_factor"])
-        out[label] = {"wall_s": round(statistics.median(walls), 3),
-                      "cpu_s": round(statistics.median(cpus), 3),
-                      "wall_all": [round(w, 3) for w in walls],
-                      "cpu_all": [round(c, 3) for c in cpus],
-                      "summary_realtime_factor_wall": statistics.median(rtf_wall)}
-        print(f"  origami simulate ({label}): wall {out[label]['wall_s']:.2f} s, CPU "
-              f"{out[label]['cpu_s']:.2f} s (medians of {repeats})", flush=True)
+        runs: dict = {k: ([], [], []) for k in trees}
+        for i in range(repeats):
+            names = list(trees) if i % 2 == 0 else list(trees)[::-1]
+            for name in names:
+                for acc, v in zip(runs[name], _run_command(*trees[name], extra), strict=True):
+                    acc.append(v)
+        row: dict = {}
+        for name, (walls, cpus, rtf_wall) in runs.items():
+            row[name] = {"wall_s": round(statistics.median(walls), 3),
+                         "cpu_s": round(statistics.median(cpus), 3),
+                         "wall_all": [round(w, 3) for w in walls],
+                         "cpu_all": [round(c, 3) for c in cpus],
+                         "summary_realtime_factor_wall": statistics.median(rtf_wall)}
+        # the tree's own figures at the top level too (the README reads these keys)
+        row.update({k: v for k, v in row["after"].items()})
+        text = f"wall {row['wall_s']:.2f} s, CPU {row['cpu_s']:.2f} s"
+        if "before" in row:
+            b = row["before"]
+            row["cpu_ratio_after_before"] = round(row["cpu_s"] / b["cpu_s"], 3)
+            row["wall_ratio_after_before"] = round(row["wall_s"] / b["wall_s"], 3)
+            text += (f"; before: wall {b['wall_s']:.2f} s, CPU {b['cpu_s']:.2f} s; after/"
+                     f"before CPU {row['cpu_ratio_after_before']:.2f}, wall "
+                     f"{row['wall_ratio_after_before']:.2f}")
+        out[label] = row
+        print(f"  origami simulate ({label}): {text} (medians of {repeats}, interleaved)",
+              flush=True)
     scene = load_scene(builtin_scene_path("main_scene"))
     cpu = []
     for _ in range(repeats):
@@ -646,6 +682,11 @@ def main(argv=None) -> int:
     ap.add_argument("--baseline-sizes", default=None,
                     help="Miura cells per side for the baseline table (default 9,20,31 "
                          "or 9,20 with --quick; 50,70 add 2601 and 5041 vertices)")
+    ap.add_argument("--before", default=None,
+                    help="another checkout with its own .venv (e.g. /work/wt/before): the "
+                         "build and command sections time it interleaved with this tree")
+    ap.add_argument("--repeats", type=int, default=None,
+                    help="rounds of the command section (default 3, 2 with --quick)")
     ap.add_argument("--json", default=os.path.join(os.path.dirname(__file__), "out",
                                                    "bench_sim.json"),
                     help="write all rows to this JSON file (default benchmarks/out/)")
@@ -701,7 +742,8 @@ def main(argv=None) -> int:
         out["face_rigidity"] = face_rigidity_cost(9, 200 if args.quick else 1000)
     if "command" in sections:
         print("the default origami simulate command (main scene):")
-        out["command"] = command_timing(2 if args.quick else 3)
+        out["command"] = command_timing(args.repeats or (2 if args.quick else 3),
+                                        before=args.before)
     out["load_after"] = os.getloadavg()
     if args.json:
         os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)

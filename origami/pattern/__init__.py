@@ -6,16 +6,52 @@
 (1, True)
 """
 
-from origami.pattern import library
-from origami.pattern.faces import face_at_point, planar_faces, with_faces
-from origami.pattern.fold_io import fold_to_pattern, pattern_to_fold, read_fold, write_fold
-from origami.pattern.geometry import fold_angles
-from origami.pattern.io import load, save
-from origami.pattern.mesh import triangle_quality, triangulate
-from origami.pattern.model import ASSIGNMENTS, CreasePattern, validate_arrays
-from origami.pattern.planarize import PatternWarning, planarize
-from origami.pattern.svg_io import pattern_to_svg, read_svg, svg_to_pattern, write_svg
-from origami.pattern.topology import boundary_vertex_mask, topology_summary
+import importlib
+
+#: Public name -> the module that defines it (imported on first use, PEP 562: a scene that
+#: needs the library and the mesher does not import the SVG reader, the planariser or
+#: shapely's users).
+_LAZY = {
+    "library": None,
+    "face_at_point": "origami.pattern.faces",
+    "planar_faces": "origami.pattern.faces",
+    "with_faces": "origami.pattern.faces",
+    "fold_to_pattern": "origami.pattern.fold_io",
+    "pattern_to_fold": "origami.pattern.fold_io",
+    "read_fold": "origami.pattern.fold_io",
+    "write_fold": "origami.pattern.fold_io",
+    "fold_angles": "origami.pattern.geometry",
+    "load": "origami.pattern.io",
+    "save": "origami.pattern.io",
+    "triangle_quality": "origami.pattern.mesh",
+    "triangulate": "origami.pattern.mesh",
+    "ASSIGNMENTS": "origami.pattern.model",
+    "CreasePattern": "origami.pattern.model",
+    "validate_arrays": "origami.pattern.model",
+    "PatternWarning": "origami.pattern.planarize",
+    "planarize": "origami.pattern.planarize",
+    "pattern_to_svg": "origami.pattern.svg_io",
+    "read_svg": "origami.pattern.svg_io",
+    "svg_to_pattern": "origami.pattern.svg_io",
+    "write_svg": "origami.pattern.svg_io",
+    "boundary_vertex_mask": "origami.pattern.topology",
+    "topology_summary": "origami.pattern.topology",
+}
+
+
+def __getattr__(name: str):
+    if name not in _LAZY:
+        raise AttributeError(f"module 'origami.pattern' has no attribute {name!r}")
+    module = _LAZY[name]
+    value = (importlib.import_module("origami.pattern.library") if module is None
+             else getattr(importlib.import_module(module), name))
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
+
 
 __all__ = [
     "ASSIGNMENTS",
