@@ -104,6 +104,7 @@ from origami.sim.sheet import (
     scene_mesh,
     start_positions,
     triangulate_sheet,
+    vertex_body_order,
     vertex_inertias,
     vertex_kinds,
     vertex_masses,
@@ -148,9 +149,12 @@ class BuildPlan:
     joint_names : tuple of str
     vertex_body_ids : (V,) int
         Body id of each vertex in the compiled model, -1 for a pinned vertex (on the world
-        body).  The vertex bodies are the first bodies and their joints the first joints,
-        in vertex order (:func:`~origami.sim.elements.vertex_block`), so ids are known
-        before compiling.
+        body).  The vertex bodies are the first bodies and their joints the first joints
+        (:func:`~origami.sim.elements.vertex_block`), so ids are known before compiling:
+        in vertex order, or for a ``single`` sheet of at least
+        :data:`~origami.sim.sheet.BODY_ORDER_MIN_VERTICES` moving vertices in the
+        fill-reducing order of :func:`~origami.sim.sheet.vertex_body_order` (use these
+        maps, never ``v + 1``).
     vertex_joint_ids : tuple of tuple of (joint id, (3,) axis)
     flexes, hinges : tuple of spec flexes
         Sheet flexes (one, or one per face) and the per-face layout's hinge flexes.
@@ -224,8 +228,9 @@ def build_spec(scene: Scene, *, layout: str | None = None):
     fold_rest = fold_rest_angles(scene, mesh, start_angles)
     dt = opts.timestep
     scale = max(mesh.pattern.scale, 1e-9)
+    order = vertex_body_order(mesh, moving) if layout == "single" else None
     spec, joint_names, vertex_body_ids, vertex_joint_ids = vertex_block(
-        kinds, x0, masses, vertex_inertias(mesh, masses))
+        kinds, x0, masses, vertex_inertias(mesh, masses), order)
     spec.modelname = scene.name
     o = spec.option
     o.timestep = dt

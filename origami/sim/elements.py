@@ -59,7 +59,8 @@ GROUND_BITS = (1, 2)
 OBJECT_BITS = (1, 3)
 
 
-def vertex_block(kinds, x0: np.ndarray, masses: np.ndarray, inertias: np.ndarray):
+def vertex_block(kinds, x0: np.ndarray, masses: np.ndarray, inertias: np.ndarray,
+                 order=None):
     """A new MjSpec holding one body per moving vertex and its slide joints.
 
     The bodies and joints are written as one MJCF block and parsed by MuJoCo: the same
@@ -67,29 +68,43 @@ def vertex_block(kinds, x0: np.ndarray, masses: np.ndarray, inertias: np.ndarray
     for byte), but one call instead of four per vertex, which was the Python-bound part of
     building a large sheet.  Numbers are written with ``repr`` (exact round trip).
 
+    Parameters
+    ----------
+    kinds : list of (kind, axes)
+        :func:`~origami.sim.sheet.vertex_kinds`.
+    x0 : (V, 3) float
+    masses, inertias : (V,) float
+    order : (V,) int, optional
+        The order in which the vertices get their bodies (default vertex order;
+        :func:`~origami.sim.sheet.vertex_body_order`).
+
     Returns
     -------
     spec : mujoco.MjSpec
     joint_names : list of str
+        In body order.
     vertex_body_ids : (V,) int
         Body id of each vertex, -1 for pinned vertices (they sit on the world body).
     vertex_joint_ids : tuple of tuple of (int, (3,) float)
+        Per vertex (in vertex order).
     """
     parts = ["<mujoco><worldbody>"]
     joint_names: list[str] = []
     body_ids = np.full(len(kinds), -1, dtype=np.int64)
-    joint_ids: list = []
+    joint_ids: list = [()] * len(kinds)
+    xs, ms, js = np.asarray(x0, dtype=float).tolist(), np.asarray(masses, dtype=float).tolist(), (
+        np.asarray(inertias, dtype=float).tolist())  # Python floats: repr is exact
     nb = nj = 0
-    for v, (kind, axes) in enumerate(kinds):
+    for v in (range(len(kinds)) if order is None else np.asarray(order).tolist()):
+        kind, axes = kinds[v]
         if kind == "pinned":
-            joint_ids.append(())
             continue
         nb += 1
         body_ids[v] = nb
-        p = x0[v].tolist()  # Python floats: repr is the shortest exact form
-        i = float(inertias[v])
+        p = xs[v]
+        i = js[v]
         parts.append(f'<body name="v{v}" pos="{p[0]!r} {p[1]!r} {p[2]!r}"><inertial pos="0 0 0" '
-                     f'mass="{float(masses[v])!r}" diaginertia="{i!r} {i!r} {i!r}"/>')
+                     f'mass="{ms[v]!r}" diaginertia="{i!r} {i!r} {i!r}"/>')
         joints = []
         for a, ax in axes:
             ax = np.array(ax, dtype=float)
@@ -100,7 +115,7 @@ def vertex_block(kinds, x0: np.ndarray, masses: np.ndarray, inertias: np.ndarray
             joints.append((nj, ax))
             nj += 1
         parts.append("</body>")
-        joint_ids.append(tuple(joints))
+        joint_ids[v] = tuple(joints)
     parts.append("</worldbody></mujoco>")
     spec = mujoco.MjSpec.from_string("".join(parts))
     return spec, joint_names, body_ids, tuple(joint_ids)
@@ -109,6 +124,7 @@ def vertex_block(kinds, x0: np.ndarray, masses: np.ndarray, inertias: np.ndarray
 def check_vertex_ids(m: mujoco.MjModel, body_ids: np.ndarray, joint_ids) -> None:
     """The compiled model names the first and last vertex body and joint as planned."""
     moving = np.flatnonzero(body_ids >= 0)
+    moving = moving[np.argsort(body_ids[moving])]  # in body order
     for v in moving[[0, -1]] if len(moving) else ():
         if mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"v{v}") != body_ids[v]:
             raise AssertionError(f"vertex {v}: body id differs from the build plan")

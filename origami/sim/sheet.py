@@ -33,6 +33,7 @@ from origami.tolerances import DEGENERACY_RTOL, scaled
 __all__ = [
     "FOLD_LETTERS",
     "MIN_VERTEX_INERTIA",
+    "BODY_ORDER_MIN_VERTICES",
     "MIN_VERTEX_MASS",
     "SheetMesh",
     "euler_matrix",
@@ -42,6 +43,7 @@ __all__ = [
     "start_positions",
     "triangulate_sheet",
     "vertex_inertias",
+    "vertex_body_order",
     "vertex_kinds",
     "vertex_masses",
 ]
@@ -323,3 +325,97 @@ def moving_vertices(scene: Scene, nv: int | None = None) -> np.ndarray:
         for v in j.vertices:
             kinds[v] = j.kind
     return kinds != "pinned"
+
+
+#: Moving vertices from which :func:`vertex_body_order` reorders the vertex bodies.  Below,
+#: the bodies stay in vertex order (small models unchanged): on the folded Miura sheets the
+#: order's factor has 1.01 / 0.86 / 0.76 / 0.70 / 0.60 x the non-zeros of vertex order at
+#: 441 / 1024 / 1681 / 2601 / 5041 vertices.
+BODY_ORDER_MIN_VERTICES = 1000
+
+
+def _flap_adjacency(mesh: SheetMesh) -> tuple[np.ndarray, np.ndarray]:
+    """``(indptr (V + 1,), indices)``: the compressed rows of the bending coupling pattern
+    (the four vertices of every interior edge's two triangles are mutually coupled, as in
+    MuJoCo's bending stencils; every vertex is its own neighbour)."""
+    nv = mesh.pattern.num_vertices
+    pr = mesh.pairs
+    inner = np.flatnonzero((pr[:, 0] >= 0) & (pr[:, 1] >= 0))
+    quad = np.column_stack([mesh.triangles[pr[inner, 0]], mesh.triangles[pr[inner, 1]]])
+    tri = mesh.triangles
+    groups = [quad, tri] if len(quad) else [tri]
+    rows, cols = [], []
+    for g in groups:
+        k = g.shape[1]
+        rows.append(np.repeat(g, k, axis=1).ravel())
+        cols.append(np.tile(g, (1, k)).ravel())
+    key = np.unique(np.concatenate(rows) * nv + np.concatenate(cols))  # sorted by row
+    indptr = np.zeros(nv + 1, dtype=np.int64)
+    np.cumsum(np.bincount(key // nv, minlength=nv), out=indptr[1:])
+    return indptr, key % nv
+
+
+def vertex_body_order(mesh: SheetMesh, moving: np.ndarray) -> np.ndarray | None:
+    """Order in which to create the vertex bodies, or None for vertex order.
+
+    MuJoCo 4 factors ``M + h^2 K_bend`` over the flex's vertex dofs once at compile time and
+    again in ``mj_setConst`` (after the bending edits), eliminating from the last dof to the
+    first; its fill, and so both factorisations, the symbolic sizing and every bending solve
+    of the constraint solver, depend on the dof order, which is the body order.  This is a
+    nested dissection of the flat crease pattern (recursive median bisection along the
+    longer side, the vertices of the bending stencils that straddle the cut as separator),
+    reversed so that separators come first: on the folded Miura sheets of
+    ``benchmarks/bench_sim.py`` the factor of 5041 vertices has 2.8 M instead of 4.8 M
+    non-zeros.  The model is the same up to the numbering of bodies and joints (a test
+    compares the trajectories); ``None`` (vertex order) below
+    :data:`BODY_ORDER_MIN_VERTICES` moving vertices.
+
+    Parameters
+    ----------
+    mesh : SheetMesh
+    moving : (V,) bool
+        Vertices that get a body.
+
+    Returns
+    -------
+    (V,) int or None
+        A permutation of all vertices (pinned ones included; they get no body).
+    """
+    moving = np.asarray(moving, dtype=bool)
+    if int(moving.sum()) < BODY_ORDER_MIN_VERTICES:
+        return None
+    indptr, indices = _flap_adjacency(mesh)
+    xy = np.asarray(mesh.pattern.vertices_coords, dtype=float)[:, :2]
+    nv = len(xy)
+    elim: list[np.ndarray] = []
+    right_mark = np.zeros(nv, dtype=bool)
+    # an explicit stack of pending pieces and separators (eliminated after their parts)
+    todo: list = [("piece", np.arange(nv))]
+    while todo:
+        kind, ids = todo.pop()
+        if kind == "sep" or len(ids) <= 32:
+            elim.append(ids)
+            continue
+        p = xy[ids]
+        axis = int(np.argmax(np.ptp(p, axis=0)))
+        med = float(np.median(p[:, axis]))
+        left, right = ids[p[:, axis] < med], ids[p[:, axis] >= med]
+        if not len(left) or not len(right):
+            elim.append(ids)
+            continue
+        # separator: the left vertices with a neighbour on the right (every vertex is its
+        # own neighbour in the pattern, so no row is empty)
+        starts, counts = indptr[left], indptr[left + 1] - indptr[left]
+        first = np.cumsum(counts) - counts
+        flat = np.repeat(starts - first, counts) + np.arange(int(counts.sum()))
+        right_mark[right] = True
+        sep_mask = np.add.reduceat(right_mark[indices[flat]].astype(np.int64), first) > 0
+        right_mark[right] = False
+        # processed in pop order: left part, right part, then the separator
+        todo.append(("sep", left[sep_mask]))
+        todo.append(("piece", right))
+        todo.append(("piece", left[~sep_mask]))
+    order = np.concatenate(elim)[::-1]
+    if len(order) != nv or len(np.unique(order)) != nv:
+        raise AssertionError("internal: the body order is not a permutation")
+    return order

@@ -11,14 +11,14 @@ import origami.sim.build as build
 from origami.sim.scene import builtin_scene_path, load_scene
 
 
-def _api_vertex_block(kinds, x0, masses, inertias):
-    """Reference: one ``add_body`` and one ``add_joint`` per element."""
+def _api_vertex_block(kinds, x0, masses, inertias, order=None):
+    """Reference: one ``add_body`` and one ``add_joint`` per element (bodies in ``order``)."""
     spec = mujoco.MjSpec()
-    names, body_ids, joint_ids = [], np.full(len(kinds), -1, dtype=np.int64), []
+    names, body_ids, joint_ids = [], np.full(len(kinds), -1, dtype=np.int64), [()] * len(kinds)
     nb = nj = 0
-    for v, (kind, axes) in enumerate(kinds):
+    for v in (range(len(kinds)) if order is None else order):
+        kind, axes = kinds[v]
         if kind == "pinned":
-            joint_ids.append(())
             continue
         b = spec.worldbody.add_body(name=f"v{v}", pos=x0[v].tolist(), mass=float(masses[v]),
                                     ipos=[0, 0, 0], inertia=[float(inertias[v])] * 3)
@@ -30,7 +30,7 @@ def _api_vertex_block(kinds, x0, masses, inertias):
             names.append(f"v{v}_{a}")
             js.append((nj, np.array(ax, dtype=float)))
             nj += 1
-        joint_ids.append(tuple(js))
+        joint_ids[v] = tuple(js)
     return spec, names, body_ids, tuple(joint_ids)
 
 
@@ -58,4 +58,23 @@ def test_vertex_block_compiles_to_the_api_model(doc, monkeypatch):
         assert [a for a, _ in p] == [b for b, _ in q]
         for (_, u), (_, w) in zip(p, q, strict=True):
             np.testing.assert_array_equal(u, w)
+    assert fast.joint_names == slow.joint_names
+
+
+def test_vertex_block_in_body_order_compiles_to_the_api_model(monkeypatch):
+    """The MJCF block and the API reference agree in the fill-reducing body order too."""
+    import origami.sim.sheet as sheet
+
+    monkeypatch.setattr(sheet, "BODY_ORDER_MIN_VERTICES", 0)
+    scene = load_scene({"version": 1, "pattern": {"library": "miura_ori",
+                                                  "params": {"m": 4, "n": 4}},
+                        "joints": [{"vertices": [0, 1], "type": "pinned"}],
+                        "folds": {"default": {"model": "spring", "stiffness": 1e-4}}})
+    fast = build.build_model(scene)
+    mov = fast.vertex_body >= 0
+    assert not np.array_equal(fast.vertex_body[mov], np.arange(1, mov.sum() + 1))
+    monkeypatch.setattr(build, "vertex_block", _api_vertex_block)
+    slow = build.build_model(scene)
+    assert _bytes(fast.model) == _bytes(slow.model)
+    np.testing.assert_array_equal(fast.vertex_body, slow.vertex_body)
     assert fast.joint_names == slow.joint_names
