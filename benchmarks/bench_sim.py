@@ -520,31 +520,89 @@ def stable_dt_table(sizes, dts=(1e-3, 2e-3, 5e-3, 1e-2, 2e-2, 5e-2), sim_time: f
     return rows
 
 
-def build_time_table(sizes) -> dict:
+_BUILD_CHILD = """
+import json, sys, time
+sys.path.insert(0, "benchmarks")
+from bench_sim import miura_scene
+from origami.sim.build import build_model, build_spec
+from origami.sim.scene import load_scene
+scene = load_scene(miura_scene({m}, contact=False, layout="single", solver="CG", dt=1e-3))
+c0 = time.process_time()
+built = build_model(scene)
+build_s = time.process_time() - c0
+c0 = time.process_time()
+spec, _ = build_spec(scene)
+spec_s = time.process_time() - c0
+c0 = time.process_time()
+spec.compile()
+compile_s = time.process_time() - c0
+print(json.dumps({{"build_s": build_s, "spec_s": spec_s, "compile_s": compile_s,
+                  "nefm0L": int(built.model.nefm0L)}}))
+"""
+
+
+def _build_in_child(python: str, cwd: str, m_: int) -> dict:
+    """One whole build (then ``build_spec`` and ``MjSpec.compile`` alone) of the ``m_`` x
+    ``m_`` Miura in a fresh child process of the tree at ``cwd``: CPU seconds."""
+    import subprocess
+
+    r = subprocess.run([python, "-c", _BUILD_CHILD.format(m=m_)], check=True,
+                       capture_output=True, text=True, cwd=cwd)
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def build_time_table(sizes, before: str | None = None, rounds: int = 1) -> dict:
     """Whole build (scene -> compiled model with bending edits) CPU time per size and the
-    growth exponent between the smallest and the largest size; ``MjSpec.compile`` alone
-    beside it."""
+    growth exponent between the smallest and the largest size; ``build_spec`` and
+    ``MjSpec.compile`` alone beside it, and the non-zeros of MuJoCo's constant bending factor
+    (``nefm0L``).  Each build runs in a fresh child process (the first build of a process,
+    as ``origami simulate`` does it); with ``before`` (another checkout with its own
+    ``.venv``) the two trees alternate, round by round, and the rows give both (medians)."""
+    import statistics
+
+    here = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+    trees = {"after": (sys.executable, here)}
+    if before:
+        trees["before"] = (os.path.join(before, ".venv", "bin", "python"), before)
     rows = []
     for m_ in sizes:
-        scene = load_scene(miura_scene(m_, contact=False, layout="single", solver="CG",
-                                       dt=1e-3))
-        c0 = time.process_time()
-        spec, _ = build_spec(scene)
-        spec_s = time.process_time() - c0
-        c0 = time.process_time()
-        spec.compile()
-        compile_s = time.process_time() - c0
-        c0 = time.process_time()
-        build_model(scene)
-        build_s = time.process_time() - c0
-        rows.append({"vertices": (m_ + 1) ** 2, "build_s": round(build_s, 3),
-                     "spec_s": round(spec_s, 3), "compile_s": round(compile_s, 3)})
-        print(f"  {(m_ + 1) ** 2:6d} vertices: whole build {build_s:6.2f} s (spec "
-              f"{spec_s:5.2f} s, MjSpec.compile {compile_s:5.2f} s)", flush=True)
+        got: dict = {k: [] for k in trees}
+        for r in range(rounds):
+            names = list(trees) if r % 2 == 0 else list(trees)[::-1]
+            for name in names:
+                got[name].append(_build_in_child(*trees[name], m_))
+        nv = (m_ + 1) ** 2
+        row: dict = {"vertices": nv}
+        for name, runs in got.items():
+            med = {k: round(statistics.median(x[k] for x in runs), 3)
+                   for k in ("build_s", "spec_s", "compile_s")}
+            med["nefm0L"] = runs[0]["nefm0L"]
+            if name == "after":
+                row.update(med)
+            else:
+                row["before"] = med
+        text = (f"  {nv:6d} vertices: whole build {row['build_s']:6.2f} s (spec "
+                f"{row['spec_s']:5.2f} s, MjSpec.compile {row['compile_s']:5.2f} s, factor "
+                f"{row['nefm0L'] / 1e6:.2f} M)")
+        if before:
+            b = row["before"]
+            row["build_ratio_after_before"] = round(row["build_s"] / b["build_s"], 3)
+            text += (f"; before {b['build_s']:6.2f} s (compile {b['compile_s']:5.2f} s, "
+                     f"factor {b['nefm0L'] / 1e6:.2f} M): after/before "
+                     f"{row['build_ratio_after_before']:.2f}")
+        rows.append(row)
+        print(text, flush=True)
     a, b = rows[0], rows[-1]
     k = math.log(b["build_s"] / a["build_s"]) / math.log(b["vertices"] / a["vertices"])
-    print(f"  growth exponent {a['vertices']}..{b['vertices']} vertices: {k:.2f}")
-    return {"rows": rows, "exponent": round(k, 3)}
+    out = {"rows": rows, "exponent": round(k, 3), "load": os.getloadavg()}
+    msg = f"  growth exponent {a['vertices']}..{b['vertices']} vertices: {k:.2f}"
+    if before:
+        kb = math.log(b["before"]["build_s"] / a["before"]["build_s"]) / math.log(
+            b["vertices"] / a["vertices"])
+        out["exponent_before"] = round(kb, 3)
+        msg += f" (before {kb:.2f})"
+    print(msg)
+    return out
 
 
 def elastic_dt_table(youngs=(1e6, 1e8, 1e9, 1e10, 1e12),
@@ -686,7 +744,8 @@ def main(argv=None) -> int:
                     help="another checkout with its own .venv (e.g. /work/wt/before): the "
                          "build and command sections time it interleaved with this tree")
     ap.add_argument("--repeats", type=int, default=None,
-                    help="rounds of the command section (default 3, 2 with --quick)")
+                    help="rounds of the command section (default 3, 2 with --quick) and of the "
+                         "build section (default 1)")
     ap.add_argument("--json", default=os.path.join(os.path.dirname(__file__), "out",
                                                    "bench_sim.json"),
                     help="write all rows to this JSON file (default benchmarks/out/)")
@@ -715,7 +774,8 @@ def main(argv=None) -> int:
         out["elastic_dt"] = elastic_dt_table()
     if "build" in sections:
         print("build time (CPU) against size:")
-        out["build"] = build_time_table([9, 20, 31] if args.quick else [9, 20, 31, 50, 70, 99])
+        out["build"] = build_time_table([9, 20, 31] if args.quick else [9, 20, 31, 50, 70, 99],
+                                        before=args.before, rounds=args.repeats or 1)
     if "dt" in sections:
         print("largest stable step (discrete integrator, folded Miura, 0.3 s simulated):")
         out["stable_dt"] = stable_dt_table([9, 20] if args.quick else [9, 20, 31])

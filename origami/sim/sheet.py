@@ -152,12 +152,31 @@ def triangulate_sheet(cp: CreasePattern, *, max_area: float | None = None,
     if "origami:edges_parent" in tcp.metadata:
         src = np.asarray(tcp.metadata["origami:edges_parent"], dtype=np.int64)
     else:
-        lookup = {tuple(sorted(e)): i for i, e in enumerate(cp.edges_vertices.tolist())}
-        src = np.array([lookup.get(tuple(sorted(e)), -1)
-                        for e in tcp.edges_vertices.tolist()], dtype=np.int64)
+        src = _edge_lookup(cp.edges_vertices, tcp.edges_vertices)
     return SheetMesh(pattern=tcp, triangles=tri, triangle_face=parent, pairs=pairs,
                      fold_edges=np.flatnonzero(fold), panel_edges=np.flatnonzero(panel),
                      source_edge=src)
+
+
+def _edge_lookup(edges: np.ndarray, query: np.ndarray) -> np.ndarray:
+    """(Q,) index of each query edge's vertex pair among ``edges`` (either direction; the
+    last of duplicates), -1 where absent: a sorted key array and a binary search.
+
+    >>> _edge_lookup(np.array([[0, 1], [2, 1]]), np.array([[1, 2], [1, 0], [0, 2]])).tolist()
+    [1, 0, -1]
+    """
+    e = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
+    q = np.asarray(query, dtype=np.int64).reshape(-1, 2)
+    if not len(e):
+        return np.full(len(q), -1, dtype=np.int64)
+    n = int(max(e.max(), q.max(initial=0))) + 1
+    keys = e.min(axis=1) * n + e.max(axis=1)
+    order = np.argsort(keys, kind="stable")
+    sk = keys[order]
+    want = q.min(axis=1) * n + q.max(axis=1)
+    pos = np.searchsorted(sk, want, side="right") - 1
+    hit = (pos >= 0) & (sk[np.maximum(pos, 0)] == want)
+    return np.where(hit, order[np.maximum(pos, 0)], -1)
 
 
 def scene_mesh(scene: Scene) -> SheetMesh:
@@ -332,6 +351,8 @@ def moving_vertices(scene: Scene, nv: int | None = None) -> np.ndarray:
 #: order's factor has 1.01 / 0.86 / 0.76 / 0.70 / 0.60 x the non-zeros of vertex order at
 #: 441 / 1024 / 1681 / 2601 / 5041 vertices.
 BODY_ORDER_MIN_VERTICES = 1000
+#: Pieces of at most this many vertices are not split further.
+_ND_LEAF = 32
 
 
 def _flap_adjacency(mesh: SheetMesh) -> tuple[np.ndarray, np.ndarray]:
@@ -339,17 +360,18 @@ def _flap_adjacency(mesh: SheetMesh) -> tuple[np.ndarray, np.ndarray]:
     (the four vertices of every interior edge's two triangles are mutually coupled, as in
     MuJoCo's bending stencils; every vertex is its own neighbour)."""
     nv = mesh.pattern.num_vertices
-    pr = mesh.pairs
+    pr, tri = mesh.pairs, mesh.triangles
     inner = np.flatnonzero((pr[:, 0] >= 0) & (pr[:, 1] >= 0))
-    quad = np.column_stack([mesh.triangles[pr[inner, 0]], mesh.triangles[pr[inner, 1]]])
-    tri = mesh.triangles
-    groups = [quad, tri] if len(quad) else [tri]
-    rows, cols = [], []
+    ev = mesh.pattern.edges_vertices[inner]
+    # the flap (opposite) vertex of each triangle: its vertex sum minus the edge's two
+    flaps = tri[pr[inner]].sum(axis=2) - ev.sum(axis=1)[:, None]
+    groups = [np.column_stack([ev, flaps]), tri]
+    keys = []
     for g in groups:
         k = g.shape[1]
-        rows.append(np.repeat(g, k, axis=1).ravel())
-        cols.append(np.tile(g, (1, k)).ravel())
-    key = np.unique(np.concatenate(rows) * nv + np.concatenate(cols))  # sorted by row
+        keys.append((np.repeat(g, k, axis=1) * nv + np.tile(g, (1, k))).ravel())
+    key = np.sort(np.concatenate(keys))
+    key = key[np.concatenate([[True], key[1:] != key[:-1]])]  # unique, sorted by row
     indptr = np.zeros(nv + 1, dtype=np.int64)
     np.cumsum(np.bincount(key // nv, minlength=nv), out=indptr[1:])
     return indptr, key % nv
@@ -393,7 +415,7 @@ def vertex_body_order(mesh: SheetMesh, moving: np.ndarray) -> np.ndarray | None:
     todo: list = [("piece", np.arange(nv))]
     while todo:
         kind, ids = todo.pop()
-        if kind == "sep" or len(ids) <= 32:
+        if kind == "sep" or len(ids) <= _ND_LEAF:
             elim.append(ids)
             continue
         p = xy[ids]
