@@ -526,6 +526,9 @@ sys.path.insert(0, "benchmarks")
 from bench_sim import miura_scene
 from origami.sim.build import build_model, build_spec
 from origami.sim.scene import load_scene
+# warm-up: a small build first, so that the timed one pays no first-use imports (a
+# lazily imported module would otherwise count in one tree and not in the other)
+build_model(load_scene(miura_scene(3, contact=False, layout="single", solver="CG", dt=1e-3)))
 scene = load_scene(miura_scene({m}, contact=False, layout="single", solver="CG", dt=1e-3))
 c0 = time.process_time()
 built = build_model(scene)
@@ -555,9 +558,10 @@ def build_time_table(sizes, before: str | None = None, rounds: int = 1) -> dict:
     """Whole build (scene -> compiled model with bending edits) CPU time per size and the
     growth exponent between the smallest and the largest size; ``build_spec`` and
     ``MjSpec.compile`` alone beside it, and the non-zeros of MuJoCo's constant bending factor
-    (``nefm0L``).  Each build runs in a fresh child process (the first build of a process,
-    as ``origami simulate`` does it); with ``before`` (another checkout with its own
-    ``.venv``) the two trees alternate, round by round, and the rows give both (medians)."""
+    (``nefm0L``).  Each build runs in a fresh child process after a warm-up build of a 3 x 3
+    sheet (first-use imports are not counted; the command section has them); with
+    ``before`` (another checkout with its own ``.venv``) the two trees alternate, round by
+    round, and the rows give both (medians)."""
     import statistics
 
     here = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
