@@ -520,31 +520,93 @@ def stable_dt_table(sizes, dts=(1e-3, 2e-3, 5e-3, 1e-2, 2e-2, 5e-2), sim_time: f
     return rows
 
 
-def build_time_table(sizes) -> dict:
+_BUILD_CHILD = """
+import json, sys, time
+sys.path.insert(0, "benchmarks")
+from bench_sim import miura_scene
+from origami.sim.build import build_model, build_spec
+from origami.sim.scene import load_scene
+# warm-up: a small build first, so that the timed one pays no first-use imports (a
+# lazily imported module would otherwise count in one tree and not in the other)
+build_model(load_scene(miura_scene(3, contact=False, layout="single", solver="CG", dt=1e-3)))
+scene = load_scene(miura_scene({m}, contact=False, layout="single", solver="CG", dt=1e-3))
+c0 = time.process_time()
+built = build_model(scene)
+build_s = time.process_time() - c0
+c0 = time.process_time()
+spec, _ = build_spec(scene)
+spec_s = time.process_time() - c0
+c0 = time.process_time()
+spec.compile()
+compile_s = time.process_time() - c0
+print(json.dumps({{"build_s": build_s, "spec_s": spec_s, "compile_s": compile_s,
+                  "nefm0L": int(built.model.nefm0L)}}))
+"""
+
+
+def _build_in_child(python: str, cwd: str, m_: int) -> dict:
+    """One whole build (then ``build_spec`` and ``MjSpec.compile`` alone) of the ``m_`` x
+    ``m_`` Miura in a fresh child process of the tree at ``cwd``: CPU seconds."""
+    import subprocess
+
+    r = subprocess.run([python, "-c", _BUILD_CHILD.format(m=m_)], check=True,
+                       capture_output=True, text=True, cwd=cwd)
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def build_time_table(sizes, before: str | None = None, rounds: int = 1) -> dict:
     """Whole build (scene -> compiled model with bending edits) CPU time per size and the
-    growth exponent between the smallest and the largest size; ``MjSpec.compile`` alone
-    beside it."""
+    growth exponent between the smallest and the largest size; ``build_spec`` and
+    ``MjSpec.compile`` alone beside it, and the non-zeros of MuJoCo's constant bending factor
+    (``nefm0L``).  Each build runs in a fresh child process after a warm-up build of a 3 x 3
+    sheet (first-use imports are not counted; the command section has them); with
+    ``before`` (another checkout with its own ``.venv``) the two trees alternate, round by
+    round, and the rows give both (medians)."""
+    import statistics
+
+    here = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+    trees = {"after": (sys.executable, here)}
+    if before:
+        trees["before"] = (os.path.join(before, ".venv", "bin", "python"), before)
     rows = []
     for m_ in sizes:
-        scene = load_scene(miura_scene(m_, contact=False, layout="single", solver="CG",
-                                       dt=1e-3))
-        c0 = time.process_time()
-        spec, _ = build_spec(scene)
-        spec_s = time.process_time() - c0
-        c0 = time.process_time()
-        spec.compile()
-        compile_s = time.process_time() - c0
-        c0 = time.process_time()
-        build_model(scene)
-        build_s = time.process_time() - c0
-        rows.append({"vertices": (m_ + 1) ** 2, "build_s": round(build_s, 3),
-                     "spec_s": round(spec_s, 3), "compile_s": round(compile_s, 3)})
-        print(f"  {(m_ + 1) ** 2:6d} vertices: whole build {build_s:6.2f} s (spec "
-              f"{spec_s:5.2f} s, MjSpec.compile {compile_s:5.2f} s)", flush=True)
+        got: dict = {k: [] for k in trees}
+        for r in range(rounds):
+            names = list(trees) if r % 2 == 0 else list(trees)[::-1]
+            for name in names:
+                got[name].append(_build_in_child(*trees[name], m_))
+        nv = (m_ + 1) ** 2
+        row: dict = {"vertices": nv}
+        for name, runs in got.items():
+            med = {k: round(statistics.median(x[k] for x in runs), 3)
+                   for k in ("build_s", "spec_s", "compile_s")}
+            med["nefm0L"] = runs[0]["nefm0L"]
+            if name == "after":
+                row.update(med)
+            else:
+                row["before"] = med
+        text = (f"  {nv:6d} vertices: whole build {row['build_s']:6.2f} s (spec "
+                f"{row['spec_s']:5.2f} s, MjSpec.compile {row['compile_s']:5.2f} s, factor "
+                f"{row['nefm0L'] / 1e6:.2f} M)")
+        if before:
+            b = row["before"]
+            row["build_ratio_after_before"] = round(row["build_s"] / b["build_s"], 3)
+            text += (f"; before {b['build_s']:6.2f} s (compile {b['compile_s']:5.2f} s, "
+                     f"factor {b['nefm0L'] / 1e6:.2f} M): after/before "
+                     f"{row['build_ratio_after_before']:.2f}")
+        rows.append(row)
+        print(text, flush=True)
     a, b = rows[0], rows[-1]
     k = math.log(b["build_s"] / a["build_s"]) / math.log(b["vertices"] / a["vertices"])
-    print(f"  growth exponent {a['vertices']}..{b['vertices']} vertices: {k:.2f}")
-    return {"rows": rows, "exponent": round(k, 3)}
+    out = {"rows": rows, "exponent": round(k, 3), "load": os.getloadavg()}
+    msg = f"  growth exponent {a['vertices']}..{b['vertices']} vertices: {k:.2f}"
+    if before:
+        kb = math.log(b["before"]["build_s"] / a["before"]["build_s"]) / math.log(
+            b["vertices"] / a["vertices"])
+        out["exponent_before"] = round(kb, 3)
+        msg += f" (before {kb:.2f})"
+    print(msg)
+    return out
 
 
 def elastic_dt_table(youngs=(1e6, 1e8, 1e9, 1e10, 1e12),
@@ -584,41 +646,77 @@ def elastic_dt_table(youngs=(1e6, 1e8, 1e9, 1e10, 1e12),
     return rows
 
 
-def command_timing(repeats: int = 3) -> dict:
+def _run_command(python: str, cwd: str, extra: list) -> tuple[float, float, float]:
+    """One ``python -m origami simulate`` in a child process: (wall s, CPU s, the summary's
+    real-time factor).  ``cwd`` is the tree whose package the child imports."""
+    import resource
+    import subprocess
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        w0 = time.perf_counter()
+        subprocess.run([python, "-m", "origami", "simulate", "-o", tmp, *extra], check=True,
+                       capture_output=True, cwd=cwd)
+        wall = time.perf_counter() - w0
+        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime
+        with open(os.path.join(tmp, "summary.json"), encoding="utf-8") as fh:
+            rtf = json.load(fh)["realtime_factor"]
+    return wall, cpu, rtf
+
+
+def command_timing(repeats: int = 3, before: str | None = None) -> dict:
     """The default ``origami simulate`` (the seed-paper main scene): the whole command's wall
     and CPU time (a child process, ``--no-render`` and with the final image), and the
     real-time factor of the run itself from CPU time (``simulate`` in this process) next to
     the command's own wall-clock figure (its ``summary.json``).  The README's real-time
-    factor comes from this file."""
-    import resource
+    factor comes from this file.
+
+    ``before`` is another checkout of the package with its own ``.venv`` (e.g. the tree this
+    branch started from): its command runs interleaved with this tree's, round by round
+    (the order alternating), and the rows give both and their ratio.  The children inherit
+    this environment as it is (with ``PYTHONDONTWRITEBYTECODE=1`` and no ``__pycache__`` the
+    package's own modules are compiled from source in every run; ``bytecode_cached`` says
+    which)."""
     import statistics
-    import subprocess
-    import tempfile
 
     from origami.sim.run import simulate
     from origami.sim.scene import builtin_scene_path
 
-    out: dict = {}
+    here = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+    trees = {"after": (sys.executable, here)}
+    if before:
+        trees["before"] = (os.path.join(before, ".venv", "bin", "python"), before)
+    out: dict = {"bytecode_cached": not os.environ.get("PYTHONDONTWRITEBYTECODE"),
+                 "trees": {k: v[1] for k, v in trees.items()}}
     for label, extra in (("no_render", ["--no-render"]), ("with_render", [])):
-        walls, cpus, rtf_wall = [], [], []
-        for _ in range(repeats):
-            with tempfile.TemporaryDirectory() as tmp:
-                r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-                w0 = time.perf_counter()
-                subprocess.run([sys.executable, "-m", "origami", "simulate", "-o", tmp,
-                                *extra], check=True, capture_output=True)
-                walls.append(time.perf_counter() - w0)
-                r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-                cpus.append(r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime)
-                with open(os.path.join(tmp, "summary.json"), encoding="utf-8") as fh:
-                    rtf_wall.append(json.load(fh)["realtime_factor"])
-        out[label] = {"wall_s": round(statistics.median(walls), 3),
-                      "cpu_s": round(statistics.median(cpus), 3),
-                      "wall_all": [round(w, 3) for w in walls],
-                      "cpu_all": [round(c, 3) for c in cpus],
-                      "summary_realtime_factor_wall": statistics.median(rtf_wall)}
-        print(f"  origami simulate ({label}): wall {out[label]['wall_s']:.2f} s, CPU "
-              f"{out[label]['cpu_s']:.2f} s (medians of {repeats})", flush=True)
+        runs: dict = {k: ([], [], []) for k in trees}
+        for i in range(repeats):
+            names = list(trees) if i % 2 == 0 else list(trees)[::-1]
+            for name in names:
+                for acc, v in zip(runs[name], _run_command(*trees[name], extra), strict=True):
+                    acc.append(v)
+        row: dict = {}
+        for name, (walls, cpus, rtf_wall) in runs.items():
+            row[name] = {"wall_s": round(statistics.median(walls), 3),
+                         "cpu_s": round(statistics.median(cpus), 3),
+                         "wall_all": [round(w, 3) for w in walls],
+                         "cpu_all": [round(c, 3) for c in cpus],
+                         "summary_realtime_factor_wall": statistics.median(rtf_wall)}
+        # the tree's own figures at the top level too (the README reads these keys)
+        row.update({k: v for k, v in row["after"].items()})
+        text = f"wall {row['wall_s']:.2f} s, CPU {row['cpu_s']:.2f} s"
+        if "before" in row:
+            b = row["before"]
+            row["cpu_ratio_after_before"] = round(row["cpu_s"] / b["cpu_s"], 3)
+            row["wall_ratio_after_before"] = round(row["wall_s"] / b["wall_s"], 3)
+            text += (f"; before: wall {b['wall_s']:.2f} s, CPU {b['cpu_s']:.2f} s; after/"
+                     f"before CPU {row['cpu_ratio_after_before']:.2f}, wall "
+                     f"{row['wall_ratio_after_before']:.2f}")
+        out[label] = row
+        print(f"  origami simulate ({label}): {text} (medians of {repeats}, interleaved)",
+              flush=True)
     scene = load_scene(builtin_scene_path("main_scene"))
     cpu = []
     for _ in range(repeats):
@@ -646,6 +744,12 @@ def main(argv=None) -> int:
     ap.add_argument("--baseline-sizes", default=None,
                     help="Miura cells per side for the baseline table (default 9,20,31 "
                          "or 9,20 with --quick; 50,70 add 2601 and 5041 vertices)")
+    ap.add_argument("--before", default=None,
+                    help="another checkout with its own .venv (e.g. /work/wt/before): the "
+                         "build and command sections time it interleaved with this tree")
+    ap.add_argument("--repeats", type=int, default=None,
+                    help="rounds of the command section (default 3, 2 with --quick) and of the "
+                         "build section (default 1)")
     ap.add_argument("--json", default=os.path.join(os.path.dirname(__file__), "out",
                                                    "bench_sim.json"),
                     help="write all rows to this JSON file (default benchmarks/out/)")
@@ -674,7 +778,8 @@ def main(argv=None) -> int:
         out["elastic_dt"] = elastic_dt_table()
     if "build" in sections:
         print("build time (CPU) against size:")
-        out["build"] = build_time_table([9, 20, 31] if args.quick else [9, 20, 31, 50, 70, 99])
+        out["build"] = build_time_table([9, 20, 31] if args.quick else [9, 20, 31, 50, 70, 99],
+                                        before=args.before, rounds=args.repeats or 1)
     if "dt" in sections:
         print("largest stable step (discrete integrator, folded Miura, 0.3 s simulated):")
         out["stable_dt"] = stable_dt_table([9, 20] if args.quick else [9, 20, 31])
@@ -701,7 +806,8 @@ def main(argv=None) -> int:
         out["face_rigidity"] = face_rigidity_cost(9, 200 if args.quick else 1000)
     if "command" in sections:
         print("the default origami simulate command (main scene):")
-        out["command"] = command_timing(2 if args.quick else 3)
+        out["command"] = command_timing(args.repeats or (2 if args.quick else 3),
+                                        before=args.before)
     out["load_after"] = os.getloadavg()
     if args.json:
         os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)
