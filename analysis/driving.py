@@ -202,6 +202,9 @@ class DrivingResult:
     wall_time_s : float
         Stepping time (to the failure for an unstable run).
     compile_time_s : float
+    cpu_time_s : float
+        CPU time (``time.process_time``) of the same stepping: what a loaded machine does
+        not inflate.
     steps : int
     timestep : float
     time, driving_deg, measured_deg, theory_deg : ndarray
@@ -224,6 +227,7 @@ class DrivingResult:
     measured_deg: np.ndarray
     theory_deg: np.ndarray
     message: str = ""
+    cpu_time_s: float = float("nan")
 
     def row(self) -> dict:
         """One flat table row (JSON-friendly)."""
@@ -236,6 +240,7 @@ class DrivingResult:
             "max_strain": _num(self.max_strain),
             "wall_time_s": round(self.wall_time_s, 5),
             "compile_time_s": round(self.compile_time_s, 5),
+            "cpu_time_s": _num(round(self.cpu_time_s, 5)),
             "steps": self.steps,
             "timestep": self.timestep,
             **{f"s_{k}": v for k, v in self.settings.as_dict().items()},
@@ -435,26 +440,28 @@ def run_driving(case: str, settings: Settings = PACKAGE_DEFAULTS, *, duration: f
             mujoco.FatalError) as exc:
         return DrivingResult(case, settings, False, nan, nan, nan, 0.0,
                              time.perf_counter() - t0, 0, nan, empty, empty,
-                             np.zeros((0, 0)), np.zeros((0, 0)), f"rejected: {exc}")
+                             np.zeros((0, 0)), np.zeros((0, 0)), f"rejected: {exc}", 0.0)
     compile_s = time.perf_counter() - t0
     dt = sim.timestep
     nsteps = max(1, int(math.ceil(duration / dt - 1e-9)))
     marks = np.unique(np.linspace(0, nsteps, samples + 1).round().astype(int))
     src = built.mesh.source_edge[built.fold_edges]
     times, fa, strain = [], [], 0.0
-    wall = 0.0
+    wall = cpu = 0.0
     done = 0
     message = ""
     stable = True
     for target in marks[1:]:
-        t1 = time.perf_counter()
+        t1, c1 = time.perf_counter(), time.process_time()
         try:
             sim.step(int(target - done))
         except (SimulationError, mujoco.FatalError) as exc:
             wall += time.perf_counter() - t1
+            cpu += time.process_time() - c1
             stable, message = False, str(exc)
             break
         wall += time.perf_counter() - t1
+        cpu += time.process_time() - c1
         done = int(target)
         a = sim.fold_angles()
         times.append(sim.time)
@@ -464,14 +471,14 @@ def run_driving(case: str, settings: Settings = PACKAGE_DEFAULTS, *, duration: f
     if not stable or not len(measured) or not np.isfinite(measured).all():
         return DrivingResult(case, settings, False, nan, nan, strain, wall, compile_s, done, dt,
                              np.array(times), empty, np.degrees(measured), np.zeros((0, 0)),
-                             message or "non-finite fold angles")
+                             message or "non-finite fold angles", cpu)
     drive, pred, mask = _theory(case, src, measured)
     err = np.degrees(np.abs(measured - pred))[:, mask]
     if not np.isfinite(err).all():  # past a dead point of the theory: report, never hide
         return DrivingResult(case, settings, False, nan, nan, strain, wall, compile_s, done, dt,
                              np.array(times), np.degrees(drive), np.degrees(measured),
-                             np.degrees(pred), "theory undefined at the measured angle")
+                             np.degrees(pred), "theory undefined at the measured angle", cpu)
     return DrivingResult(case, settings, True, float(err.max()),
                          float(np.sqrt(np.mean(err**2))), strain, wall, compile_s, done, dt,
                          np.array(times), np.degrees(drive), np.degrees(measured),
-                         np.degrees(pred), message)
+                         np.degrees(pred), message, cpu)

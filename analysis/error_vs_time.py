@@ -45,22 +45,39 @@ from analysis.driving import (  # noqa: E402
     run_driving,
 )
 
-__all__ = ["API_CASES", "COLUMNS", "LARGE_CASES", "LARGE_SETTINGS", "api_crosscheck", "main",
+__all__ = ["API_CASES", "COLUMNS", "LARGE_CASES", "LARGE_SETTINGS", "NOT_DEFAULT_BECAUSE",
+           "TIME_KEYS", "api_crosscheck", "main",
            "pareto_front", "run_large", "run_sweep", "summarize", "sweep_settings"]
 
 #: Table columns written to CSV/markdown.
 COLUMNS = ("case", "setting", "group", "stable", "max_error_deg", "rms_error_deg", "max_strain",
-           "wall_time_s", "wall_time_min", "wall_time_max", "repeats", "compile_time_s",
+           "time_s", "time_min_s", "time_max_s", "repeats", "wall_time_s", "compile_time_s",
            "steps", "timestep", "pareto", "message")
+#: The time axis of the rows: ``time_s`` is the median CPU time (``time.process_time``) of
+#: stepping over the repeats, ``time_min_s``/``time_max_s`` its range (the error bars);
+#: ``wall_time_s`` is the median wall time of the same stepping (inflated by the load).
+TIME_KEYS = ("time_s", "time_min_s", "time_max_s")
 #: Large-sheet cases of :mod:`origami.validate` (benchmark case name -> validation case).
 LARGE_CASES = {"miura_10x10": "miura_corner_10x10", "miura_20x20": "miura_corner_20x20"}
-#: ``(group, label, validate settings)`` of the large-sheet rows.
-LARGE_SETTINGS = (
-    ("defaults", "package defaults", {}),
-    ("face", "face_rigidity 1000", {"face_rigidity": 1000.0}),
-    ("timestep", "dt=0.001", {"timestep": 1e-3}),
-    ("timestep", "dt=0.002", {"timestep": 2e-3}),
-)
+#: Per large case: ``(group, label, validate settings, repeats)`` of its rows.  The
+#: defaults carry no timestep: :func:`origami.sim.build.derive_options` picks it when the
+#: case runs, so a change of the package's default step moves that point on a re-run.
+#: Repeats give the time's spread; the 20 x 20 runs take minutes each, so fewer repeats.
+LARGE_SETTINGS = {
+    "miura_10x10": (
+        ("defaults", "package defaults", {}, 3),
+        ("face", "face_rigidity 1000", {"face_rigidity": 1000.0}, 3),
+        ("timestep", "dt=0.001", {"timestep": 1e-3}, 3),
+        ("timestep", "dt=0.002", {"timestep": 2e-3}, 3),
+        ("timestep", "dt=0.005", {"timestep": 5e-3}, 3),
+        ("timestep", "dt=0.01", {"timestep": 1e-2}, 2),
+    ),
+    "miura_20x20": (
+        ("defaults", "package defaults", {}, 2),
+        ("face", "face_rigidity 1000", {"face_rigidity": 1000.0}, 1),
+        ("timestep", "dt=0.002", {"timestep": 2e-3}, 2),
+    ),
+}
 
 
 def sweep_settings(quick: bool = False) -> list[tuple[str, Settings]]:
@@ -124,15 +141,17 @@ def pareto_front(times, errors) -> list[int]:
 
 
 def _timed_row(runs: list) -> dict:
-    """One row from repeated runs of one setting: the median stepping time with its
-    min-max range (stable runs only, unless none was stable)."""
+    """One row from repeated runs of one setting: the median CPU time of stepping with its
+    min-max range (stable runs only, unless none was stable), and the median wall time."""
     ok = [r for r in runs if r.stable]
     use = ok or runs
-    walls = sorted(r.wall_time_s for r in use)
+    cpus = sorted(r.cpu_time_s for r in use)
     row = use[len(use) // 2].row() if ok else runs[-1].row()
-    row["wall_time_s"] = round(float(np.median(walls)), 5)
-    row["wall_time_min"] = round(float(walls[0]), 5)
-    row["wall_time_max"] = round(float(walls[-1]), 5)
+    row.pop("cpu_time_s", None)
+    row["time_s"] = round(float(np.median(cpus)), 5)
+    row["time_min_s"] = round(float(cpus[0]), 5)
+    row["time_max_s"] = round(float(cpus[-1]), 5)
+    row["wall_time_s"] = round(float(np.median([r.wall_time_s for r in use])), 5)
     row["repeats"] = len(use)
     return row
 
@@ -140,7 +159,7 @@ def _timed_row(runs: list) -> dict:
 def _mark_pareto(rows: list[dict]) -> None:
     for case in sorted({r["case"] for r in rows}):
         idx = [i for i, r in enumerate(rows) if r["case"] == case]
-        t = [rows[i]["wall_time_s"] if rows[i]["stable"] else math.nan for i in idx]
+        t = [rows[i]["time_s"] if rows[i]["stable"] else math.nan for i in idx]
         e = [rows[i]["max_error_deg"] if rows[i]["stable"] else math.nan for i in idx]
         e = [math.nan if x is None else x for x in e]
         front = {idx[j] for j in pareto_front(t, e)}
@@ -150,9 +169,9 @@ def _mark_pareto(rows: list[dict]) -> None:
 
 def run_sweep(quick: bool = False, *, cases=None, repeats: int | None = None,
               duration: float = 1.0, progress: bool = False) -> list[dict]:
-    """Run every setting on every case; one row per setting (median of ``repeats`` runs,
-    with ``wall_time_min``/``wall_time_max``; an unstable setting is a row with
-    ``stable = False`` and its time to failure)."""
+    """Run every setting on every case; one row per setting (median CPU time of stepping
+    over ``repeats`` runs, ``time_s``, with ``time_min_s``/``time_max_s``; an unstable
+    setting is a row with ``stable = False`` and its time to failure)."""
     cases = list(BENCH_CASES) if cases is None else list(cases)
     repeats = (1 if quick else 3) if repeats is None else int(repeats)
     rows = []
@@ -170,7 +189,7 @@ def run_sweep(quick: bool = False, *, cases=None, repeats: int | None = None,
             rows.append(row)
             if progress:
                 print(f"[{case} {k + 1}/{len(settings)}] {row['setting']}: "
-                      f"err {row['max_error_deg']} deg, {row['wall_time_s']:.3f} s",
+                      f"err {row['max_error_deg']} deg, {row['time_s']:.3f} s CPU",
                       file=sys.stderr, flush=True)
     _mark_pareto(rows)
     return rows
@@ -180,39 +199,41 @@ def run_large(quick: bool = False, *, repeats: int | None = None,
               progress: bool = False) -> list[dict]:
     """Rows of the corner-driven large Miura-ori cases (:data:`LARGE_CASES`).
 
-    ``quick``: the 10 x 10 sheet at the defaults only.  Time is the CPU time of stepping
-    (``extra["step_cpu_s"]``: on a loaded machine the wall clock of a minutes-long run
-    measures the load), median over ``repeats`` (default 2; 1 for the 20 x 20 sheet, whose
-    run takes minutes).
+    ``quick``: the 10 x 10 sheet at the defaults only, once.  Time is the CPU time of
+    stepping (``extra["step_cpu_s"]``: on a loaded machine the wall clock of a minutes-long
+    run measures the load), median over the repeats of :data:`LARGE_SETTINGS` (or
+    ``repeats``); an unstable setting stops repeating at its first failure.
     """
     from origami.validate.cases import run_case
 
     rows = []
     cases = {"miura_10x10": LARGE_CASES["miura_10x10"]} if quick else LARGE_CASES
     for bench, vcase in cases.items():
-        plan = LARGE_SETTINGS[:1] if quick else LARGE_SETTINGS
-        n_rep = (1 if "20x20" in bench else 2) if repeats is None else int(repeats)
-        for group, label, st in plan:
-            walls, res = [], None
+        plan = LARGE_SETTINGS[bench][:1] if quick else LARGE_SETTINGS[bench]
+        for group, label, st, n_rep in plan:
+            n_rep = 1 if quick else (n_rep if repeats is None else int(repeats))
+            cpus, walls, res = [], [], None
             for _ in range(max(1, n_rep)):
                 res = run_case(vcase, settings=st)
-                walls.append(float(res.extra.get("step_cpu_s", res.wall_time_s)))
+                cpus.append(float(res.extra.get("step_cpu_s", math.nan)))
+                walls.append(float(res.wall_time_s))
                 if res.error:
                     break
             stable = res.error is None and res.max_error_deg is not None
             rows.append({
                 "case": bench, "setting": label, "group": group, "stable": stable,
                 "max_error_deg": res.max_error_deg, "rms_error_deg": res.rms_error_deg,
-                "max_strain": res.max_strain, "wall_time_s": round(float(np.median(walls)), 5),
-                "wall_time_min": round(min(walls), 5), "wall_time_max": round(max(walls), 5),
-                "repeats": len(walls), "compile_time_s": None, "steps": res.steps,
+                "max_strain": res.max_strain, "time_s": round(float(np.median(cpus)), 5),
+                "time_min_s": round(min(cpus), 5), "time_max_s": round(max(cpus), 5),
+                "wall_time_s": round(float(np.median(walls)), 5),
+                "repeats": len(cpus), "compile_time_s": None, "steps": res.steps,
                 "timestep": res.extra.get("timestep"), "message": res.error or "",
                 "passed": res.passed, "uncompared": res.extra.get("uncompared"),
                 "driving_range_deg": res.extra.get("driving_range_deg"),
-                "s_validate_settings": st})
+                "validate_case": vcase, "s_validate_settings": st})
             if progress:
                 print(f"[{bench}] {label}: err {res.max_error_deg} deg, "
-                      f"{rows[-1]['wall_time_s']:.2f} s", file=sys.stderr, flush=True)
+                      f"{rows[-1]['time_s']:.2f} s CPU", file=sys.stderr, flush=True)
     _mark_pareto(rows)
     return rows
 
@@ -226,13 +247,32 @@ def _dominating(rows: list[dict], ref: dict) -> list[dict]:
     for r in rows:
         if (r is ref or not r["stable"] or r["max_error_deg"] is None
                 or r["max_error_deg"] >= ref["max_error_deg"]
-                or r["wall_time_s"] > ref["wall_time_s"]):
+                or r["time_s"] > ref["time_s"]):
             continue
         out.append({"setting": r["setting"], "max_error_deg": r["max_error_deg"],
-                    "wall_time_s": r["wall_time_s"],
-                    "beyond_noise": bool(r.get("wall_time_max", r["wall_time_s"])
-                                         < ref.get("wall_time_min", ref["wall_time_s"]))})
+                    "time_s": r["time_s"],
+                    "beyond_noise": bool(r.get("time_max_s", r["time_s"])
+                                         < ref.get("time_min_s", ref["time_s"]))})
     return out
+
+
+#: Why a dominating setting is not the package's default, by the dominating row's group
+#: (the summary quotes it next to the measured numbers).
+NOT_DEFAULT_BECAUSE = {
+    "face": "face_rigidity is the sheet's material (face bending stiffness relative to the "
+            "card's), not a solver option: stiffer faces fold closer to rigid origami, but "
+            "the package simulates the material the scene states",
+    "timestep": "the default step is derived per scene (derive_options) to hold on every "
+                "scene; a fixed step tuned on this case is not safe on others",
+    "edge": "a softer or stiffer edge constraint than the derived 0.5 dt time constant",
+    "iterations": "fewer solver iterations or a looser tolerance: cheaper here, but the "
+                  "solver stops before convergence on stiffer scenes",
+    "solver": "another constraint solver",
+    "integrator": "an explicit integrator, unstable at the derived step on stiff scenes",
+    "mesh": "a refined mesh: more vertices to step on every scene",
+    "layout": "one flex per face (the seed paper's layout): issue 11 (item 7) measured "
+              "it 2.3-2.6x slower than the single flex on large sheets",
+}
 
 
 def summarize(rows: list[dict]) -> dict:
@@ -240,7 +280,7 @@ def summarize(rows: list[dict]) -> dict:
 
     ``baseline`` is the seed layout with MuJoCo's defaults at dt = 0.002 s, or, when that is
     unstable, at the largest stable timestep of the baseline group.  ``speedup_same_error`` is
-    the baseline's wall time over that of the fastest package-layout run (defaults with only
+    the baseline's CPU time over that of the fastest package-layout run (defaults with only
     the timestep changed) whose error is at most the baseline's; ``baseline_best_error`` is
     the smallest error the baseline group reaches at any timestep.  ``defaults_on_front``
     says whether the defaults are on the Pareto front; ``dominating_defaults`` lists the
@@ -261,31 +301,35 @@ def summarize(rows: list[dict]) -> dict:
         fam = [dflt] + [r for r in rs if r["group"] == "timestep" and r["stable"]]
         entry = {
             "defaults": {k: dflt[k] for k in ("setting", "max_error_deg", "rms_error_deg",
-                                              "wall_time_s", "timestep", "max_strain")},
+                                              "time_s", "timestep", "max_strain")},
             "baseline_dt_0.002_stable": any(r["stable"] and r["timestep"] == 2e-3
                                             for r in base_all),
             "baseline_unstable": [r["setting"] for r in base_all if not r["stable"]],
         }
         if base is not None:
             entry["baseline"] = {k: base[k] for k in ("setting", "max_error_deg",
-                                                      "rms_error_deg", "wall_time_s",
+                                                      "rms_error_deg", "time_s",
                                                       "timestep", "max_strain")}
             entry["baseline_best_error"] = min(r["max_error_deg"] for r in base_ok)
             reach = [r for r in fam if r["stable"]
                      and r["max_error_deg"] <= base["max_error_deg"]]
             if reach:
-                fast = min(reach, key=lambda r: r["wall_time_s"])
+                fast = min(reach, key=lambda r: r["time_s"])
                 entry["fastest_reaching_baseline_error"] = {
-                    k: fast[k] for k in ("setting", "max_error_deg", "wall_time_s", "timestep")}
-                entry["speedup_same_error"] = base["wall_time_s"] / fast["wall_time_s"]
+                    k: fast[k] for k in ("setting", "max_error_deg", "time_s", "timestep")}
+                entry["speedup_same_error"] = base["time_s"] / fast["time_s"]
             if dflt["stable"]:
-                entry["defaults_speedup"] = base["wall_time_s"] / dflt["wall_time_s"]
+                entry["defaults_speedup"] = base["time_s"] / dflt["time_s"]
                 entry["defaults_error_ratio"] = (base["max_error_deg"] / dflt["max_error_deg"]
                                                  if dflt["max_error_deg"] else math.inf)
         entry["pareto"] = [r["setting"] for r in sorted(
-            (r for r in rs if r.get("pareto")), key=lambda r: r["wall_time_s"])]
+            (r for r in rs if r.get("pareto")), key=lambda r: r["time_s"])]
         entry["defaults_on_front"] = bool(dflt.get("pareto"))
         entry["dominating_defaults"] = _dominating(rs, dflt)
+        groups = {r["setting"]: r["group"] for r in rs}
+        for dom in entry["dominating_defaults"]:
+            dom["group"] = groups[dom["setting"]]
+            dom["why_not_default"] = NOT_DEFAULT_BECAUSE.get(dom["group"], dom["group"])
         entry["unstable"] = [r["setting"] for r in rs if not r["stable"]]
         out[case] = entry
     return out

@@ -6,15 +6,20 @@ by a servo; a 3 x 3 Miura-ori pushed by a servo) every setting of the sweep
 edge-constraint solref, face bending stiffness, mesh refinement, layout, and the seed
 paper's per-face layout with MuJoCo 4's default options as the baseline) is simulated; the
 largest fold-angle error against the rigid-folding theory at the same driving angle and
-the wall time of stepping are measured in the same run (median of ``--repeats`` runs, the
+the CPU time of stepping are measured in the same run (median of ``--repeats`` runs, the
 min-max range as error bars; unstable settings are rows and points too, at their time to
 failure).  The large sheets of :mod:`origami.validate` (the corner-driven Miura-ori at
-10 x 10 and 20 x 20 cells against ``rigid_fold_path``) add rows at a few settings
-(``--no-large`` skips them; ``--quick`` runs the 10 x 10 defaults only).  The script prints
-the table, writes ``error_vs_time.{csv,md,json}`` and ``error_vs_time_summary.json``, plots
-error against run time with the Pareto front (``error_vs_time.png``), and states which
-settings the package's defaults use, why, whether they are on the front (and what
-dominates them), and how much faster they reach the baseline's error.
+10 x 10 and 20 x 20 cells against ``rigid_fold_path``) add rows at a few settings each
+(``analysis.error_vs_time.LARGE_SETTINGS``; ``--no-large`` skips them, ``--quick`` runs the
+10 x 10 defaults only).  The package defaults are run without a timestep, so their point
+is wherever :func:`origami.sim.build.derive_options` puts it on the tree that runs.  The
+script prints the table, writes ``error_vs_time.{csv,md,json}`` and
+``error_vs_time_summary.json`` (with the machine, ``uptime`` before and after, and the
+run's CPU time), plots error against CPU time with the Pareto front
+(``error_vs_time.{png,pdf}``, the drawing of ``paper_figs/fig_error_vs_time.py``), and
+states which settings the package's defaults use, why, whether they are on the front (and
+what dominates them and why that is not the default), and how much faster they reach the
+baseline's error.
 
 MuJoCo 4.0.1's defaults (``mujoco.MjModel.from_xml_string('<mujoco/>').opt``): timestep
 0.002 s, integrator Euler, solver Newton, 100 iterations, tolerance 1e-8, solref
@@ -22,9 +27,9 @@ MuJoCo 4.0.1's defaults (``mujoco.MjModel.from_xml_string('<mujoco/>').opt``): t
 
 Usage::
 
-    python benchmarks/bench_error_vs_time.py --quick        # ~15 s, small sweep
-    python benchmarks/bench_error_vs_time.py                # full sweep (~2-4 min)
-    python benchmarks/bench_error_vs_time.py -o DIR --repeats 5
+    python benchmarks/bench_error_vs_time.py --quick        # ~1-2 min CPU, small sweep
+    nice -n 10 python benchmarks/bench_error_vs_time.py     # full (~15-20 min CPU)
+    python benchmarks/bench_error_vs_time.py --no-large     # small cases only (~4 min)
     python benchmarks/bench_error_vs_time.py -o analysis/out   # the data figure (f) reads
 """
 
@@ -52,17 +57,17 @@ def _fmt(x, spec=".3g") -> str:
 
 
 def print_table(rows: list[dict]) -> None:
-    """Fixed-width table on stdout (wall: median of the repeats, then the min-max range)."""
+    """Fixed-width table on stdout (time: median CPU time of stepping, then the min-max)."""
     head = f"{'case':11s} {'group':10s} {'setting':48s} {'dt':>7s} {'max err':>8s} " \
-           f"{'rms err':>8s} {'strain':>8s} {'wall s':>8s} {'range':>15s} {'P':1s}"
+           f"{'rms err':>8s} {'strain':>8s} {'cpu s':>8s} {'range':>15s} {'n':>2s} {'P':1s}"
     print(head)
     print("-" * len(head))
     for r in rows:
-        rng = f"{_fmt(r.get('wall_time_min'), '.4f')}-{_fmt(r.get('wall_time_max'), '.4f')}"
+        rng = f"{_fmt(r.get('time_min_s'), '.4f')}-{_fmt(r.get('time_max_s'), '.4f')}"
         print(f"{r['case']:11s} {r['group']:10s} {r['setting'][:48]:48s} "
               f"{_fmt(r['timestep'], 'g'):>7s} {_fmt(r['max_error_deg']):>8s} "
               f"{_fmt(r['rms_error_deg']):>8s} {_fmt(r['max_strain'], '.1e'):>8s} "
-              f"{_fmt(r['wall_time_s'], '.4f'):>8s} {rng:>15s} "
+              f"{_fmt(r['time_s'], '.4f'):>8s} {rng:>15s} {r.get('repeats', 1):>2d} "
               f"{'*' if r.get('pareto') else ' '}"
               + ("" if r["stable"] else f"  UNSTABLE: {r['message'][:70]}"))
 
@@ -90,13 +95,13 @@ def evidence(rows: list[dict], case: str) -> list[str]:
                        f"{d['max_strain']:.1e})")
     n = _best(rows, case, "solver", s_solver="Newton", s_integrator="discrete")
     if n:
-        out.append(f"Newton: {n['max_error_deg']:.3g} deg in {n['wall_time_s']:.3g} s vs CG "
-                   f"{d['max_error_deg']:.3g} deg in {d['wall_time_s']:.3g} s")
+        out.append(f"Newton: {n['max_error_deg']:.3g} deg in {n['time_s']:.3g} s vs CG "
+                   f"{d['max_error_deg']:.3g} deg in {d['time_s']:.3g} s")
     pf = next((r for r in rows if r["case"] == case and r["group"] == "layout"
                and r["s_timestep"] is None and r["s_solver"] == "CG" and r["stable"]), None)
     if pf:
-        out.append(f"per-face layout: {pf['max_error_deg']:.3g} deg in {pf['wall_time_s']:.3g} s"
-                   f" vs single {d['max_error_deg']:.3g} deg in {d['wall_time_s']:.3g} s")
+        out.append(f"per-face layout: {pf['max_error_deg']:.3g} deg in {pf['time_s']:.3g} s"
+                   f" vs single {d['max_error_deg']:.3g} deg in {d['time_s']:.3g} s")
     f1 = next((r for r in rows if r["case"] == case and r["group"] == "face"
                and r["s_face_rigidity"] == 1.0 and r["stable"]), None)
     if f1:
@@ -105,40 +110,53 @@ def evidence(rows: list[dict], case: str) -> list[str]:
     return out
 
 
-def defaults_text(summary: dict, rows: list[dict] | None = None) -> str:
-    """What the defaults are, why, and the speed-up against the baseline (plain text)."""
+def _derived(case: str, summary: dict) -> str:
+    """The defaults' step of ``case``: from ``derive_options`` on the tree that runs (the
+    servo cases' scene), or as the validation run derived and recorded it (large sheets)."""
     from origami.sim.build import derive_options
     from origami.sim.scene import load_scene
 
+    if case not in CASES:
+        return (f"timestep {summary[case]['defaults']['timestep']:g} s, derived by "
+                "derive_options inside the validation run")
+    o = derive_options(load_scene(driving_scene(case, PACKAGE_DEFAULTS)))
+    tc = o["edge_solref"][0]
+    return (f"derived timestep {o['timestep']:g} s ({o['reason']}), edge solref "
+            f"({tc:g}, {o['edge_solref'][1]:g}) = {tc / o['timestep']:g} dt")
+
+
+def defaults_text(summary: dict, rows: list[dict] | None = None) -> str:
+    """What the defaults are, why, and the speed-up against the baseline (plain text)."""
     lines = ["Package defaults: layout 'single' (one flex, fold-edge bending zeroed), "
              "integrator 'discrete', solver CG, 100 iterations, tolerance 1e-8, timestep and "
-             "edge solref derived from the scene (origami.sim.build.derive_options)."]
+             "edge solref derived from the scene (origami.sim.build.derive_options, "
+             "evaluated when this ran).  Times: CPU time of stepping, median of the repeats."]
     for case in summary:
-        if case not in CASES:  # the large sheets of origami.validate: their own drive
-            continue
-        o = derive_options(load_scene(driving_scene(case, PACKAGE_DEFAULTS)))
-        tc = o["edge_solref"][0]
-        lines.append(f"  {case}: derived timestep {o['timestep']:g} s ({o['reason']}), "
-                     f"edge solref ({tc:g}, {o['edge_solref'][1]:g}) = {tc / o['timestep']:g} dt")
+        try:
+            lines.append(f"  {case}: {_derived(case, summary)}")
+        except Exception as exc:  # noqa: BLE001 - reported, the rows hold the measured dt
+            lines.append(f"  {case}: derive_options not evaluated here ({exc})")
     lines.append("Why: the discrete integrator integrates the faces' bending implicitly, so a "
                  "step set by the actuators is stable; the edge-constraint time constant sets "
                  "the edge strain, which dominates the fold-angle error; CG matches Newton's "
                  "error at a lower cost; the single flex matches the per-face layout.  "
                  "Measured here:")
     for case in summary:
-        for e in evidence(rows or [], case):
-            lines.append(f"  {case}: {e}")
+        if case in CASES:
+            for e in evidence(rows or [], case):
+                lines.append(f"  {case}: {e}")
     for case, s in summary.items():
         d = s["defaults"]
         err = "unstable" if d["max_error_deg"] is None else f"{d['max_error_deg']:.3g} deg"
-        lines.append(f"{case}: defaults {err} in {d['wall_time_s']:.3g} s"
+        lines.append(f"{case}: defaults {err} in {d['time_s']:.3g} s"
                      f" (dt {d['timestep']:g} s); on the Pareto front: "
                      f"{'yes' if s.get('defaults_on_front') else 'NO'}.")
         for dom in s.get("dominating_defaults", []):
             lines.append(f"  dominated by {dom['setting']}: {dom['max_error_deg']:.3g} deg in "
-                         f"{dom['wall_time_s']:.3g} s"
+                         f"{dom['time_s']:.3g} s"
                          + ("" if dom["beyond_noise"] else " (time ranges overlap: within "
-                            "the run-to-run noise)"))
+                            "the run-to-run noise)")
+                         + f"; not the default because {dom['why_not_default']}")
         if s.get("unstable"):
             lines.append(f"  unstable: {', '.join(s['unstable'])}")
         if "baseline" in s:
@@ -146,7 +164,7 @@ def defaults_text(summary: dict, rows: list[dict] | None = None) -> str:
             note = "" if s["baseline_dt_0.002_stable"] else (
                 " (MuJoCo's default 0.002 s is unstable; largest stable step of the sweep)")
             lines.append(f"  baseline {b['setting']}: {b['max_error_deg']:.3g} deg in "
-                         f"{b['wall_time_s']:.3g} s{note}; best error of the baseline at any "
+                         f"{b['time_s']:.3g} s{note}; best error of the baseline at any "
                          f"timestep {s['baseline_best_error']:.3g} deg.")
             if "defaults_speedup" in s:
                 lines.append(f"  defaults vs baseline: {s['defaults_speedup']:.2f}x the speed "
@@ -161,12 +179,47 @@ def defaults_text(summary: dict, rows: list[dict] | None = None) -> str:
     return "\n".join(lines)
 
 
+def machine() -> dict:
+    """The machine the numbers come from (host, CPU, cores, Python, MuJoCo, load)."""
+    import os
+    import platform
+    import subprocess
+
+    cpu = platform.processor() or ""
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as fh:
+            cpu = next((ln.split(":", 1)[1].strip() for ln in fh
+                        if ln.startswith("model name")), cpu)
+    except OSError:
+        pass
+    try:
+        import mujoco
+
+        mj = mujoco.__version__
+    except ImportError:  # pragma: no cover - the benchmark needs it anyway
+        mj = None
+    return {"host": platform.node(), "platform": platform.platform(), "cpu": cpu,
+            "cores": os.cpu_count(), "python": platform.python_version(), "mujoco": mj,
+            "uptime": _uptime(subprocess)}
+
+
+def _uptime(subprocess) -> str:
+    import os
+
+    try:
+        return subprocess.run(["uptime"], capture_output=True, text=True,
+                              timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return "load average: " + " ".join(f"{x:.2f}" for x in os.getloadavg())
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--quick", action="store_true", help="small sweep (~15 s)")
+    ap.add_argument("--quick", action="store_true", help="small sweep (~1-2 min CPU)")
     ap.add_argument("-o", "--out", default=str(OUT), help="output directory")
     ap.add_argument("--repeats", type=int, default=None,
-                    help="repeats per setting: median, min-max error bars (3 quick, 5 full)")
+                    help="repeats per setting of the small cases: median, min-max error "
+                         "bars (3 quick, 5 full)")
     ap.add_argument("--cases", nargs="*", choices=list(CASES), default=None)
     ap.add_argument("--no-plot", action="store_true")
     ap.add_argument("--no-large", action="store_true",
@@ -174,7 +227,12 @@ def main(argv=None) -> int:
     ap.add_argument("--no-api", action="store_true",
                     help="skip the cross-check with origami.validate's spring-driven cases")
     args = ap.parse_args(argv)
-    t0 = time.perf_counter()
+    import subprocess
+
+    t0, c0 = time.perf_counter(), time.process_time()
+    before = machine()
+    print(f"machine: {before['cpu']} x {before['cores']} ({before['host']}); "
+          f"uptime at the start: {before['uptime']}", flush=True)
     repeats = args.repeats if args.repeats is not None else (3 if args.quick else 5)
     rows = evt.run_sweep(args.quick, cases=args.cases, repeats=repeats, progress=True)
     if not args.no_large:
@@ -192,22 +250,27 @@ def main(argv=None) -> int:
             print(f"  {r['case']:20s} {r['setting']:40s} max err {err:>8s} deg, strain "
                   f"{_fmt(r.get('max_strain'), '.2e')}"
                   + (f"  FAILED: {r['error'][:60]}" if r.get("error") else ""))
+    after = _uptime(subprocess)
+    cpu_s, wall_s = time.process_time() - c0, time.perf_counter() - t0
+    print(f"uptime at the end: {after}; run {cpu_s:.0f} s CPU, {wall_s:.0f} s wall")
+    run = {"machine": before, "uptime_start": before["uptime"], "uptime_end": after,
+           "cpu_s": round(cpu_s, 1), "wall_s": round(wall_s, 1),
+           "command": "python benchmarks/bench_error_vs_time.py "
+                      + " ".join(sys.argv[1:] if argv is None else argv)}
     out = Path(args.out)
     paths = write_table(out, "error_vs_time", rows, evt.COLUMNS,
-                        title="Fold-angle error against run time")
-    import os
-
-    load = os.getloadavg()
-    print(f"load average at the end: {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
+                        title=(f"Fold-angle error against CPU time of stepping ({before['cpu']}"
+                               f" x {before['cores']}; uptime at the start: "
+                               f"{before['uptime']}; at the end: {after})"))
     write_json(out / "error_vs_time_summary.json",
-               {"quick": bool(args.quick), "repeats": repeats, "load": load,
+               {"quick": bool(args.quick), "repeats": repeats, "run": run,
                 "summary": summary, "defaults_text": text, "api_crosscheck": api,
                 "rows": rows})
-    written = [paths["csv"], paths["json"], out / "error_vs_time_summary.json"]
+    written = [paths["csv"], paths["md"], paths["json"], out / "error_vs_time_summary.json"]
     if not args.no_plot:
         from paper_figs import fig_error_vs_time, style
 
-        fig = fig_error_vs_time.plot(rows, summary)
+        fig = fig_error_vs_time.plot(rows, summary, run=run)
         written += style.save(fig, out, "error_vs_time")
     print(f"\nwrote {', '.join(str(p) for p in written)} ({time.perf_counter() - t0:.1f} s)")
     return 0

@@ -141,7 +141,7 @@ def test_mujoco_defaults_baseline_matches_mujoco():
 def test_summarize_speedups():
     def row(group, t, e, dt, stable=True):
         return {"case": "c", "group": group, "setting": f"{group}{dt}", "stable": stable,
-                "max_error_deg": e, "rms_error_deg": e, "wall_time_s": t, "timestep": dt,
+                "max_error_deg": e, "rms_error_deg": e, "time_s": t, "timestep": dt,
                 "max_strain": 0.0}
 
     rows = [row("defaults", 2.0, 0.1, 1e-3), row("baseline", 1.0, 1.0, 2e-3, False),

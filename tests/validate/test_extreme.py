@@ -83,3 +83,43 @@ def test_euler_gets_a_stable_constraint_time_constant():
                                settings={"drive_time": 0.05, "edge_solref": (2e-4, 1.0)})[0]
     assert default["status"] == "stable", default
     assert explicit["status"] == "stable", explicit
+
+
+def test_euler_solref_override_is_applied():
+    """An edge time constant below 2 dt reaches the model (``refsafe`` disabled for it).
+
+    Before the fix MuJoCo raised the 0.5 dt override to 2 dt and the two euler variants of
+    ``bench_extreme.py`` agreed to every digit; applied, 0.5 dt is beyond explicit Euler's
+    limit and the run is refused where the 2 dt default is stable.
+    """
+    st = {"drive_time": 0.05}
+    default = stability_sweep("degree4_flat_b0", timesteps=(1e-4,), integrators=("euler",),
+                              settings=st)[0]
+    override = stability_sweep("degree4_flat_b0", timesteps=(1e-4,), integrators=("euler",),
+                               settings={**st, "edge_solref": (0.5e-4, 1.0)})[0]
+    assert default["status"] == "stable", default
+    assert override["status"] == "refused", override
+    assert override["steps"] < default["steps"]
+
+
+def test_tune_model_writes_the_override_and_lifts_refsafe():
+    import mujoco
+
+    from origami.sim.build import build_model
+    from origami.sim.scene import load_scene
+    from origami.validate.cases import CASES
+    from origami.validate.harness import tune_model
+    from origami.validate.settings import as_settings
+
+    assert "degree4_flat_b0" in CASES
+    doc = {"version": 1, "pattern": {"library": "degree4_vertex"},
+           "sim": {"integrator": "euler", "timestep": 1e-4}}
+    m = build_model(load_scene(doc)).model
+    flex = m.eq_type == int(mujoco.mjtEq.mjEQ_FLEX)
+    assert flex.any()
+    np.testing.assert_allclose(m.eq_solref[flex][:, 0], 2e-4, rtol=1e-12)  # builder: 2 dt
+    assert not int(m.opt.disableflags) & int(mujoco.mjtDisableBit.mjDSBL_REFSAFE)
+    tune_model(m, as_settings({"edge_solref": (0.5e-4, 1.0)}))
+    np.testing.assert_allclose(m.eq_solref[flex], [[0.5e-4, 1.0]] * int(flex.sum()),
+                               rtol=1e-12)
+    assert int(m.opt.disableflags) & int(mujoco.mjtDisableBit.mjDSBL_REFSAFE)
