@@ -4,19 +4,22 @@ For each driven case of :mod:`analysis.driving` and each :class:`~analysis.drivi
 of the sweep (one factor at a time around the package's defaults: timestep, integrator,
 solver, iterations, tolerance, edge-constraint ``solref``, face bending stiffness, mesh
 refinement, layout; plus the seed paper's layout with MuJoCo's default options at several
-timesteps) the case is simulated, the fold-angle error against theory and the wall time are
-measured in the same process over ``repeats`` runs (median, with the min-max range and the
-spread as error bars; unstable runs are rows too, at the time they failed), and the rows are
+timesteps) the case is simulated, the fold-angle error against theory and the CPU time of
+stepping are measured in the same process over ``repeats`` runs (median, with the min-max
+range as error bars; unstable runs are rows too, at the time they failed; the wall time is
+kept beside it), and the rows are
 written to ``error_vs_time.{csv,md,json}`` with the Pareto front and a summary (what the
 defaults cost, whether they are on the front and which settings dominate them, and how much
 faster they reach the baseline's error).
 
 Large sheets (:func:`run_large`): the corner-driven Miura-ori of :mod:`origami.validate`
 at 10 x 10 and 20 x 20 cells (spring drive, against ``rigid_fold_path``), a few settings
-each, CPU time of stepping from the case's own clock.
+each (:data:`LARGE_SETTINGS`), CPU time of stepping from the case's own clock.  The
+package defaults are run without a timestep everywhere, so their point is where
+:func:`origami.sim.build.derive_options` puts it on the tree that runs.
 
-Run ``python analysis/error_vs_time.py [--quick] [-o DIR]`` (the benchmark
-``benchmarks/bench_error_vs_time.py`` adds printing and the plot).
+Run ``python analysis/error_vs_time.py [--quick] [--no-large] [-o DIR]`` (the benchmark
+``benchmarks/bench_error_vs_time.py`` adds printing, the cross-check and the plot).
 
 >>> pareto_front([1.0, 2.0, 3.0], [0.5, 0.1, 0.3])
 [0, 1]
@@ -46,8 +49,9 @@ from analysis.driving import (  # noqa: E402
 )
 
 __all__ = ["API_CASES", "COLUMNS", "LARGE_CASES", "LARGE_SETTINGS", "NOT_DEFAULT_BECAUSE",
-           "TIME_KEYS", "api_crosscheck", "main",
-           "pareto_front", "run_large", "run_sweep", "summarize", "sweep_settings"]
+           "TIME_KEYS", "api_crosscheck", "combine", "machine", "main",
+           "pareto_front", "run_large", "run_sweep", "summarize", "sweep_settings",
+           "uptime"]
 
 #: Table columns written to CSV/markdown.
 COLUMNS = ("case", "setting", "group", "stable", "max_error_deg", "rms_error_deg", "max_strain",
@@ -62,20 +66,21 @@ LARGE_CASES = {"miura_10x10": "miura_corner_10x10", "miura_20x20": "miura_corner
 #: Per large case: ``(group, label, validate settings, repeats)`` of its rows.  The
 #: defaults carry no timestep: :func:`origami.sim.build.derive_options` picks it when the
 #: case runs, so a change of the package's default step moves that point on a re-run.
-#: Repeats give the time's spread; the 20 x 20 runs take minutes each, so fewer repeats.
+#: Repeats give the time's spread (the short runs of the small cases need them most); a
+#: 20 x 20 run steps for minutes of CPU, so it runs once.
 LARGE_SETTINGS = {
     "miura_10x10": (
-        ("defaults", "package defaults", {}, 3),
-        ("face", "face_rigidity 1000", {"face_rigidity": 1000.0}, 3),
-        ("timestep", "dt=0.001", {"timestep": 1e-3}, 3),
-        ("timestep", "dt=0.002", {"timestep": 2e-3}, 3),
-        ("timestep", "dt=0.005", {"timestep": 5e-3}, 3),
+        ("defaults", "package defaults", {}, 2),
+        ("face", "face_rigidity 1000", {"face_rigidity": 1000.0}, 2),
+        ("timestep", "dt=0.001", {"timestep": 1e-3}, 2),
+        ("timestep", "dt=0.002", {"timestep": 2e-3}, 2),
+        ("timestep", "dt=0.005", {"timestep": 5e-3}, 2),
         ("timestep", "dt=0.01", {"timestep": 1e-2}, 2),
     ),
     "miura_20x20": (
-        ("defaults", "package defaults", {}, 2),
+        ("defaults", "package defaults", {}, 1),
         ("face", "face_rigidity 1000", {"face_rigidity": 1000.0}, 1),
-        ("timestep", "dt=0.002", {"timestep": 2e-3}, 2),
+        ("timestep", "dt=0.002", {"timestep": 2e-3}, 1),
     ),
 }
 
@@ -195,21 +200,25 @@ def run_sweep(quick: bool = False, *, cases=None, repeats: int | None = None,
     return rows
 
 
-def run_large(quick: bool = False, *, repeats: int | None = None,
-              progress: bool = False) -> list[dict]:
+def run_large(quick: bool = False, *, repeats: int | None = None, cases=None,
+              groups=None, progress: bool = False) -> list[dict]:
     """Rows of the corner-driven large Miura-ori cases (:data:`LARGE_CASES`).
 
     ``quick``: the 10 x 10 sheet at the defaults only, once.  Time is the CPU time of
     stepping (``extra["step_cpu_s"]``: on a loaded machine the wall clock of a minutes-long
     run measures the load), median over the repeats of :data:`LARGE_SETTINGS` (or
-    ``repeats``); an unstable setting stops repeating at its first failure.
+    ``repeats``); an unstable setting stops repeating at its first failure.  ``cases``
+    (benchmark names) and ``groups`` (setting groups) select a part of the plan, so that
+    the plan can run in several processes (rows are independent; ``combine`` them).
     """
     from origami.validate.cases import run_case
 
     rows = []
-    cases = {"miura_10x10": LARGE_CASES["miura_10x10"]} if quick else LARGE_CASES
-    for bench, vcase in cases.items():
+    sel = (["miura_10x10"] if quick else list(LARGE_CASES)) if cases is None else list(cases)
+    for bench in sel:
+        vcase = LARGE_CASES[bench]
         plan = LARGE_SETTINGS[bench][:1] if quick else LARGE_SETTINGS[bench]
+        plan = [p for p in plan if groups is None or p[0] in groups]
         for group, label, st, n_rep in plan:
             n_rep = 1 if quick else (n_rep if repeats is None else int(repeats))
             cpus, walls, res = [], [], None
@@ -292,7 +301,12 @@ def summarize(rows: list[dict]) -> dict:
     out = {}
     for case in sorted({r["case"] for r in rows}):
         rs = [r for r in rows if r["case"] == case]
-        dflt = next(r for r in rs if r["group"] == "defaults")
+        dflt = next((r for r in rs if r["group"] == "defaults"), None)
+        if dflt is None:  # a part of a split run without the defaults: rows only
+            out[case] = {"pareto": [r["setting"] for r in sorted(
+                (r for r in rs if r.get("pareto")), key=lambda r: r["time_s"])],
+                "unstable": [r["setting"] for r in rs if not r["stable"]]}
+            continue
         base_all = [r for r in rs if r["group"] == "baseline"]
         base_ok = [r for r in base_all if r["stable"]]
         base = next((r for r in base_all if r["stable"] and r["timestep"] == 2e-3), None)
@@ -373,20 +387,89 @@ def api_crosscheck(cases=API_CASES) -> list[dict]:
     return rows
 
 
+def combine(docs: list[dict]) -> tuple[list[dict], dict]:
+    """Rows and summary of several parts of one sweep (the ``error_vs_time_summary.json``
+    documents of runs that each ran some cases or settings): rows concatenated, the Pareto
+    front marked again over the union, the summary recomputed.  A ``(case, setting)``
+    present in two parts is an error (the parts must not overlap)."""
+    rows, seen = [], set()
+    for d in docs:
+        for r in d["rows"]:
+            key = (r["case"], r["setting"])
+            if key in seen:
+                raise ValueError(f"row {key} is in two of the combined parts")
+            seen.add(key)
+            rows.append(dict(r))
+    _mark_pareto(rows)
+    return rows, summarize(rows)
+
+
+def uptime() -> str:
+    """``uptime``'s line (the load next to the numbers), or the load average alone."""
+    import os
+    import subprocess
+
+    try:
+        return subprocess.run(["uptime"], capture_output=True, text=True,
+                              timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return "load average: " + " ".join(f"{x:.2f}" for x in os.getloadavg())
+
+
+def machine() -> dict:
+    """The machine the numbers come from: host, CPU model, cores, Python, MuJoCo, uptime."""
+    import os
+    import platform
+
+    cpu = platform.processor() or ""
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as fh:
+            cpu = next((ln.split(":", 1)[1].strip() for ln in fh
+                        if ln.startswith("model name")), cpu)
+    except OSError:
+        pass
+    try:
+        import mujoco
+
+        mj = mujoco.__version__
+    except ImportError:  # pragma: no cover - the sweep needs it anyway
+        mj = None
+    return {"host": platform.node(), "platform": platform.platform(), "cpu": cpu,
+            "cores": os.cpu_count(), "python": platform.python_version(), "mujoco": mj,
+            "uptime": uptime()}
+
+
 def main(argv=None) -> int:
-    """Command line: run the sweep and write ``error_vs_time.*`` into ``-o`` (analysis/out)."""
+    """Command line: run the sweep (and, unless ``--quick`` or ``--no-large``, the large
+    sheets) and write ``error_vs_time.*`` into ``-o`` (analysis/out), with the machine and
+    ``uptime`` of the run."""
+    import time
+
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="small sweep, one repeat (~1 min)")
     ap.add_argument("-o", "--out", default=str(OUT_DIR), help="output directory")
     ap.add_argument("--cases", nargs="*", choices=list(CASES), default=None)
     ap.add_argument("--repeats", type=int, default=None)
+    ap.add_argument("--no-large", action="store_true",
+                    help="skip the 10x10 / 20x20 corner-driven Miura rows (~12 min CPU)")
     args = ap.parse_args(argv)
+    t0, c0 = time.perf_counter(), time.process_time()
+    before = machine()
     rows = run_sweep(args.quick, cases=args.cases, repeats=args.repeats, progress=True)
+    if not (args.quick or args.no_large):
+        rows += run_large(progress=True)
     summary = summarize(rows)
+    run = {"machine": before, "uptime_start": before["uptime"], "uptime_end": uptime(),
+           "cpu_s": round(time.process_time() - c0, 1),
+           "wall_s": round(time.perf_counter() - t0, 1),
+           "command": "python analysis/error_vs_time.py " + " ".join(
+               sys.argv[1:] if argv is None else argv)}
     paths = write_table(args.out, "error_vs_time", rows, COLUMNS,
-                        title="Fold-angle error against run time")
+                        title=f"Fold-angle error against CPU time of stepping ({before['cpu']}"
+                              f" x {before['cores']}; uptime at the start: "
+                              f"{before['uptime']}; at the end: {run['uptime_end']})")
     write_json(Path(args.out) / "error_vs_time_summary.json",
-               {"quick": bool(args.quick), "summary": summary, "rows": rows})
+               {"quick": bool(args.quick), "run": run, "summary": summary, "rows": rows})
     print(f"wrote {paths['csv']} and {Path(args.out) / 'error_vs_time_summary.json'}")
     return 0
 

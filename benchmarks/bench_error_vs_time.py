@@ -31,6 +31,11 @@ Usage::
     nice -n 10 python benchmarks/bench_error_vs_time.py     # full (~15-20 min CPU)
     python benchmarks/bench_error_vs_time.py --no-large     # small cases only (~4 min)
     python benchmarks/bench_error_vs_time.py -o analysis/out   # the data figure (f) reads
+    # the same run split over processes (rows are independent), then one output:
+    python benchmarks/bench_error_vs_time.py --sections small --no-plot -o /tmp/p1
+    python benchmarks/bench_error_vs_time.py --sections miura_10x10 --no-plot -o /tmp/p2
+    python benchmarks/bench_error_vs_time.py --sections miura_20x20 --no-plot -o /tmp/p3
+    python benchmarks/bench_error_vs_time.py --combine /tmp/p1 /tmp/p2 /tmp/p3
 """
 
 from __future__ import annotations
@@ -117,6 +122,8 @@ def _derived(case: str, summary: dict) -> str:
     from origami.sim.scene import load_scene
 
     if case not in CASES:
+        if "defaults" not in summary[case]:
+            return "defaults not run in this part"
         return (f"timestep {summary[case]['defaults']['timestep']:g} s, derived by "
                 "derive_options inside the validation run")
     o = derive_options(load_scene(driving_scene(case, PACKAGE_DEFAULTS)))
@@ -146,6 +153,8 @@ def defaults_text(summary: dict, rows: list[dict] | None = None) -> str:
             for e in evidence(rows or [], case):
                 lines.append(f"  {case}: {e}")
     for case, s in summary.items():
+        if "defaults" not in s:
+            continue
         d = s["defaults"]
         err = "unstable" if d["max_error_deg"] is None else f"{d['max_error_deg']:.3g} deg"
         lines.append(f"{case}: defaults {err} in {d['time_s']:.3g} s"
@@ -179,38 +188,51 @@ def defaults_text(summary: dict, rows: list[dict] | None = None) -> str:
     return "\n".join(lines)
 
 
-def machine() -> dict:
-    """The machine the numbers come from (host, CPU, cores, Python, MuJoCo, load)."""
-    import os
-    import platform
-    import subprocess
+def _write(out: Path, rows, summary, text, api, run, *, quick, repeats, plot=True) -> list:
+    paths = write_table(out, "error_vs_time", rows, evt.COLUMNS,
+                        title=(f"Fold-angle error against CPU time of stepping "
+                               f"({run['machine']['cpu']} x {run['machine']['cores']}; "
+                               f"uptime at the start: {run['uptime_start']}; at the end: "
+                               f"{run['uptime_end']})"))
+    write_json(out / "error_vs_time_summary.json",
+               {"quick": bool(quick), "repeats": repeats, "run": run,
+                "summary": summary, "defaults_text": text, "api_crosscheck": api,
+                "rows": rows})
+    written = [paths["csv"], paths["md"], paths["json"], out / "error_vs_time_summary.json"]
+    if plot:
+        from paper_figs import fig_error_vs_time, style
 
-    cpu = platform.processor() or ""
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as fh:
-            cpu = next((ln.split(":", 1)[1].strip() for ln in fh
-                        if ln.startswith("model name")), cpu)
-    except OSError:
-        pass
-    try:
-        import mujoco
-
-        mj = mujoco.__version__
-    except ImportError:  # pragma: no cover - the benchmark needs it anyway
-        mj = None
-    return {"host": platform.node(), "platform": platform.platform(), "cpu": cpu,
-            "cores": os.cpu_count(), "python": platform.python_version(), "mujoco": mj,
-            "uptime": _uptime(subprocess)}
+        fig = fig_error_vs_time.plot(rows, summary, run=run)
+        written += style.save(fig, out, "error_vs_time")
+    return written
 
 
-def _uptime(subprocess) -> str:
-    import os
+def combine_main(dirs: list[str], out: Path, plot: bool = True) -> int:
+    """``--combine``: one output from the parts run in separate processes."""
+    from analysis.common import read_json
 
-    try:
-        return subprocess.run(["uptime"], capture_output=True, text=True,
-                              timeout=10).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        return "load average: " + " ".join(f"{x:.2f}" for x in os.getloadavg())
+    docs = [read_json(Path(d) / "error_vs_time_summary.json") for d in dirs]
+    rows, summary = evt.combine(docs)
+    print_table(rows)
+    text = defaults_text(summary, rows)
+    print("\n" + text)
+    parts = [d["run"] for d in docs]
+    run = {"machine": parts[0]["machine"], "uptime_start": parts[0]["uptime_start"],
+           "uptime_end": parts[-1]["uptime_end"],
+           "cpu_s": round(sum(p["cpu_s"] for p in parts), 1),
+           "wall_s": round(max(p["wall_s"] for p in parts), 1),
+           "command": "python benchmarks/bench_error_vs_time.py --combine " + " ".join(dirs),
+           "parts": parts}
+    api = [r for d in docs for r in d.get("api_crosscheck", [])]
+    written = _write(out, rows, summary, text, api, run,
+                     quick=any(d.get("quick") for d in docs),
+                     repeats=max(d.get("repeats") or 0 for d in docs), plot=plot)
+    print(f"\ncombined {len(docs)} parts ({run['cpu_s']:.0f} s CPU in all); wrote "
+          f"{', '.join(str(p) for p in written)}")
+    return 0
+
+
+SECTIONS = ("small", *evt.LARGE_CASES)
 
 
 def main(argv=None) -> int:
@@ -224,25 +246,43 @@ def main(argv=None) -> int:
     ap.add_argument("--no-plot", action="store_true")
     ap.add_argument("--no-large", action="store_true",
                     help="skip the 10x10 / 20x20 corner-driven Miura rows")
+    ap.add_argument("--sections", nargs="+", choices=SECTIONS, default=None,
+                    help="run only these parts (small: the servo cases and the cross-check;"
+                         " a large case: its rows), e.g. to run the parts in parallel and "
+                         "--combine them")
+    ap.add_argument("--large-groups", nargs="+", default=None,
+                    help="only these setting groups of the large cases (defaults, face, "
+                         "timestep)")
+    ap.add_argument("--combine", nargs="+", metavar="DIR", default=None,
+                    help="write one output into -o from the parts' output directories")
     ap.add_argument("--no-api", action="store_true",
                     help="skip the cross-check with origami.validate's spring-driven cases")
     args = ap.parse_args(argv)
-    import subprocess
-
+    out = Path(args.out)
+    if args.combine:
+        return combine_main(args.combine, out, plot=not args.no_plot)
+    sections = set(SECTIONS if args.sections is None else args.sections)
+    if args.no_large:
+        sections -= set(evt.LARGE_CASES)
     t0, c0 = time.perf_counter(), time.process_time()
-    before = machine()
+    before = evt.machine()
     print(f"machine: {before['cpu']} x {before['cores']} ({before['host']}); "
           f"uptime at the start: {before['uptime']}", flush=True)
     repeats = args.repeats if args.repeats is not None else (3 if args.quick else 5)
-    rows = evt.run_sweep(args.quick, cases=args.cases, repeats=repeats, progress=True)
-    if not args.no_large:
-        rows += evt.run_large(args.quick, progress=True)
+    rows = []
+    if "small" in sections:
+        rows += evt.run_sweep(args.quick, cases=args.cases, repeats=repeats, progress=True)
+    large = [c for c in evt.LARGE_CASES if c in sections]
+    if large:
+        rows += evt.run_large(args.quick, cases=None if args.sections is None else large,
+                              groups=args.large_groups, progress=True)
+    evt._mark_pareto(rows)
     summary = evt.summarize(rows)
     print_table(rows)
     print()
     text = defaults_text(summary, rows)
     print(text)
-    api = [] if args.no_api else evt.api_crosscheck()
+    api = [] if args.no_api or "small" not in sections else evt.api_crosscheck()
     if api:
         print("\nCross-check with origami.validate (folds driven by spring rest angles):")
         for r in api:
@@ -250,28 +290,15 @@ def main(argv=None) -> int:
             print(f"  {r['case']:20s} {r['setting']:40s} max err {err:>8s} deg, strain "
                   f"{_fmt(r.get('max_strain'), '.2e')}"
                   + (f"  FAILED: {r['error'][:60]}" if r.get("error") else ""))
-    after = _uptime(subprocess)
+    after = evt.uptime()
     cpu_s, wall_s = time.process_time() - c0, time.perf_counter() - t0
     print(f"uptime at the end: {after}; run {cpu_s:.0f} s CPU, {wall_s:.0f} s wall")
     run = {"machine": before, "uptime_start": before["uptime"], "uptime_end": after,
            "cpu_s": round(cpu_s, 1), "wall_s": round(wall_s, 1),
            "command": "python benchmarks/bench_error_vs_time.py "
                       + " ".join(sys.argv[1:] if argv is None else argv)}
-    out = Path(args.out)
-    paths = write_table(out, "error_vs_time", rows, evt.COLUMNS,
-                        title=(f"Fold-angle error against CPU time of stepping ({before['cpu']}"
-                               f" x {before['cores']}; uptime at the start: "
-                               f"{before['uptime']}; at the end: {after})"))
-    write_json(out / "error_vs_time_summary.json",
-               {"quick": bool(args.quick), "repeats": repeats, "run": run,
-                "summary": summary, "defaults_text": text, "api_crosscheck": api,
-                "rows": rows})
-    written = [paths["csv"], paths["md"], paths["json"], out / "error_vs_time_summary.json"]
-    if not args.no_plot:
-        from paper_figs import fig_error_vs_time, style
-
-        fig = fig_error_vs_time.plot(rows, summary, run=run)
-        written += style.save(fig, out, "error_vs_time")
+    written = _write(out, rows, summary, text, api, run, quick=args.quick, repeats=repeats,
+                     plot=not args.no_plot)
     print(f"\nwrote {', '.join(str(p) for p in written)} ({time.perf_counter() - t0:.1f} s)")
     return 0
 

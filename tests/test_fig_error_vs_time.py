@@ -205,3 +205,26 @@ def test_committed_benchmark_output_is_drawn_whole():
     assert {"degree4", "miura", "miura_10x10", "miura_20x20"} <= {r["case"] for r in rows}
     assert "uptime" in doc["run"]["machine"] and doc["run"]["uptime_end"]
     _check_every_row_drawn(rows, doc["summary"], doc["run"])
+
+
+def test_parts_combine_into_one_sweep():
+    """Parts of the sweep run in separate processes combine into the rows of one run: the
+    Pareto front is marked again over the union, and overlapping parts are refused."""
+    rows = synthetic_rows()
+    big = [r for r in rows if r["case"] == "miura_20x20"]
+    part_a = [r for r in big if r["group"] == "face"]
+    part_b = [r for r in big if r["group"] != "face"]
+    for part in (part_a, part_b):
+        error_vs_time._mark_pareto(part)
+    assert next(r for r in part_b if r["group"] == "defaults")["pareto"]  # alone: on it
+    got, summary = error_vs_time.combine([{"rows": part_a}, {"rows": part_b}])
+    assert sorted((r["case"], r["setting"]) for r in got) == sorted(
+        (r["case"], r["setting"]) for r in big)
+    dflt = next(r for r in got if r["group"] == "defaults")
+    assert not dflt["pareto"]  # face_rigidity 1000 (the other part) dominates it
+    assert [d["setting"] for d in summary["miura_20x20"]["dominating_defaults"]] == [
+        "face_rigidity 1000"]
+    with pytest.raises(ValueError, match="two of the combined parts"):
+        error_vs_time.combine([{"rows": part_a}, {"rows": part_a}])
+    # a part without the defaults still summarizes (rows only)
+    assert "defaults" not in error_vs_time.summarize(part_a)["miura_20x20"]
