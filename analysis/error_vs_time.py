@@ -49,7 +49,7 @@ from analysis.driving import (  # noqa: E402
 )
 
 __all__ = ["API_CASES", "COLUMNS", "LARGE_CASES", "LARGE_SETTINGS", "NOT_DEFAULT_BECAUSE",
-           "TIME_KEYS", "api_crosscheck", "combine", "machine", "main",
+           "TIME_KEYS", "api_crosscheck", "combine", "machine", "main", "timed_row",
            "pareto_front", "run_large", "run_sweep", "summarize", "sweep_settings",
            "uptime"]
 
@@ -145,7 +145,7 @@ def pareto_front(times, errors) -> list[int]:
     return front
 
 
-def _timed_row(runs: list) -> dict:
+def timed_row(runs: list) -> dict:
     """One row from repeated runs of one setting: the median CPU time of stepping with its
     min-max range (stable runs only, unless none was stable), and the median wall time."""
     ok = [r for r in runs if r.stable]
@@ -189,7 +189,7 @@ def run_sweep(quick: bool = False, *, cases=None, repeats: int | None = None,
                 runs.append(r)
                 if not r.stable:
                     break
-            row = _timed_row(runs)
+            row = timed_row(runs)
             row["group"] = group
             rows.append(row)
             if progress:

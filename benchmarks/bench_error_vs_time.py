@@ -253,6 +253,8 @@ def main(argv=None) -> int:
     ap.add_argument("--large-groups", nargs="+", default=None,
                     help="only these setting groups of the large cases (defaults, face, "
                          "timestep)")
+    ap.add_argument("--large-repeats", type=int, default=None,
+                    help="repeats of every large setting (default: LARGE_SETTINGS' own)")
     ap.add_argument("--combine", nargs="+", metavar="DIR", default=None,
                     help="write one output into -o from the parts' output directories")
     ap.add_argument("--no-api", action="store_true",
@@ -275,7 +277,8 @@ def main(argv=None) -> int:
     large = [c for c in evt.LARGE_CASES if c in sections]
     if large:
         rows += evt.run_large(args.quick, cases=None if args.sections is None else large,
-                              groups=args.large_groups, progress=True)
+                              groups=args.large_groups, repeats=args.large_repeats,
+                              progress=True)
     evt._mark_pareto(rows)
     summary = evt.summarize(rows)
     print_table(rows)

@@ -58,10 +58,10 @@ def small_data(tmp_path_factory) -> Path:
                      ("integrator", dataclasses.replace(driving.PACKAGE_DEFAULTS,
                                                         integrator="euler", timestep=0.05,
                                                         name=""))):
-        r = driving.run_driving("degree4", s, duration=0.3).row()
+        r = error_vs_time.timed_row([driving.run_driving("degree4", s, duration=0.3)])
         r["group"] = group
         rows.append(r)
-    t = [r["wall_time_s"] if r["stable"] else np.nan for r in rows]
+    t = [r["time_s"] if r["stable"] else np.nan for r in rows]
     e = [r["max_error_deg"] if r["stable"] else np.nan for r in rows]
     front = set(error_vs_time.pareto_front(t, [np.nan if x is None else x for x in e]))
     for i, r in enumerate(rows):
