@@ -208,7 +208,7 @@ def run_large(quick: bool = False, *, repeats: int | None = None, cases=None,
     stepping (``extra["step_cpu_s"]``: on a loaded machine the wall clock of a minutes-long
     run measures the load), median over the repeats of :data:`LARGE_SETTINGS` (or
     ``repeats``); an unstable setting stops repeating at its first failure.  ``cases``
-    (benchmark names) and ``groups`` (setting groups) select a part of the plan, so that
+    (benchmark names) and ``groups`` (setting groups or labels) select a part of the plan, so that
     the plan can run in several processes (rows are independent; ``combine`` them).
     """
     from origami.validate.cases import run_case
@@ -218,7 +218,7 @@ def run_large(quick: bool = False, *, repeats: int | None = None, cases=None,
     for bench in sel:
         vcase = LARGE_CASES[bench]
         plan = LARGE_SETTINGS[bench][:1] if quick else LARGE_SETTINGS[bench]
-        plan = [p for p in plan if groups is None or p[0] in groups]
+        plan = [p for p in plan if groups is None or p[0] in groups or p[1] in groups]
         for group, label, st, n_rep in plan:
             n_rep = 1 if quick else (n_rep if repeats is None else int(repeats))
             cpus, walls, res = [], [], None
