@@ -218,7 +218,7 @@ def combine_main(dirs: list[str], out: Path, plot: bool = True) -> int:
     print("\n" + text)
     parts = [d["run"] for d in docs]
     run = {"machine": parts[0]["machine"], "uptime_start": parts[0]["uptime_start"],
-           "uptime_end": parts[-1]["uptime_end"],
+           "uptime_end": evt.uptime(),  # at the combine; each part's own in "parts"
            "cpu_s": round(sum(p["cpu_s"] for p in parts), 1),
            "wall_s": round(max(p["wall_s"] for p in parts), 1),
            "command": "python benchmarks/bench_error_vs_time.py --combine " + " ".join(dirs),
