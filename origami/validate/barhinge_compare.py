@@ -63,6 +63,8 @@ from origami.kinematics.miura import (
     miura_positions,
 )
 from origami.tolerances import GEOMETRY_RTOL
+from origami.validate.compare_rows import comparison_result as _result
+from origami.validate.compare_rows import comparison_row as _row
 
 __all__ = ["MiuraCase", "cases", "comparison_rows", "format_rows", "kresling_landscape",
            "kresling_rows", "main", "miura_poisson_rows", "miura_stiffness_rows", "run_miura"]
@@ -208,20 +210,6 @@ def run_miura(case: MiuraCase = MiuraCase()) -> dict:
     return {"mujoco": mj, "barhinge": bh, "analytic": an}
 
 
-def _row(case, quantity, unit, analytic, mujoco, barhinge, reason):
-    def rel(v):
-        if v is None or analytic is None or analytic == 0:
-            return None
-        return float((v - analytic) / abs(analytic))
-
-    dis = None
-    if mujoco is not None and barhinge is not None and barhinge != 0:
-        dis = float((mujoco - barhinge) / abs(barhinge))
-    return {"case": case, "quantity": quantity, "unit": unit, "analytic": analytic,
-            "mujoco": mujoco, "barhinge": barhinge, "err_mujoco": rel(mujoco),
-            "err_barhinge": rel(barhinge), "mujoco_vs_barhinge": dis, "reason": reason}
-
-
 def miura_poisson_rows(case: MiuraCase = MiuraCase(), result: dict | None = None) -> list:
     """Poisson's ratio row of a Miura case (module notes)."""
     r = result or run_miura(case)
@@ -353,29 +341,6 @@ MIURA_TOLERANCES = {
 KRESLING_TOLERANCE = 1e-4
 #: Settings fields a Miura case applies to both models (other settings are not applied).
 _MIURA_SETTINGS = ("young", "thickness", "density", "face_rigidity")
-
-
-def _summary(rows: list) -> str:
-    def err(r, model):
-        if r[model] is None:
-            return "n/a"
-        if r["analytic"] == 0:
-            return f"{r[model]:.3g} {r['unit']}"
-        return f"{100 * r['err_' + model]:+.3g}%"
-
-    return "; ".join(f"{r['quantity']}: mujoco {err(r, 'mujoco')}, bar-and-hinge "
-                     f"{err(r, 'barhinge')} (vs analytic)" for r in rows)
-
-
-def _result(name, description, rows, checks, st, t0, extra):
-    import time
-
-    from origami.validate.result import CaseResult
-
-    return CaseResult(case=name, kind="mechanics", description=description,
-                      wall_time_s=time.perf_counter() - t0, passed=all(checks.values()),
-                      checks=checks, settings=st.to_dict(),
-                      extra={"rows": rows, "summary": _summary(rows), **extra})
 
 
 def _miura_case(theta_deg: float):

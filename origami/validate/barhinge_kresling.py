@@ -37,7 +37,8 @@ import numpy as np
 
 from origami.barhinge import barhinge_model, solve_displacement
 from origami.barhinge.reference import kresling_states, kresling_vertices
-from origami.validate.barhinge_compare import _result, _row
+from origami.validate.compare_rows import comparison_result as _result
+from origami.validate.compare_rows import comparison_row as _row
 
 __all__ = ["KRESLING_ELASTIC_NOTE", "KRESLING_ELASTIC_TOLERANCES", "KreslingCase",
            "curve_metrics", "kresling_elastic_case", "kresling_elastic_rows",
