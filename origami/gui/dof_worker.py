@@ -5,7 +5,9 @@ it would stall edits and simulation frames.  :class:`DofWorker` starts ``python 
 origami.gui.dof_worker`` (a plain child process: nothing of the server's own ``__main__`` is
 imported again) and sends it the prepared count (:func:`origami.gui.derived.dof_input`)
 over its stdin as length-prefixed pickles; the answer comes back on its stdout.  The worker
-ends when its stdin closes, so it never outlives the server, even a killed one.
+ends when its stdin closes, so it never outlives the server, even a killed one.  The worker
+runs at a lower OS priority (nice + :data:`DOF_NICE`): on a machine with few cores a count
+takes the processor only when the server's edits, frames and steps leave it idle.
 
 Examples
 --------
@@ -19,6 +21,7 @@ Examples
 
 from __future__ import annotations
 
+import os
 import pickle
 import struct
 import subprocess
@@ -26,7 +29,11 @@ import sys
 import threading
 from typing import Any
 
-__all__ = ["DofWorker", "read_message", "write_message"]
+__all__ = ["DOF_NICE", "DofWorker", "read_message", "write_message"]
+
+#: How much nicer (lower priority) the worker runs than the server (the stepping thread
+#: runs at nice + 5, :data:`origami.gui.stepping.STEP_NICE`: a count yields to it too).
+DOF_NICE = 10
 
 _LEN = struct.Struct("<Q")
 
@@ -103,6 +110,10 @@ def main() -> None:
     ``("error", exception)``, until stdin closes."""
     inp, out = sys.stdin.buffer, sys.stdout.buffer
     sys.stdout = sys.stderr  # anything printed must not corrupt the answers
+    try:
+        os.nice(DOF_NICE)
+    except (AttributeError, OSError):  # no nice values on this OS: count at equal priority
+        pass
     from origami.gui.derived import dof_run
 
     try:

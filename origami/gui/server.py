@@ -281,14 +281,15 @@ def create_app(session: GuiSession, *, allowed_hosts: tuple[str, ...] = LOCAL_HO
         name = body.get("name")
         value = body.get("value")
         if body.get("follow_signal") is True and isinstance(name, str) and value is None:
-            applied = session.sim.follow_signal(name)
+            applied = await asyncio.to_thread(session.sim.follow_signal, name)
             return JSONResponse({"name": name, "value": applied, "mode": "signal",
                                  "version": session.sim.ctrl_version(name)})
         if not isinstance(name, str) or isinstance(value, bool) or not isinstance(
                 value, int | float) or not math.isfinite(value):
             raise HttpError(400, "send {'name': actuator name, 'value': finite number} or "
                             "{'name': actuator name, 'follow_signal': true}")
-        applied = session.sim.set_ctrl(name, float(value))
+        # in a thread: the stepping thread holds the simulation's lock for a chunk of steps
+        applied = await asyncio.to_thread(session.sim.set_ctrl, name, float(value))
         return JSONResponse({"name": name, "value": applied, "mode": "manual",
                              "version": session.sim.ctrl_version(name)})
 

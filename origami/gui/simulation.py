@@ -1,10 +1,12 @@
 """Interactive MuJoCo simulation for the GUI: step, stream frames, take slider controls.
 
 The model is the package's own (:func:`origami.sim.build.build_model` of the design's scene),
-stepped by :class:`origami.sim.run.Simulation` in a worker thread and paced to real time
-(or a chosen speed factor).  About 30 times a second a frame (vertex positions, fold
-angles, strain and object poses) is encoded by :func:`encode_frame` and pushed to every
-subscribed WebSocket.
+stepped by :class:`origami.sim.run.Simulation` in a thread of its own
+(:class:`origami.gui.stepping.Stepper`: paced to real time or a chosen speed factor, lower
+OS priority than the server, the cheaper constraint solver), never in the event loop.  At a
+fixed rate of about 30 frames a second the newest state (vertex positions, fold angles,
+strain and object poses) is encoded by :func:`encode_frame` and pushed to every subscribed
+WebSocket, however long a step takes (a frame is sent only when the state changed).
 
 Actuator controls follow their scene signal until the user moves that actuator's slider;
 from then on the slider value holds (``set_ctrl``, the actuator is "manual") until the user
@@ -126,6 +128,10 @@ class SimRunner:
         self._last_frame: bytes | None = None
         self._objects: list[str] = []
         self._event_loop: asyncio.AbstractEventLoop | None = None
+        self._snapshot = None  # (time, positions, fold angles, max strain, object poses)
+        self._snap_id = 0
+        self._sent_snap = 0
+        self._stepper = None
         #: Seconds a run goes on without any page watching it (a reload reconnects sooner).
         self.orphan_grace = 3.0
 
@@ -173,8 +179,7 @@ class SimRunner:
         hello, sim = self._hello, self.sim
         if hello is None or sim is None:
             return hello
-        with self._lock:
-            ctrl = [float(c) for c in sim.data.ctrl]
+        ctrl = [float(c) for c in np.array(sim.data.ctrl)]  # no lock: a step may be running
         acts = [{**a, "value": ctrl[i]} if i < len(ctrl) else a
                 for i, a in enumerate(hello["actuators"])]
         return {**hello, "actuators": acts, "state": self.state}
@@ -186,7 +191,7 @@ class SimRunner:
                "steps": sim.steps if sim is not None else 0,
                "time": sim.time if sim is not None else 0.0, "rtf": round(self.rtf, 3),
                "speed": self.speed, "frames": self.seq, "revision": self.revision,
-               "duration": self.duration}
+               "duration": self.duration, "solver": self.solver_status()}
         if sim is not None:
             out["ctrl"] = {n: float(sim.data.ctrl[i])
                            for i, n in enumerate(sim.built.actuator_names)}
@@ -206,6 +211,7 @@ class SimRunner:
                                   f"{speed!r}")
         self.stop()
         self.error = None
+        self._event_loop = asyncio.get_running_loop()  # the stepping thread publishes here
         try:
             await asyncio.to_thread(self._build)
         except OrigamiError as exc:
@@ -317,12 +323,14 @@ class SimRunner:
         if sim is None:
             return {"type": "ctrl", "values": {}, "modes": {}, "versions": {}}
         names = sim.built.actuator_names
-        with self._lock:
-            return {"type": "ctrl", "time": sim.time, "rtf": round(self.rtf, 4),
-                    "duration": self.duration,
-                    "values": {n: float(sim.data.ctrl[i]) for i, n in enumerate(names)},
-                    "modes": {n: ("manual" if n in self._manual else "signal") for n in names},
-                    "versions": {n: self._versions.get(n, 0) for n in names}}
+        # read without the lock (the stepping thread holds it for a chunk of steps; the
+        # event loop must not wait for that): the values of the last finished step or so
+        ctrl = np.array(sim.data.ctrl)
+        return {"type": "ctrl", "time": sim.time, "rtf": round(self.rtf, 4),
+                "duration": self.duration,
+                "values": {n: float(ctrl[i]) for i, n in enumerate(names)},
+                "modes": {n: ("manual" if n in self._manual else "signal") for n in names},
+                "versions": {n: self._versions.get(n, 0) for n in names}}
 
     def pause(self) -> None:
         """Stop stepping (the state is kept); no step happens after this returns."""
@@ -363,6 +371,8 @@ class SimRunner:
         if self._task is not None:
             self._task.cancel()
             self._task = None
+        if self._stepper is not None:
+            self._stepper.stop()
         with self._lock:
             if forget:
                 self.sim = None
@@ -391,80 +401,88 @@ class SimRunner:
         loop.call_later(self.orphan_grace, check)
 
     # ---------------------------------------------------------------- stepping
-    def advance(self, n: int) -> float:
-        """Step ``n`` times (controls from signals or sliders); raise on instability.
+    def _take_snapshot(self) -> None:
+        """Copy what a frame shows (under :attr:`_lock`, called by the stepping thread)."""
+        sim = self.sim
+        poses = sim.object_poses()
+        self._snapshot = (sim.time, sim.vertex_positions().copy(),
+                          np.degrees(sim.fold_angles()),
+                          float(np.max(np.abs(sim.edge_strain()), initial=0.0)),
+                          np.array([np.concatenate(poses[n]) for n in self._objects]
+                                   ).reshape(-1, 7))
+        self._snap_id += 1
 
-        Returns the seconds the steps took (without waiting for the lock or the thread).
-        """
-        with self._lock:
-            if self.state == "running":
-                t0 = time.perf_counter()
-                self.sim.step(int(n))
-                return time.perf_counter() - t0
-        return 0.0
+    def _step_failed(self, exc: Exception) -> None:
+        """The stepping thread's step raised (under :attr:`_lock`): report it."""
+        self.state = "error"
+        self.error = str(exc)
+        self._take_snapshot()
+        self._publish({"type": "error", "message": self.error})
+
+    def _duration_reached(self) -> None:
+        """The run reached the scene's duration: pause there (stepping thread)."""
+        if self.state == "running":
+            self.state = "paused"
+            self._publish(self.ctrl_message())
 
     def _frame(self) -> bytes:
         with self._lock:
-            sim = self.sim
-            x = sim.vertex_positions()
-            ang = np.degrees(sim.fold_angles())
-            strain = float(np.max(np.abs(sim.edge_strain()), initial=0.0))
-            poses = sim.object_poses()
-            objs = np.array([np.concatenate(poses[n]) for n in self._objects]).reshape(-1, 7)
-            t = sim.time
-            self.seq += 1
-            seq = self.seq
-        frame = encode_frame(seq, t, x, np.nan_to_num(ang), strain, objs)
+            self._take_snapshot()
+            return self._encode_snapshot()
+
+    def _encode_snapshot(self) -> bytes:
+        t, x, ang, strain, objs = self._snapshot
+        self.seq += 1
+        frame = encode_frame(self.seq, t, x, np.nan_to_num(ang), strain, objs)
         self._last_frame = frame
+        self._sent_snap = self._snap_id
         return frame
 
     async def _loop(self) -> None:
-        dt = self.sim.timestep
+        """Send the newest state at :data:`FRAME_RATE` (only when it changed), whatever a
+        step costs; the stepping thread (:class:`origami.gui.stepping.Stepper`) steps."""
+        from origami.gui.stepping import Stepper
+
+        stepper = self._stepper = Stepper(self)
+        stepper.start()
         period = 1.0 / FRAME_RATE
-        # the first chunk is one step: its cost is not known yet, and a large sheet's step
-        # can take longer than a frame (an optimistic guess would hold the first frame for
-        # hundreds of steps)
-        step_cost = period
-        measured = False
+        last_ctrl = 0.0
+        rtf_t, rtf_sim = time.perf_counter(), self.sim.time
         try:
+            next_t = time.perf_counter()
             while True:
-                t0 = time.perf_counter()
-                if self.state != "running":
-                    await asyncio.sleep(period)
-                    continue
-                want = max(1, int(round(self.speed * period / dt)))
-                if self.duration is not None:
-                    left = int(math.ceil((self.duration - self.sim.time) / dt - 1e-9))
-                    if left <= 0:  # the scene's duration is reached: pause there
-                        self.state = "paused"
-                        self._publish(self.ctrl_message())
-                        continue
-                    want = min(want, left)
-                budget = max(1, int(0.6 * period / max(step_cost, 1e-7)))
-                n = min(want, budget)
-                sim_t0 = self.sim.time
-                try:
-                    stepping = await asyncio.to_thread(self.advance, n)
-                except SimulationError as exc:
-                    self.state = "error"
-                    self.error = str(exc)
-                    self._publish({"type": "error", "message": self.error})
-                    self._publish(self._frame())
-                    return
-                # the steps' own cost (thread hand-over excluded, else a busy machine's fixed
-                # overhead would keep the chunk at one step)
-                if stepping > 0:
-                    step_cost = 0.8 * step_cost + 0.2 * stepping / n if measured else stepping / n
-                    measured = True
-                self._publish(self._frame())
-                if self.seq % 5 == 0:
+                next_t += period
+                now = time.perf_counter()
+                if next_t < now:  # fell behind (a busy machine): no burst of frames
+                    next_t = now + period
+                await asyncio.sleep(next_t - now)
+                if self._snap_id != self._sent_snap:
+                    self._publish(self._encode_snapshot())
+                    if self.state == "error":
+                        return
+                now = time.perf_counter()
+                t_sim = self._snapshot[0]
+                if self.state == "running" or t_sim != rtf_sim:  # a pause keeps the last
+                    rate = max(t_sim - rtf_sim, 0.0) / max(now - rtf_t, 1e-9)
+                    self.rtf = 0.8 * self.rtf + 0.2 * rate
+                rtf_t, rtf_sim = now, t_sim
+                if now - last_ctrl >= 1.0 / 6.0 and self.state == "running":
+                    last_ctrl = now
                     self._publish(self.ctrl_message())
-                wall = max(time.perf_counter() - t0, 1e-9)
-                await asyncio.sleep(max(0.0, period - wall))
-                total = time.perf_counter() - t0
-                self.rtf = 0.8 * self.rtf + 0.2 * (self.sim.time - sim_t0) / total
         except asyncio.CancelledError:
             pass
+        finally:
+            stepper.stop()
+
+    def solver_status(self) -> dict[str, Any] | None:
+        """The stepping thread's solver choice and speed (None without a run)."""
+        st = getattr(self, "_stepper", None)
+        if st is None:
+            return None
+        return {"solver": st.choice.current, "switches": st.choice.switches,
+                "steps_per_s": round(st.steps_per_s, 1),
+                "cost_ms": {k: None if v is None else round(1e3 * v, 3)
+                            for k, v in st.choice.cost.items()}}
 
 
 def _object_hello(o: Any) -> dict[str, Any]:
