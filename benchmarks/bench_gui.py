@@ -31,6 +31,8 @@ import asyncio
 import json
 import os
 import socket
+import struct
+import subprocess
 import sys
 import tempfile
 import threading
@@ -44,6 +46,15 @@ ROOT = Path(__file__).resolve().parents[1]
 _SRC = sys.argv[sys.argv.index("--src") + 1] if "--src" in sys.argv[:-1] else str(ROOT)
 sys.path.insert(0, _SRC)  # run from a clone without installing
 os.environ["PYTHONPATH"] = _SRC  # the server's DOF worker process imports the same code
+
+
+def _uptime() -> str:
+    """The ``uptime`` line (load averages), as the project reports them beside figures."""
+    try:
+        return subprocess.run(["uptime"], capture_output=True, text=True,
+                              timeout=5).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return "load average: " + ", ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
 def _free_port() -> int:
@@ -81,6 +92,12 @@ def _frames(port: int, stop: threading.Event, out: dict) -> None:
                 if isinstance(m, bytes):
                     out["frames"] += 1
                     out["times"].append(time.perf_counter())
+                    # the frame's simulated time (header: magic, seq, V, F, O, time):
+                    # frames repeating a state would not count as new ones
+                    t_sim = struct.unpack_from("<f", m, 20)[0]
+                    if t_sim != out["last_t"]:
+                        out["new"] += 1
+                        out["last_t"] = t_sim
 
     asyncio.run(run())
 
@@ -119,8 +136,6 @@ def serve_forever(name: str, port: int, in_process_dof: bool) -> None:
 
 def measure(name: str, edits: int, warm: float, in_process_dof: bool,
             src: str = _SRC) -> dict:
-    import subprocess
-
     import httpx
 
     port = _free_port()
@@ -146,7 +161,7 @@ def measure(name: str, edits: int, warm: float, in_process_dof: bool,
         client.post("/api/sim", json={"action": "start"}).raise_for_status()
         start_s = time.perf_counter() - t0
         stop = threading.Event()
-        fr = {"frames": 0, "times": []}
+        fr = {"frames": 0, "times": [], "new": 0, "last_t": None}
         th = threading.Thread(target=_frames, args=(port, stop, fr), daemon=True)
         th.start()
         time.sleep(warm)
@@ -156,7 +171,7 @@ def measure(name: str, edits: int, warm: float, in_process_dof: bool,
         lat = {"add_vertex": [], "undo": [], "set_fold_target": []}
         sizes = []
         rev = st["revision"]
-        f0, t_start, wall0 = fr["frames"], time.perf_counter(), time.time()
+        f0, n0, t_start, wall0 = fr["frames"], fr["new"], time.perf_counter(), time.time()
         for i in range(edits):
             for kind, body in (("add_vertex", {"op": "add_vertex", "x": x_off + i, "y": 0.0}),
                                ("undo", {"op": "undo"}),
@@ -175,6 +190,7 @@ def measure(name: str, edits: int, warm: float, in_process_dof: bool,
         elapsed = time.perf_counter() - t_start
         wall1 = time.time()
         frames = fr["frames"] - f0
+        new_frames = fr["new"] - n0
         sim = client.get("/api/state").json()["sim"]
         stop.set()
         client.post("/api/sim", json={"action": "stop"})
@@ -194,12 +210,15 @@ def measure(name: str, edits: int, warm: float, in_process_dof: bool,
             "per_edit_p95_ms": {k: round(1e3 * float(np.percentile(v, 95)), 1)
                                 for k, v in lat.items()},
             "reply_bytes_median": int(np.median(sizes)),
-            "frames_per_s": round(frames / elapsed, 1), "sim_rtf": sim.get("rtf"),
+            "frames_per_s": round(frames / elapsed, 1),
+            "new_states_per_s": round(new_frames / elapsed, 1), "sim_rtf": sim.get("rtf"),
+            "sim_time_s": sim.get("time"), "solver": sim.get("solver"),
             "run_start_s": round(start_s, 2),
             "dof_counts_done": len(counts), "dof_busy_fraction": round(busy, 2),
             "dof_stats": stats.get("dof_stats"), "origami": stats.get("origami"),
             "dof_count_s_median": round(float(np.median(counts)), 3) if counts else None,
             "seconds": round(elapsed, 2), "loadavg": [round(x, 2) for x in os.getloadavg()],
+            "uptime": _uptime(),
             "dof": "in process" if in_process_dof else "worker process", "src": src}
 
 
@@ -260,8 +279,8 @@ def _summary(results: list[dict]) -> list[dict]:
             rs = [r for r in results if r["design"] == name and r["code"] == code]
             if rs:
                 rows.append({"design": name, "code": code, "rounds": len(rs), **{
-                    k: float(np.median([r[k] for r in rs]))
-                    for k in ("edit_p50_ms", "edit_p95_ms", "frames_per_s",
+                    k: float(np.median([r.get(k, np.nan) for r in rs]))
+                    for k in ("edit_p50_ms", "edit_p95_ms", "frames_per_s", "new_states_per_s",
                               "reply_bytes_median", "run_start_s")}})
     return rows
 
@@ -288,8 +307,7 @@ def main(argv=None) -> int:
     if args.cpu_only:
         print(json.dumps([cpu_per_edit(n, edits) for n in ("fig1", "miura441")]))
         return 0
-    import subprocess
-
+    up0 = _uptime()
     # CPU per edit of each checkout, in a process of its own (before and after in turn)
     cpu = []
     for src in [args.src] + ([args.before] if args.before else []):
@@ -317,7 +335,11 @@ def main(argv=None) -> int:
                 results.append(res)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({"cpu_per_edit": cpu, "results": results,
+    out.write_text(json.dumps({"uptime_start": up0, "uptime_end": _uptime(),
+                               "command": " ".join(["python", "benchmarks/bench_gui.py"]
+                                                   + (argv if argv is not None
+                                                      else sys.argv[1:])),
+                               "cpu_per_edit": cpu, "results": results,
                                "summary": _summary(results),
                                "goal": {"edit_p95_ms": 100, "frames_per_s": 20}}, indent=1))
     for row in _summary(results):

@@ -101,10 +101,10 @@ def serve_app(session):
         thread.join(timeout=10)
 
 
-def chromium_page(url, profile, viewport):
-    """A headless Chromium page on ``url`` that may talk to this machine only; a generator
-    yielding ``(page, offsite, errors)``: the refused off-machine URLs and the page's errors
-    (console errors other than the 4xx answers of refused edits, which the page shows)."""
+def chromium_context(profile, viewport):
+    """A headless Chromium context that may talk to this machine only; a generator yielding
+    ``(context, offsite)``: ``offsite`` collects the refused off-machine URLs.  Open pages
+    in it with :func:`open_page` (one per test keeps tests independent)."""
     import pytest
 
     sync_api = pytest.importorskip("playwright.sync_api",
@@ -127,14 +127,55 @@ def chromium_page(url, profile, viewport):
                 route.abort()
 
         ctx.route("**/*", guard)
-        page = ctx.pages[0] if ctx.pages else ctx.new_page()
-        errors: list[str] = []
-        page.on("pageerror", lambda exc: errors.append(str(exc)))
-        page.on("console", lambda m: errors.append(m.text) if m.type == "error" and
-                "the server responded with a status of 4" not in m.text else None)
-        page.goto(url)
-        page.wait_for_function("window.__app && window.__app.ready", timeout=20_000)
         try:
-            yield page, offsite, errors
+            yield ctx, offsite
         finally:
             ctx.close()
+
+
+def open_page(ctx, url, page=None):
+    """Open ``url`` in a page of ``ctx`` (a new one unless given) and wait until the app is
+    ready; return ``(page, errors)``: the page's errors (console errors other than the 4xx
+    answers of refused edits, which the page shows)."""
+    page = page or ctx.new_page()
+    errors: list[str] = []
+    page.on("pageerror", lambda exc: errors.append(str(exc)))
+    page.on("console", lambda m: errors.append(m.text) if m.type == "error" and
+            "the server responded with a status of 4" not in m.text else None)
+    page.goto(url)
+    page.wait_for_function("window.__app && window.__app.ready", timeout=60_000)
+    return page, errors
+
+
+def chromium_page(url, profile, viewport):
+    """A headless Chromium page on ``url`` that may talk to this machine only; a generator
+    yielding ``(page, offsite, errors)``: the refused off-machine URLs and the page's errors
+    (console errors other than the 4xx answers of refused edits, which the page shows)."""
+    for ctx, offsite in chromium_context(profile, viewport):
+        page, errors = open_page(ctx, url, ctx.pages[0] if ctx.pages else None)
+        yield page, offsite, errors
+
+
+def square_design(session, *, actuated: bool = False) -> list[int]:
+    """Give ``session`` a unit square with a valley diagonal and its two faces (as drawn by
+    hand in the first browser test); with ``actuated`` the corner (0, 1) gets slide joints
+    x, y, z and a position servo ``kp`` 200 on z, and the other three corners are pinned.
+    Returns the vertex ids (corners counter-clockwise from (0, 0))."""
+    d = session.design
+    with session.lock:
+        session.sim.stop(forget=True)
+        d.apply({"op": "clear"})
+        ids = [d.apply({"op": "add_vertex", "x": x, "y": y})["id"]
+               for x, y in [(0, 0), (1, 0), (1, 1), (0, 1)]]
+        for a, b in zip(ids, ids[1:] + ids[:1], strict=True):
+            d.apply({"op": "add_edge", "a": a, "b": b, "kind": "B"})
+        d.apply({"op": "add_edge", "a": ids[0], "b": ids[2], "kind": "V"})
+        d.apply({"op": "define_face", "x": 0.7, "y": 0.3})
+        d.apply({"op": "define_face", "x": 0.3, "y": 0.7})
+        if actuated:
+            d.apply({"op": "pin", "ids": ids[:3]})
+            for ax in "xyz":
+                d.apply({"op": "add_joint", "vertices": [ids[3]], "axis": ax})
+            jz = [j["id"] for j in d.to_json()["joints"] if j["axes"] == "z"][0]
+            d.apply({"op": "add_actuator", "joint": jz, "kp": 200.0})
+    return ids

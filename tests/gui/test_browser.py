@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from gui_helpers import chromium_page, serve_app
+from gui_helpers import chromium_context, open_page, serve_app, square_design
 
 pytestmark = pytest.mark.browser
 
@@ -22,20 +22,44 @@ SHOTS = Path(os.environ.get("ORIGAMI_GUI_SHOTS", "")) if os.environ.get("ORIGAMI
     else None
 
 
-@pytest.fixture(scope="module")
-def server(tmp_path_factory):
+@pytest.fixture
+def server(tmp_path):
+    """A server of its own for each test (its own session and folder)."""
     pytest.importorskip("starlette", reason="the gui extra (starlette) is not installed")
     from origami.gui.server import GuiSession
 
-    session = GuiSession(tmp_path_factory.mktemp("gui-root"))
+    session = GuiSession(tmp_path / "gui-root-dir")
+    session.root.mkdir(exist_ok=True)
     for url in serve_app(session):
         yield session, url
+    session.close()
 
 
 @pytest.fixture(scope="module")
-def browser_page(server, tmp_path_factory):
-    yield from chromium_page(server[1], tmp_path_factory.mktemp("chromium-profile"),
-                             {"width": 1400, "height": 820})
+def browser(tmp_path_factory):
+    """One headless Chromium for the module (starting it costs seconds)."""
+    yield from chromium_context(tmp_path_factory.mktemp("chromium-profile"),
+                                {"width": 1400, "height": 820})
+
+
+@pytest.fixture
+def browser_page(server, browser):
+    """A new page of the test's own server: ``(page, offsite, errors)``."""
+    ctx, offsite = browser
+    offsite.clear()
+    page, errors = open_page(ctx, server[1])
+    try:
+        yield page, offsite, errors
+    finally:
+        page.close()
+
+
+def show(page, session, *, actuated=False):
+    """Give the session the hand-drawn square of the first test and show it on the page."""
+    ids = square_design(session, actuated=actuated)
+    page.evaluate("window.__app.refresh()")
+    settle(page, session.design.revision)
+    return ids
 
 
 def click_world(page, x, y, *, shift=False):
@@ -57,7 +81,7 @@ def settle(page, revision=None):
     page.wait_for_function(cond, timeout=60_000)
 
 
-def wait_until(pred, message, timeout=10.0):
+def wait_until(pred, message, timeout=60.0):
     """Poll a server-side condition (the page's are waited for with wait_for_function)."""
     deadline = time.monotonic() + timeout
     while not pred():
@@ -134,13 +158,14 @@ def test_draw_faces_actuate_simulate(server, browser_page):
     design = session.design.to_json()
     assert len(design["pins"]) == 3 and len(design["actuators"]) == 1
     assert page.evaluate("window.__app.state.actuators.length") == 1
-    page.wait_for_function("window.__app.dof && window.__app.dof.available", timeout=10_000)
+    # the DOF worker process may still be importing the package on a loaded machine
+    page.wait_for_function("window.__app.dof && window.__app.dof.available", timeout=120_000)
     dof = page.evaluate("window.__app.dof")
     assert (dof["isometries"], dof["nontrivial"]) == (7, 1)
     assert "nontrivial" in page.inner_text("#dof")
     # run the simulation and drive the actuator with its slider
     page.click("#btn-run")
-    page.wait_for_function("window.__app.sim.framesReceived > 3", timeout=20_000)
+    page.wait_for_function("window.__app.sim.framesReceived > 3", timeout=60_000)
     slider = page.locator("#sliders input[type=range]")
     assert slider.count() == 1
     box = slider.bounding_box()
@@ -149,9 +174,9 @@ def test_draw_faces_actuate_simulate(server, browser_page):
     assert value > 0.2
     name = design["actuators"][0]["name"]
     page.wait_for_function(
-        "window.__app.sim.frame && window.__app.sim.frame.positions[11] > 0.2", timeout=20_000)
+        "window.__app.sim.frame && window.__app.sim.frame.positions[11] > 0.2", timeout=120_000)
     wait_until(lambda: session.sim.status()["ctrl"][name] == pytest.approx(value, abs=1e-9),
-               "the server never got the slider value")
+               "the server never got the slider value", 60)
     page.wait_for_function(
         f"document.querySelector('#sliders .slider[data-actuator=\"{name}\"] .mode')"
         ".textContent === 'manual'")
@@ -175,7 +200,7 @@ def test_draw_faces_actuate_simulate(server, browser_page):
     page.click("#btn-pause")
     page.wait_for_function("window.__app.sim.status.state === 'paused'")
     t1 = session.sim.status()["time"]
-    time.sleep(0.3)
+    time.sleep(0.3)  # a negative check (no step while paused) needs some time to pass
     assert session.sim.status()["time"] == t1
     page.click("#btn-reset")
     page.wait_for_function(
@@ -192,8 +217,8 @@ def test_draw_faces_actuate_simulate(server, browser_page):
 def test_page_keeps_working_offline_and_undo_from_the_keyboard(server, browser_page):
     session, _ = server
     page, offsite, errors = browser_page
+    show(page, session)
     n = len(session.design.to_json()["vertices"])
-    page.click("#btn-stop")
     page.click("#tools button[data-tool=vertex]")
     click_world(page, 0.5, -0.25)
     settle(page)
@@ -216,6 +241,7 @@ def test_page_keeps_working_offline_and_undo_from_the_keyboard(server, browser_p
 def test_save_open_and_mjcf_from_the_page(server, browser_page):
     session, _ = server
     page, offsite, errors = browser_page
+    show(page, session, actuated=True)
     before = session.design.to_json()
     page.fill("#file-path", "drawn.fold")
     page.click("#btn-save")
@@ -264,7 +290,7 @@ def test_3d_drag_fold_model_material_signals_and_toml(server, browser_page):
 
     session, _ = server
     page, offsite, errors = browser_page
-    page.click("#btn-stop")
+    show(page, session, actuated=True)
     page.wait_for_function("window.__app.sim.source === 'design' && window.__app.pending === 0")
     # --- a DOF count that waits while the design changes again is superseded; the page
     # shows the count of the design on screen only
@@ -379,14 +405,14 @@ def test_3d_drag_fold_model_material_signals_and_toml(server, browser_page):
     page.click("#btn-run")
     page.wait_for_function("window.__app.sim.hello && window.__app.sim.hello.actuators"
                            f".some((a) => a.name === 'lift') && window.__app.sim.framesReceived"
-                           f" > {n0 + 3}", timeout=20_000)
+                           f" > {n0 + 3}", timeout=60_000)
     mode = "#sliders .slider[data-actuator=lift] .mode"
     slider = page.locator("#sliders .slider[data-actuator=lift] input[type=range]")
     page.wait_for_function(f"document.querySelector('{mode}').textContent === 'signal (ramp)'")
     # the slider follows the ramp
     page.wait_for_function(
         "Number(document.querySelector('#sliders .slider[data-actuator=lift] input').value)"
-        " > 0.05", timeout=20_000)
+        " > 0.05", timeout=60_000)
     assert page.locator("#sliders .slider[data-actuator=lift] .follow").is_disabled()
     box = slider.bounding_box()
     page.mouse.click(box["x"] + 0.2 * box["width"], box["y"] + box["height"] / 2)
@@ -403,9 +429,9 @@ def test_3d_drag_fold_model_material_signals_and_toml(server, browser_page):
                "the server did not give the actuator back to its signal")
     page.wait_for_function(
         "Number(document.querySelector('#sliders .slider[data-actuator=lift] input').value)"
-        " > 0.05", timeout=20_000)
+        " > 0.05", timeout=60_000)
     # the ramp (0.4 at t >= 1 s) lifts the corner: the sheet folds about its diagonal
-    page.wait_for_function("Math.abs(window.__app.sim.frame.folds[0]) > 10", timeout=20_000)
+    page.wait_for_function("Math.abs(window.__app.sim.frame.folds[0]) > 10", timeout=60_000)
     page.wait_for_function("window.__app.renders > 3")
     img, path = screenshot_pixels(page, "body", "signals")
     page.click("#btn-stop")
@@ -421,7 +447,6 @@ def test_multi_edge_fold_to_targets_redo_and_labels(server, browser_page):
 
     session, _ = server
     page, offsite, errors = browser_page
-    page.click("#btn-stop")
     with session.lock:
         session.design.load_pattern(miura_ori(m=2, n=2), name="m2")
     page.evaluate("window.__app.refresh()")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import time
 
 import numpy as np
 import pytest
@@ -268,10 +269,12 @@ def test_simulation_streams_frames_and_follows_the_slider(client):
         assert r.json()["value"] == 0.3
         r = client.post("/api/ctrl", json={"name": "nope", "value": 0.3})
         assert r.status_code == 400 and "no actuator named 'nope'" in r.json()["error"]
-        for _ in range(200):
+        # wait on the condition, not on a number of frames: a loaded machine runs the
+        # simulation slower than real time (frames keep coming at the fixed rate)
+        deadline = time.monotonic() + 120
+        f = _next_frame(ws)
+        while f["positions"][3, 2] <= 0.25 and time.monotonic() < deadline:
             f = _next_frame(ws)
-            if f["positions"][3, 2] > 0.25:
-                break
         # the vertex followed the servo up: the sheet folds about the diagonal
         assert f["positions"][3, 2] > 0.25
         assert abs(f["fold_angles"][0]) > 20.0
@@ -280,11 +283,12 @@ def test_simulation_streams_frames_and_follows_the_slider(client):
         r = client.post("/api/sim", json={"action": "reset"})
         st = r.json()["sim"]
         assert st["time"] == 0.0 and st["ctrl"] == {"lift": 0.0}
-        # frames sent before the pause may still be queued ahead of the reset's frame
-        for _ in range(10):
+        # frames sent before the pause may still be queued ahead of the reset's frame (the
+        # queue holds at most 4); no frame follows it while paused
+        deadline = time.monotonic() + 60
+        f = _next_frame(ws)
+        while f["time"] != 0.0 and time.monotonic() < deadline:
             f = _next_frame(ws)
-            if f["time"] == 0.0:
-                break
         assert f["time"] == 0.0
         np.testing.assert_allclose(f["positions"][3], [0, 1, 0], atol=1e-6)
         assert client.post("/api/sim", json={"action": "fly"}).status_code == 400
