@@ -263,6 +263,16 @@ class FoldPaths:
         self._wanted = None
         self._worker: threading.Thread | None = None
         self.computed = 0
+        self._last: tuple | None = None  # (angle, key, result) of the last answer given
+
+    def last(self):
+        """``(result, eids)`` of the last path given out, if the design still has its sheet
+        and targets (else None); computes nothing."""
+        if self._last is None:
+            return None
+        angle, key, result = self._last
+        inputs = self.inputs(angle)
+        return (result, inputs[3]) if inputs[4] == key else None
 
     def inputs(self, angle: float | None):
         with self.session.lock:
@@ -281,7 +291,10 @@ class FoldPaths:
                     self._worker.start()
             while key not in self._cache and (left := deadline - time.monotonic()) > 0:
                 self._cond.wait(left)
-            return self._cache.get(key), inputs
+            out = self._cache.get(key)
+            if out is not None:
+                self._last = (angle, key, out)
+            return out, inputs
 
     def _work(self) -> None:
         while True:

@@ -11,9 +11,14 @@ zero for a rigid motion, ``((1 + s)^2 - 1) / 2`` for a stretch by ``s``.
 Fold-angle error
 ----------------
 Each crease's fold angle (:func:`origami.pattern.geometry.fold_angles`, degrees, valley +)
-minus its reference: the edge's target angle (``target``: the angle the file asks for, e.g.
-an Origami Simulator SVG's opacity) where it has one, else the rest angle of its fold spring
-(``rest``, the start angle for free folds).  The error is wrapped into (-180, 180].
+minus its reference.  Where the sheet has a rigid-folding path (the fold slider's,
+:mod:`origami.gui.folding`) the reference is rigid theory's prediction (``rigid``): the
+closed rigid state whose driven crease has the simulated angle of that crease
+(:func:`rigid_reference`), so the map shows how far the simulated sheet is from ideal
+rigid folding at the same stage.  Elsewhere it is the edge's target angle (``target``: the
+angle the file asks for, e.g. an Origami Simulator SVG's opacity) where it has one, else
+the rest angle of its fold spring (``rest``, the start angle for free folds).  The error is
+wrapped into (-180, 180].
 
 Crease ribbons
 --------------
@@ -30,6 +35,7 @@ Examples
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -37,14 +43,15 @@ import numpy as np
 from origami.pattern.geometry import edge_triangle_pairs, fold_angles
 from origami.sim.fields import membrane_strain
 
-__all__ = ["FIELD_INFO", "crease_error", "crease_ribbons", "run_fields", "triangle_strain"]
+__all__ = ["FIELD_INFO", "crease_error", "crease_ribbons", "rigid_reference", "run_fields",
+           "triangle_strain"]
 
 #: What the page's legend says about each field: label, unit, colour scale.
 FIELD_INFO = {
     "strain": {"label": "membrane strain (max |principal|, Green-Lagrange)", "unit": "%",
                "scale": 100.0, "diverging": False},
-    "fold_error": {"label": "fold-angle error (simulated - target or rest)", "unit": "deg",
-                   "scale": 1.0, "diverging": True},
+    "fold_error": {"label": "fold-angle error (simulated - rigid prediction, target or rest)",
+                   "unit": "deg", "scale": 1.0, "diverging": True},
 }
 
 
@@ -120,6 +127,44 @@ def crease_error(positions, triangles, creases, reference_deg) -> tuple[np.ndarr
     d = a - ref
     err = d - 360.0 * np.ceil((d - 180.0) / 360.0)  # into (-180, 180]
     return a, err
+
+
+def rigid_reference(result: dict, eids: list, fold_eids: list, angle_deg) -> np.ndarray | None:
+    """Rigid theory's angle of every crease at the stage the simulated sheet has reached.
+
+    Parameters
+    ----------
+    result : dict
+        A rigid path (:func:`origami.gui.folding.fold_path`, ``method`` ``"rigid"``).
+    eids : list of int
+        Design edge id of each edge of the path's sheet.
+    fold_eids : list of int
+        Design edge id of each crease of the simulated mesh (-1: none).
+    angle_deg : (N,) float
+        Simulated fold angle of each crease, degrees.
+
+    Returns
+    -------
+    (N,) float or None
+        Degrees (NaN for creases off the path's sheet); None when the driven crease is not
+        among the simulated creases or the rigid state does not close.
+    """
+    from origami.gui.folding import closed_state_at
+    from origami.tolerances import CLOSURE_ATOL
+
+    driven = eids[result["driven"]]
+    ang = np.asarray(angle_deg, dtype=float).reshape(-1)
+    js = [j for j, e in enumerate(fold_eids) if e == driven and np.isfinite(ang[j])]
+    target = math.degrees(result["target"])
+    if not js or target == 0.0:
+        return None
+    pct = float(np.clip(100.0 * float(np.mean(ang[js])) / target, 0.0, result["reached"]))
+    th, _, res = closed_state_at(result, pct)
+    if not res <= 1e3 * CLOSURE_ATOL:
+        return None
+    where = {e: i for i, e in enumerate(eids)}
+    return np.array([math.degrees(th[where[e]]) if e in where and np.isfinite(th[where[e]])
+                     else np.nan for e in fold_eids])
 
 
 def crease_ribbons(triangles, creases) -> np.ndarray:
@@ -199,6 +244,14 @@ def run_fields(session: Any) -> dict[str, Any]:
             target = edges.get(eid, {}).get("target") if eid >= 0 else None
             if target is not None and np.isfinite(target):
                 reference[k], kinds[k] = float(target), "target"
+    angle, _ = crease_error(x, tri, creases, reference)
+    paths = getattr(session, "fold_paths", None)
+    last = paths.last() if paths is not None else None
+    if last is not None and last[0]["method"] == "rigid":
+        rigid = rigid_reference(last[0], last[1], list(hello["fold_edges"]), angle)
+        if rigid is not None:
+            for k in np.flatnonzero(np.isfinite(rigid)):
+                reference[k], kinds[k] = float(rigid[k]), "rigid"
     angle, err = crease_error(x, tri, creases, reference)
     energy: dict[str, float] = {}
     with runner._lock:  # the stepping thread holds it while it steps

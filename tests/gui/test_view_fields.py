@@ -138,3 +138,50 @@ def test_fields_endpoint_on_a_run(client, session, tmp_path):
     assert {"kinetic", "fold"} <= set(out["energy"]) and all(
         np.isfinite(v) for v in out["energy"].values())
     assert out["info"]["strain"]["unit"] == "%" and out["info"]["fold_error"]["unit"] == "deg"
+
+
+def test_fold_error_reference_is_the_rigid_prediction_at_the_same_stage():
+    """Issue 14: on a sheet with a rigid path, the colour map's reference is rigid theory at
+    the stage the sheet reached (its driven crease's angle).  A sheet in a closed rigid state
+    (40 % of the way) has zero error against it, where against the file's targets it is off
+    by most of the fold; the major and minor creases of a Miura differ there, so a single
+    proportional guess (40 % of each target) is no substitute either."""
+    from origami.gui.derived import compute_derived
+    from origami.gui.folding import closed_state_at, fold_path, fold_targets
+    from origami.gui.state import Design
+    from origami.gui.view_fields import rigid_reference
+    from origami.pattern.library import miura_ori
+
+    d = Design(miura_ori(m=3, n=3))
+    cp, targets, vids, eids, _ = fold_targets(d, 90.0)
+    r = fold_path(cp, targets, vids, eids)
+    assert r["method"] == "rigid"
+    th, x, res = closed_state_at(r, 40.0)
+    assert res < 1e-9
+    mesh = compute_derived(d)["mesh"]
+    assert len(mesh["coords"]) == len(x)  # the quads are split without new vertices
+    tri = np.asarray(mesh["triangles"])
+    fold_eids = mesh["fold_edges"]
+    kinds = np.asarray(mesh["kinds"])
+    edges = np.asarray(mesh["edges"])
+    creases = edges[np.isin(kinds, ["M", "V"])]
+    assert len(creases) == len(fold_eids)
+    angle, _ = crease_error(x, tri, creases, np.zeros(len(creases)))
+    ref = rigid_reference(r, eids, fold_eids, angle)
+    assert ref is not None and np.isfinite(ref).all()
+    _, err = crease_error(x, tri, creases, ref)
+    np.testing.assert_allclose(err, 0.0, atol=1e-6)
+    where = {e: i for i, e in enumerate(eids)}
+    tgt = np.degrees([targets[where[e]] for e in fold_eids])
+    _, err_target = crease_error(x, tri, creases, tgt)
+    assert np.abs(err_target).min() > 20.0
+    _, err_prop = crease_error(x, tri, creases, 0.4 * tgt)
+    assert np.abs(err_prop).max() > 1.0
+    # a sheet off the rigid state by 2 degrees on one undriven crease shows those 2 degrees
+    # there (the reference follows the driven crease only)
+    j = next(i for i, e in enumerate(fold_eids) if e != eids[r["driven"]])
+    off = angle.copy()
+    off[j] += 2.0
+    ref2 = rigid_reference(r, eids, fold_eids, off)
+    np.testing.assert_allclose(ref2, ref, atol=1e-9)
+    np.testing.assert_allclose((off - ref2)[j], 2.0, atol=1e-6)

@@ -204,8 +204,11 @@ export function installViewFields(app) {
     const [lo, hi] = data.range[st.field];
     let note = `t = ${data.time.toFixed(3)} s, range ${fmt(lo * s)} .. ${fmt(hi * s)} ${info.unit}`;
     if (st.field === 'fold_error') {
-      const nt = data.reference_kind.filter((k) => k === 'target').length;
-      note += `; vs ${nt} target / ${data.reference_kind.length - nt} rest angles`;
+      const count = (kind) => data.reference_kind.filter((k) => k === kind).length;
+      const nr = count('rigid');
+      note += nr ? `; vs the rigid-folding prediction (${nr} creases)` : '';
+      const nt = count('target'), nrest = count('rest');
+      if (nt || nrest) note += `; vs ${nt} target / ${nrest} rest angles`;
     }
     if (!data.current) note += ' (the design changed since this run started)';
     legend.querySelector('.note').textContent = note;
