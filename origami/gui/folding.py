@@ -129,16 +129,41 @@ def fold_path(cp, targets: np.ndarray, vids=None, eids=None, *, steps: int = FOL
     dict
         ``method`` ``"rigid"`` with ``path`` (:class:`~origami.kinematics.folding.FoldPath`),
         ``driven`` (sheet edge index), ``target`` (its target, rad), ``reached`` (percent of
-        the targets the path covers), ``cp``, ``seconds``; or ``method`` ``"simulation"``
-        with ``reason``.
+        the targets the path covers), ``cp`` (the sheet the path folds: ``cp`` itself, or
+        its projection onto flat-foldability, :mod:`origami.gui.flat_projection`, when the
+        pattern has no rigid branch as given but one after moving its vertices by a
+        rounding error; then ``projection`` describes it), ``seconds``; or ``method``
+        ``"simulation"`` with ``reason``.
     """
-    from origami.kinematics.folding import rigid_fold_path
-
     t0 = time.process_time()
     targets = np.asarray(targets, dtype=float)
     if not np.isfinite(targets).any():
         return {"method": "simulation", "reason": "no fold edge has a target angle",
                 "seconds": 0.0}
+    out = _rigid_path(cp, targets, steps, candidates)
+    if out["method"] != "rigid":
+        # a file's rounded coordinates can leave a rigidly foldable design without a rigid
+        # branch at the flat state: project it onto flat-foldability, if that is a rounding
+        from origami.gui.flat_projection import project_flat_foldable
+
+        projected, info = project_flat_foldable(cp)
+        if info["projected"]:
+            again = _rigid_path(projected, targets, steps, candidates)
+            if again["method"] == "rigid":
+                again["projection"] = info
+                out = again
+            else:
+                out["reason"] += (f"; also after projecting the pattern onto "
+                                  f"flat-foldability ({again['reason']})")
+        elif info.get("reason") and "already" not in info["reason"]:
+            out["projection_refused"] = info["reason"]
+    out["seconds"] = round(time.process_time() - t0, 3)
+    return out
+
+
+def _rigid_path(cp, targets, steps, candidates) -> dict[str, Any]:
+    from origami.kinematics.folding import rigid_fold_path
+
     signs = np.where(np.isfinite(targets), np.sign(np.nan_to_num(targets)), 0.0)
     reasons = []
     for k in _candidates(cp, targets, candidates):
@@ -152,14 +177,12 @@ def fold_path(cp, targets: np.ndarray, vids=None, eids=None, *, steps: int = FOL
                     continue  # the path stopped on the way: try reaching less far
                 break  # no branch with these signs: another drive, not a shorter one
             return {"method": "rigid", "path": path, "driven": k, "target": float(targets[k]),
-                    "targets": targets,
-                    "reached": round(100.0 * reach, 6), "cp": cp,
-                    "seconds": round(time.process_time() - t0, 3)}
+                    "targets": targets, "reached": round(100.0 * reach, 6), "cp": cp}
     short = reasons[0] if reasons else "no drivable crease"
     if len(short) > 220:
         short = short[:217] + "..."
     return {"method": "simulation", "reason": f"no rigid folding path with the targets' "
-            f"mountain/valley signs ({short})", "seconds": round(time.process_time() - t0, 3)}
+            f"mountain/valley signs ({short})"}
 
 
 def _interp(result: dict, percent: float):
@@ -216,13 +239,17 @@ def closed_state_at(result: dict, percent: float):
     return th, x, res
 
 
-def set_fold_percent(design, result: dict, eids: list[int], percent: float) -> dict:
+def set_fold_percent(design, result: dict, eids: list[int], percent: float,
+                     vids: list[int] | None = None) -> dict:
     """Make the closed state at ``percent`` the design's start shape (one undoable edit).
 
     The fold edges' start angles become the state's angles (degrees) and the sheet's
     vertices lose their own 3D positions (the angles shape the sheet).  Edges without a
     ``target`` keep the one the path was computed for, so that the slider's 100 % stays
     the same targets after the start angles changed (and the cached path stays valid).
+    When the path folds the pattern projected onto flat-foldability (``result["projection"]``)
+    the sheet's vertices (design ids ``vids``) take the projected coordinates in the same
+    edit, and the reply's ``notices`` say so.
     """
     th, _, res = closed_state_at(result, percent)
     if res > 1e3 * CLOSURE_ATOL:
@@ -241,10 +268,22 @@ def set_fold_percent(design, result: dict, eids: list[int], percent: float) -> d
     sheet_v = {int(a) for e in eids for a in (work["edges"][e]["a"], work["edges"][e]["b"])}
     for v in sheet_v:
         work["vertices"][v]["pos"] = None
-    design.notices = []
+    notices = []
+    if result.get("projection") is not None and vids is not None:
+        # the path folds the pattern projected onto flat-foldability: the design takes its
+        # coordinates (moved by a rounding error), so that the start shape closes on it
+        xy = np.asarray(result["cp"].vertices_coords, dtype=float)[:, :2]
+        for i, v in enumerate(vids):
+            work["vertices"][v]["x"], work["vertices"][v]["y"] = (float(xy[i, 0]),
+                                                                  float(xy[i, 1]))
+        p = result["projection"]
+        notices.append(f"the pattern was projected onto flat-foldability first (vertices "
+                       f"moved by at most {p['moved']:.3g}; residual {p['residual_before']:.2g}"
+                       f" -> {p['residual_after']:.2g}) so that a rigid path exists")
+    design.notices = list(notices)
     design._commit(work)  # one undo step, like an edit op
     return {"ok": True, "revision": design.revision, "percent": float(percent),
-            "residual": res, "notices": []}
+            "residual": res, "notices": notices}
 
 
 class FoldPaths:
@@ -327,7 +366,11 @@ def describe(result: dict | None) -> dict[str, Any]:
         return {"state": "rigid", "reached": result["reached"],
                 "driven_edge": result.get("driven_id"), "seconds": result.get("seconds"),
                 "residual": float(np.max(path.residuals)),
+                "projection": result.get("projection"),
                 "message": f"rigid folding path (driving one crease; {len(path.parameter)} "
-                           f"samples, reaches {result['reached']:g} % of the targets)"}
+                           f"samples, reaches {result['reached']:g} % of the targets)"
+                           + (f"; the pattern is first projected onto flat-foldability "
+                              f"(vertices move by at most {result['projection']['moved']:.3g})"
+                              if result.get("projection") else "")}
     return {"state": "simulation", "message": "no rigid path: the slider folds by the "
             "simulation (springs at the percent; press Run). " + result.get("reason", "")}

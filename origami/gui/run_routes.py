@@ -129,7 +129,7 @@ def run_routes(session) -> list:
         def run():
             with session.lock:
                 if result["method"] == "rigid":
-                    res = set_fold_percent(session.design, result, inputs[3], pct)
+                    res = set_fold_percent(session.design, result, inputs[3], pct, inputs[2])
                     res["method"] = "rigid"
                 else:
                     req = {"op": "fold_to_targets", "percent": pct}

@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from test_browser import (  # noqa: F401 - the module's server and browser fixtures
+    browser,
     browser_page,
     click_world,
     screenshot_pixels,

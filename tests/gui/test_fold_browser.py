@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_browser import browser_page, screenshot_pixels, server, settle  # noqa: F401
+from test_browser import browser, browser_page, screenshot_pixels, server, settle  # noqa: F401
 
 pytestmark = pytest.mark.browser
 PATTERNS = Path(__file__).resolve().parents[2].parent / "shared" / "patterns"  # ../shared/patterns
@@ -105,15 +105,11 @@ def test_fold_slider_origami_simulator_svg(server, browser_page):  # noqa: F811
                           "el.dispatchEvent(new Event('change')); }")
     settle(page, rev + 1)
     edges = session.design.doc["edges"]
-    if state == "simulation":
-        # no rigid path with the file's signs: springs at half of each target, said so
-        assert "simulation" in page.inner_text("#fold-method")
-        assert "springs" in page.inner_text("#message")
-        for e in edges.values():
-            if e.get("target"):
-                assert e["fold"]["rest_angle"] == pytest.approx(0.5 * e["target"])
-    else:
-        assert any(e["angle"] for e in edges.values())
+    # the file's rounding (Kawasaki defect 8e-5 rad) leaves no rigid branch as written; the
+    # pattern projected onto flat-foldability has one (tests/gui/test_flat_projection.py)
+    assert state == "rigid", page.inner_text("#fold-method")
+    assert "projected onto flat-foldability" in page.inner_text("#fold-method")
+    assert any(e["angle"] for e in edges.values())
     screenshot_pixels(page, "#panel", "fold-svg-panel")
     assert not errors, errors
     assert not offsite

@@ -11,7 +11,14 @@ from __future__ import annotations
 import json
 
 import pytest
-from test_browser import browser_page, screenshot_pixels, server, settle, wait_until  # noqa: F401
+from test_browser import (  # noqa: F401 - the shared server and browser fixtures
+    browser,
+    browser_page,
+    screenshot_pixels,
+    server,
+    settle,
+    wait_until,
+)
 
 pytestmark = pytest.mark.browser
 

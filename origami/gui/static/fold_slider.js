@@ -22,7 +22,9 @@ function showStatus(st) {
   fold.state = st.state;
   fold.message = st.message;
   const el = $('fold-method');
-  el.textContent = st.state === 'rigid' ? `rigid folding path (reaches ${st.reached} %)`
+  const projected = st.projection ? '; pattern projected onto flat-foldability first '
+    + `(vertices moved by at most ${Number(st.projection.moved).toPrecision(2)})` : '';
+  el.textContent = st.state === 'rigid' ? `rigid folding path (reaches ${st.reached} %)${projected}`
     : st.state === 'computing' ? 'computing the rigid folding path...'
       : 'by the simulation (no rigid path; springs, then Run)';
   el.title = st.message || '';
