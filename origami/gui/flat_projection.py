@@ -15,8 +15,8 @@ Conditions (derived for this module; tests: ``tests/gui/test_flat_projection.py`
   ``a_k = phi_{k+1} - phi_k``.
 * Face closure of a quad mesh: a flat-foldable degree-4 vertex folds with constant
   tangent-half multipliers, ``tan(rho_k / 2) = m_k tan(rho_0 / 2)``
-  (:func:`origami.kinematics.degree4` derives them from two adjacent sectors and the
-  mountain/valley pairing: the pair of opposite creases of equal kind folds alike).  A
+  (closed form from two adjacent sectors and the mountain/valley pairing, as in
+  :mod:`origami.kinematics.degree4`: the pair of opposite creases of equal kind folds alike).  A
   face whose corners are all such vertices passes the fold of one of its creases around
   its corners, and it comes back to itself only if ``sum over corners of
   log |m(next crease) / m(previous crease)| = 0``.
@@ -61,6 +61,24 @@ PROJECTION_RTOL = 1e-3
 _FOLDING = ("M", "V", "U")
 
 
+def _multipliers(s: np.ndarray, label: int) -> np.ndarray | None:
+    """Tangent-half multipliers ``m`` (``tan(rho_k/2) = m_k tan(rho_0/2)``) of a flat-foldable
+    degree-4 vertex with sectors ``s`` (``s[0]`` between creases 0 and 1); ``label`` 1: creases
+    0 and 2 fold alike, 2: creases 1 and 3 fold alike.  The same closed form as the private
+    helper of :mod:`origami.kinematics.degree4` (not importable across modules; the
+    projection's tests certify it: the projected patterns fold rigidly).  None for a
+    straight-line fold (crease 0 does not fold on that branch)."""
+    a, b = float(s[0]), float(s[1])
+    if label == 1:
+        p = np.cos(0.5 * (a + b)) / np.cos(0.5 * (a - b))
+        return np.array([1.0, -p, 1.0, p])
+    den = np.sin(0.5 * (a - b))
+    if abs(den) < 1e-15:
+        return None
+    q = np.sin(0.5 * (a + b)) / den
+    return np.array([1.0, q, -1.0, q])
+
+
 class _Conditions:
     """The conditions of one pattern: stars, faces, and their evaluation at positions x."""
 
@@ -102,8 +120,6 @@ class _Conditions:
 
     def star(self, x: np.ndarray, v: int):
         """Kawasaki residual and tangent-half multipliers (far end -> m) of star ``v``."""
-        from origami.kinematics.degree4 import _flat_foldable_multipliers
-
         w = self.stars[v]
         d = x[w] - x[v]
         phi = np.arctan2(d[:, 1], d[:, 0])
@@ -116,11 +132,8 @@ class _Conditions:
         mult = None
         if len(w) == 4:
             label = 1 if self.kind[(v, int(w[0]))] == self.kind[(v, int(w[2]))] else 2
-            try:
-                m = _flat_foldable_multipliers(sectors, label)
-                mult = dict(zip(w.tolist(), m.tolist(), strict=True))
-            except Exception:  # noqa: BLE001 - a straight-line fold: no face condition
-                mult = None
+            m = _multipliers(sectors, label)
+            mult = None if m is None else dict(zip(w.tolist(), m.tolist(), strict=True))
         return r, mult
 
     def face(self, f: list[int], mults: dict[int, dict | None]) -> float:
