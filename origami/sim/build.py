@@ -72,6 +72,7 @@ import numpy as np
 
 from origami.errors import SceneError
 from origami.pattern.geometry import fold_angles
+from origami.sim import plate_bending
 from origami.sim.bending import (
     fold_bending_block,
     fold_rest_angles,
@@ -341,6 +342,8 @@ def build_model(scene: Scene, *, layout: str | None = None) -> BuiltModel:
     flex_ids = np.array([f.id for f in plan.flexes], dtype=np.int64)
     hinge_ids = np.array([f.id for f in plan.hinges], dtype=np.int64)
     d_face = scene.material.bending_rigidity * scene.material.face_rigidity
+    if scene.material.in_plane == "elastic":  # plate bending of the flex (plate_bending)
+        d_face *= plate_bending.elastic_sheet_rigidity_factor(scene.material.poisson)
     # an elastic sheet's flex carries the membrane's E: its panel blocks are replaced too
     ed = _bending_edits(m, plan, flex_ids, hinge_ids, d_face,
                         panels=scene.material.in_plane == "elastic")

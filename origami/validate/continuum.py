@@ -31,10 +31,14 @@ Examples
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 __all__ = [
     "convergence_table",
+    "lattice_strip_fold",
+    "plate_cylinder",
     "bending_moduli",
     "cases",
     "navier_deflection",
@@ -80,6 +84,51 @@ def strip_fold(length: float, width: float, nx: int, ny: int) -> dict:
             "faces_vertices": faces}
 
 
+def lattice_strip_fold(length: float, width: float, n: int) -> dict:
+    """A strip meshed by the equilateral lattice: ``n`` rows across the width, rows along
+    ``x``, alternate rows offset by half a cell, the two ends cut straight (half cells
+    there).  Interior edges are ``J``.  Away from its ends every edge has the same stencil,
+    so the sheet is the ``nu = -1/3`` plate of :mod:`origami.sim.plate_bending` exactly.
+
+    >>> f = lattice_strip_fold(0.1, 0.02, 2)
+    >>> len(f["vertices_coords"]), len(f["faces_vertices"])
+    (31, 38)
+    """
+    dy = width / n
+    nx = int(round(length / (2 * dy / math.sqrt(3))))
+    verts, rows = [], []
+    for j in range(n + 1):
+        off = 0.5 * (j % 2)
+        xs = sorted({0.0, length, *[(i + off) * length / nx for i in range(nx + 1)
+                                    if (i + off) * length / nx < length * (1 - 1e-12)]})
+        rows.append(list(range(len(verts), len(verts) + len(xs))))
+        verts += [[float(x), j * dy] for x in xs]
+    faces = []
+    for j in range(n):
+        a, b = rows[j], rows[j + 1]
+        i = k = 0
+        while i < len(a) - 1 or k < len(b) - 1:  # zip the two rows together
+            if k == len(b) - 1 or (i < len(a) - 1 and verts[a[i + 1]][0] <= verts[b[k + 1]][0]):
+                faces.append([a[i], a[i + 1], b[k]])
+                i += 1
+            else:
+                faces.append([a[i], b[k + 1], b[k]])
+                k += 1
+    return _fold_from_faces(verts, faces)
+
+
+def _fold_from_faces(verts: list, faces: list) -> dict:
+    edges: dict = {}
+    for f in faces:
+        for k in range(3):
+            e = tuple(sorted((f[k], f[(k + 1) % 3])))
+            edges[e] = edges.get(e, 0) + 1
+    ev = sorted(edges)
+    return {"vertices_coords": verts, "edges_vertices": [list(e) for e in ev],
+            "edges_assignment": ["B" if edges[e] == 1 else "J" for e in ev],
+            "faces_vertices": faces}
+
+
 def _rectangle_fold(length: float, width: float, n: int) -> dict:
     """One rectangular face whose boundary carries ``n`` segments per width (and as many per
     unit length): its vertices are pattern vertices (joints may name them), and
@@ -103,7 +152,7 @@ def _scene(fold: dict, young, poisson, thickness, joints) -> dict:
 
 
 def static_equilibrium(built, load: np.ndarray, *, iterations: int = 30,
-                       rtol: float = 1e-5) -> np.ndarray:
+                       rtol: float = 1e-5, basis: np.ndarray | None = None) -> np.ndarray:
     """``qpos`` where MuJoCo's passive force balances the generalised load ``(nv,)``.
 
     A chord (modified Newton) iteration: the central finite-difference Jacobian of
@@ -113,6 +162,9 @@ def static_equilibrium(built, load: np.ndarray, *, iterations: int = 30,
     ``rtol`` x the load.  The residual's floor is the finite-difference noise of MuJoCo's
     forces: measured 8e-7 x the load on the plate strips (Newton steps do not lower it),
     hence ``rtol = 1e-5``, which moves a deflection by about that fraction.
+
+    ``basis`` (nv, r), optional: solve in the subspace ``qpos = basis @ r`` only (a linear
+    kinematic constraint; the residual is then the load and passive force projected on it).
 
     Raises
     ------
@@ -126,27 +178,30 @@ def static_equilibrium(built, load: np.ndarray, *, iterations: int = 30,
 
     m = built.model
     d = mujoco.MjData(m)
-    f = np.asarray(load, dtype=float)
-    q = m.qpos0.copy()
+    t_mat = np.eye(m.nv) if basis is None else np.asarray(basis, dtype=float)
+    f = t_mat.T @ np.asarray(load, dtype=float)
+    r_q = np.linalg.lstsq(t_mat, m.qpos0, rcond=None)[0]
     scale = float(np.abs(built.start).max()) or 1.0
-    h = 1e-7 * scale
+    h = 1e-7 * scale / max(float(np.abs(t_mat).max()), 1e-300)
 
-    def passive(qq):
-        d.qpos[:] = qq
+    def passive(rr):
+        d.qpos[:] = t_mat @ rr
         d.qvel[:] = 0.0
         # positions and velocities only: the passive force needs no acceleration solve
         mujoco.mj_fwdPosition(m, d)
         mujoco.mj_fwdVelocity(m, d)
-        return d.qfrc_passive.copy()
+        return t_mat.T @ d.qfrc_passive
 
-    def factor(qq):
-        jac = np.empty((m.nv, m.nv))
-        for j in range(m.nv):
-            e = np.zeros(m.nv)
+    def factor(rr):
+        nr = len(rr)
+        jac = np.empty((nr, nr))
+        for j in range(nr):
+            e = np.zeros(nr)
             e[j] = h
-            jac[:, j] = (passive(qq + e) - passive(qq - e)) / (2 * h)
+            jac[:, j] = (passive(rr + e) - passive(rr - e)) / (2 * h)
         return lu_factor(jac)
 
+    q = r_q
     lu = factor(q)
     limit = rtol * max(np.abs(f).max(), 1e-300)
     last = np.inf
@@ -154,7 +209,7 @@ def static_equilibrium(built, load: np.ndarray, *, iterations: int = 30,
         r = passive(q) + f
         res = float(np.abs(r).max())
         if res <= limit:
-            return q
+            return t_mat @ q
         if res > 0.5 * last:  # the chord stalls: a Newton step (fresh Jacobian)
             lu = factor(q)
         last = res
@@ -219,50 +274,147 @@ def strip_stretch(n: int, *, length: float = 0.1, width: float = 0.04, young: fl
 
 def plate_strip(n: int, *, length: float = 0.1, width: float = 0.02, young: float = 1e10,
                 poisson: float = 0.3, thickness: float = 5e-4, density: float = 1000.0,
-                gravity: float = 9.81) -> dict:
-    """Simply supported plate strip under its own weight, refined to about ``n`` triangles
-    across the width (module docs).
+                gravity: float = 9.81, mesh: str = "refined", linear: bool = False) -> dict:
+    """Simply supported plate strip (free long edges) under its own weight (module docs).
 
-    The strip is the pattern's one rectangular face refined by ``pattern.mesh`` (so every
-    interior edge is a face edge and bends with ``D``); the lines ``x = 0`` and ``x = L``
-    are held in z.  Under the load ``q = rho g t`` per area, linear plate theory with free
-    long edges gives the beam curve ``w(x) = q x (L^3 - 2 L x^2 + x^3) / (24 D (1 - nu^2))``:
-    the moment ``M`` per width bends the strip to ``w = -M (x^2 - nu y^2) / (2 D (1 -
-    nu^2))``, which meets the free-edge conditions (``M_yy = 0``) exactly, so the strip
-    curls anticlastically and its rigidity is ``D (1 - nu^2) = E t^3 / 12``, not ``D``
-    (``D`` holds where the anticlastic curl is prevented: a wide plate in the nonlinear
-    regime, or supported long edges, :func:`plate_navier`).  The measured deflections are
-    fitted by ``a w(x)`` (least squares over all vertices): ``error = a - 1``, and
-    ``plate_error`` the same against ``D`` (cylindrical bending).
+    The lines ``x = 0`` and ``x = L`` are held in z.  Under the load ``q = rho g t`` per
+    area, linear plate theory with free long edges gives the beam curve ``w(x) = q x (L^3 -
+    2 L x^2 + x^3) / (24 D (1 - nu^2))``: the moment ``M`` per width bends the strip to ``w
+    = -M (x^2 - nu y^2) / (2 D (1 - nu^2))``, which meets the free-edge conditions
+    (``M_yy = 0``) exactly, so the strip curls anticlastically and its rigidity is ``D (1 -
+    nu^2) = E t^3 / 12``, not ``D`` (``D`` holds where the curl is prevented,
+    :func:`plate_cylinder`).  The deflections are fitted by ``a w(x)`` (least squares over
+    all vertices): ``error = a - 1``, and ``plate_error`` the same against ``D``.
+
+    ``mesh``: ``"refined"`` or ``"lattice"`` (``_strip_scene``); ``linear=True`` solves the
+    linearised hinge problem (:func:`~origami.sim.plate_bending.hinge_deflection`: the same
+    mesh, stiffnesses and lumped loads, no MuJoCo, so 10^4 vertices take seconds) instead
+    of MuJoCo's static equilibrium (one finite-difference Jacobian of every dof).
     """
-    h = width / n
-    fold = _rectangle_fold(length, width, n)
-    doc = _scene(fold, young, poisson, thickness, [])
-    doc["pattern"]["mesh"] = {"max_area": 0.5 * h * h, "min_angle": 28}
-    doc["material"]["density"] = density
-    x = np.array(fold["vertices_coords"])
-    ends = np.flatnonzero(np.isclose(x[:, 0], 0.0) | np.isclose(x[:, 0], length))
-    anchor = int(ends[0])
-    other = int(ends[np.argmax(np.abs(x[ends, 0] - x[anchor, 0]))])
-    doc["joints"] = _simple_supports(ends, anchor, other)
-    built, got = _self_weight_deflection(doc, gravity)
+    doc, _ = _strip_scene(n, length, width, young, poisson, thickness, density, mesh)
+
+    def ends(p):
+        return np.isclose(p[:, 0], 0.0) | np.isclose(p[:, 0], length)
+
+    xv, got = _deflection(doc, poisson, density, thickness, gravity, ends, linear)
     d_plate = young * thickness**3 / (12 * (1 - poisson**2))
-    qa = density * gravity * thickness
-    xx = built.start[:, 0]
-    shape = qa * xx * (length**3 - 2 * length * xx**2 + xx**3) / 24
-    # free long edges: the strip curls anticlastically, rigidity D (1 - nu^2) = E t^3 / 12
-    beam = shape / (d_plate * (1 - poisson**2))
-    plate = shape / d_plate
+    xx = xv[:, 0]
+    plate = density * gravity * thickness * xx * (length**3 - 2 * length * xx**2 + xx**3) \
+        / (24 * d_plate)
+    beam = plate / (1 - poisson**2)  # free long edges: rigidity D (1 - nu^2) = E t^3 / 12
     amp = float(got @ beam / (beam @ beam))
     amp_plate = float(got @ plate / (plate @ plate))
-    mesh = built.mesh
-    mod = bending_moduli(mesh.pattern.vertices_coords, mesh.triangles,
-                         mesh.pattern.edges_vertices)
-    return {"case": "plate_strip", "n": n, "vertices": int(mesh.pattern.num_vertices),
-            "h": h, "max_deflection": float(got.max()), "theory_max": float(beam.max()),
-            "error": amp - 1.0, "plate_error": amp_plate - 1.0,
-            "mesh_cylinder_x": mod["cylinder_x"], "mesh_nu_saddle": mod["nu_saddle"],
-            "mesh_nu_twist": mod["nu_twist"]}
+    return {"case": "plate_strip", "mesh": mesh, "n": n, "poisson": poisson,
+            "vertices": len(xv), "h": width / n, "max_deflection": float(got.max()),
+            "theory_max": float(beam.max()), "error": amp - 1.0, "plate_error": amp_plate - 1.0}
+
+
+def plate_cylinder(n: int, *, length: float = 0.1, width: float = 0.02, young: float = 1e10,
+                   poisson: float = 0.3, thickness: float = 5e-4, density: float = 1000.0,
+                   gravity: float = 9.81, mesh: str = "refined", linear: bool = False) -> dict:
+    """The plate strip of :func:`plate_strip` in cylindrical bending, against ``D``.
+
+    The same mesh, now simply supported on all four edges: it bends across its width
+    between the long edges, and the supported short ends keep it from curling the other
+    way, so away from the ends (``length = 5 width``) the plate is in cylindrical bending,
+    ``w = q y (b^3 - 2 b y^2 + y^3) / (24 D)``, rigidity ``D`` itself.  The reference is the
+    exact Navier series of the supported rectangle (:func:`navier_deflection`; it differs
+    from that strip curve by 0.4 % at the centre); the deflections of all vertices are
+    fitted by ``a w_navier``: ``error = a - 1``.  ``mesh``, ``linear``: as :func:`plate_strip`.
+    """
+    doc, _ = _strip_scene(n, length, width, young, poisson, thickness, density, mesh)
+
+    def rim(p):
+        return (np.isclose(p[:, 0], 0.0) | np.isclose(p[:, 0], length)
+                | np.isclose(p[:, 1], 0.0) | np.isclose(p[:, 1], width))
+
+    xv, got = _deflection(doc, poisson, density, thickness, gravity, rim, linear)
+    d_plate = young * thickness**3 / (12 * (1 - poisson**2))
+    ref = navier_deflection(xv[:, 0], xv[:, 1], length, width,
+                            density * gravity * thickness, d_plate)
+    amp = float(got @ ref / (ref @ ref))
+    return {"case": "plate_cylinder", "mesh": mesh, "n": n, "poisson": poisson,
+            "vertices": len(xv), "h": width / n, "max_deflection": float(got.max()),
+            "theory_max": float(ref.max()), "error": amp - 1.0}
+
+
+def _deflection(doc, poisson, density, thickness, gravity, line, linear):
+    """``(xy (V, 2), w (V,))`` of the sheet of ``doc`` under its weight, ``w = 0`` on the
+    vertices where ``line(xy)``: MuJoCo's static equilibrium or the linear hinge solve."""
+    if linear:
+        young = doc["material"]["young"]
+        d_plate = young * thickness**3 / (12 * (1 - poisson**2))
+        return _linear_deflection(doc, poisson, d_plate, density, thickness, gravity, line)
+    doc = _supported_dofs_doc(doc, line)
+    built, got = _self_weight_deflection(doc, gravity)
+    return built.start[:, :2], got
+
+
+def _strip_scene(n: int, length: float, width: float, young: float, poisson: float,
+                 thickness: float, density: float, mesh: str = "refined"):
+    """The plate strip's scene document and its pattern vertices (V, 2).
+
+    ``mesh``: ``"refined"`` (one rectangular face refined by ``pattern.mesh`` to about ``n``
+    triangles across, the package's meshing of a user's sheet) or ``"lattice"``
+    (:func:`lattice_strip_fold`, ``n`` rows).
+    """
+    if mesh == "lattice":
+        fold = lattice_strip_fold(length, width, n)
+        doc = _scene(fold, young, poisson, thickness, [])
+    elif mesh == "refined":
+        h = width / n
+        # 2n boundary segments per width: the refinement splits coarser boundary segments
+        # in two (the same mesh either way), and only pattern vertices can carry joints
+        fold = _rectangle_fold(length, width, 2 * n)
+        doc = _scene(fold, young, poisson, thickness, [])
+        doc["pattern"]["mesh"] = {"max_area": 0.5 * h * h, "min_angle": 28}
+    else:
+        raise ValueError(f"mesh must be 'refined' or 'lattice', not {mesh!r}")
+    doc["material"]["density"] = density
+    return doc, np.array(fold["vertices_coords"])[:, :2]
+
+
+def _supported_dofs_doc(doc: dict, line) -> dict:
+    """Simple supports (``w = 0``, in-plane free) on every vertex of the meshed sheet where
+    ``line(xy) (V,) bool``; these must be pattern vertices (joints name only those)."""
+    from origami.errors import SceneError
+    from origami.sim.scene import load_scene
+    from origami.sim.sheet import scene_mesh
+
+    xv = scene_mesh(load_scene(doc)).pattern.vertices_coords[:, :2]
+    on = np.flatnonzero(line(xv))
+    if on.max() >= len(doc["pattern"]["fold"]["vertices_coords"]):
+        raise SceneError("internal: the refinement added a vertex on a support line",
+                         key="pattern.mesh")
+    anchor = int(on[0])
+    other = int(on[np.argmax(np.abs(xv[on, 0] - xv[anchor, 0]))])
+    doc["joints"] = _simple_supports(on, anchor, other)
+    return doc
+
+
+def _linear_deflection(doc, poisson, d_plate, density, thickness, gravity, supported):
+    """Mesh ``doc``'s sheet, solve the linear hinge problem under self weight with
+    ``w = 0`` where ``supported(xy) (V,) bool``: ``(xy (V, 2), w (V,))``."""
+    from origami.sim.plate_bending import hinge_deflection, plate_rigidity_factor
+    from origami.sim.scene import load_scene
+    from origami.sim.sheet import scene_mesh, vertex_masses
+
+    mesh = scene_mesh(load_scene(doc))
+    xv = mesh.pattern.vertices_coords[:, :2]
+    tri = mesh.triangles
+    ev = mesh.pattern.edges_vertices
+    inner = (mesh.pairs >= 0).all(axis=1)
+    e, pr = ev[inner], mesh.pairs[inner]
+    flap = [(tp * ((tp != e[:, :1]) & (tp != e[:, 1:]))).sum(axis=1)
+            for tp in (tri[pr[:, 0]], tri[pr[:, 1]])]
+    st = np.column_stack([e, flap[0], flap[1]])
+    e1, e2 = xv[tri[:, 1]] - xv[tri[:, 0]], xv[tri[:, 2]] - xv[tri[:, 0]]
+    area = 0.5 * np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+    length2 = np.sum((xv[e[:, 1]] - xv[e[:, 0]]) ** 2, axis=1)
+    k = d_plate * plate_rigidity_factor(poisson) * length2 / area[pr].sum(axis=1)
+    load = vertex_masses(mesh, density, thickness) * gravity
+    got = hinge_deflection(xv, st, k, load, np.flatnonzero(supported(xv)))
+    return xv, got
 
 
 def _simple_supports(supported, anchor: int, other: int) -> list:
