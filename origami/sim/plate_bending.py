@@ -288,16 +288,20 @@ def hinge_bound_form(vertices: np.ndarray, stencils: np.ndarray, k: np.ndarray,
 
 
 def effective_bending_form(vertices: np.ndarray, triangles: np.ndarray, stencils: np.ndarray,
-                           k: np.ndarray, *, margin: float) -> np.ndarray:
+                           k: np.ndarray, *, margin: float,
+                           count_margin: float | None = None) -> np.ndarray:
     """The (3, 3) bending form per unit area of a flat mesh patch, fluctuations relaxed.
 
-    For each of six curvature fields ``w = x' K x / 2`` the vertices within ``margin`` of the
-    patch's boundary vertices are held at ``w`` and the others take the deflection that minimises
-    the hinge energy ``sum_e k_e (s_e . w)^2 / 2`` (a linear solve); the energy of the edges
-    whose two vertices are both free, over their share of area (a third of each adjacent
-    triangle), gives the form.  On a lattice with one vertex per cell the affine field is
-    already the minimiser and this equals :func:`bending_form` per area; elsewhere it is at
-    most that.
+    For six curvature fields ``w = x' K x / 2`` the vertices within ``margin`` of the
+    patch's boundary vertices are held at ``w`` and the others take the deflection that
+    minimises the hinge energy ``sum_e k_e (s_e . w)^2 / 2`` (a linear solve); the energy of
+    the triangles farther than ``count_margin`` (default ``2 margin``) from the boundary
+    (each edge lends half its energy to each of its triangles), over their area, gives the
+    form.  On a lattice with one vertex per cell the affine field is already the minimiser
+    and this equals :func:`bending_form` per area.  Elsewhere the held rim keeps the
+    fluctuations from relaxing fully near it, and the form falls towards the periodic
+    (homogenised) one as the patch grows (algebraically: 6 % above it on a 12-cell square
+    with alternating diagonals, 2 % on 24 cells).
 
     Parameters
     ----------
@@ -336,7 +340,9 @@ def effective_bending_form(vertices: np.ndarray, triangles: np.ndarray, stencils
     # each edge lends half its energy to each of its two triangles; the triangles counted
     # have all three vertices free (so their three edges are bending edges)
     edge_of = {(min(i, j), max(i, j)): e for e, (i, j) in enumerate(st[:, :2])}
-    counted = np.flatnonzero(inner[tri].all(axis=1))
+    far = cKDTree(xv[rim]).query(xv)[0] > (2 * margin if count_margin is None
+                                          else count_margin)
+    counted = np.flatnonzero(far[tri].all(axis=1))
     tri_edges = np.array([[edge_of[(min(p, q), max(p, q))]
                            for p, q in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0]))]
                           for t in tri[counted]], dtype=np.int64).reshape(-1, 3)
