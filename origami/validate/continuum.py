@@ -555,6 +555,11 @@ def convergence_table(ns=(2, 4, 8)) -> list[dict]:
 STRETCH_MESHES = (2, 4, 8)
 PLATE_MESHES = (2, 4, 8)
 CONTINUUM_RTOL = 0.05
+#: The plate case's Poisson ratio (within the hinge sheet's 5 % range, plate_bending), and
+#: the ratios and meshes of its recorded table.
+PLATE_POISSON = 0.3
+POISSON_TABLE = (0.0, 0.3, 0.45)
+POISSON_TABLE_MESHES = (4, 8)
 
 
 def _continuum_result(name, desc, rows, errors, st):
@@ -579,6 +584,7 @@ def cases() -> list:
     ['continuum_strip_stretch', 'continuum_plate_strip']
     """
     import time
+    import warnings
 
     from origami.validate.result import Case
 
@@ -591,18 +597,45 @@ def cases() -> list:
         return res
 
     def plate(st):
+        from origami.sim.plate_bending import PlateBendingWarning, plate_bending_error
+
         t0 = time.perf_counter()
-        rows = [plate_strip(n) for n in PLATE_MESHES]
-        res = _continuum_result("continuum_plate_strip", d2, rows, ("error",), st)
+        rows = []
+        for n in PLATE_MESHES:
+            free = plate_strip(n, poisson=PLATE_POISSON, mesh="lattice")
+            cyl = plate_cylinder(n, poisson=PLATE_POISSON, mesh="lattice")
+            rows.append({**free, "cylinder_error": cyl["error"]})
+        res = _continuum_result("continuum_plate_strip", d2, rows,
+                                ("error", "cylinder_error"), st)
         res.extra["plate_errors"] = [float(r["plate_error"]) for r in rows]
+        # the Poisson ratios the hinge sheet cannot take, by the linear hinge solve (the
+        # same model, checked against MuJoCo's static solve in the tests): recorded with
+        # the error the derivation expects, not checked
+        table = []
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", PlateBendingWarning)
+            for mesh in ("lattice", "refined"):
+                for nu in POISSON_TABLE:
+                    for n in POISSON_TABLE_MESHES:
+                        a = plate_strip(n, poisson=nu, mesh=mesh, linear=True)
+                        b = plate_cylinder(n, poisson=nu, mesh=mesh, linear=True)
+                        e = plate_bending_error(nu)
+                        table.append({"mesh": mesh, "poisson": nu, "n": n,
+                                      "vertices": a["vertices"], "free_error": a["error"],
+                                      "cylinder_error": b["error"],
+                                      "expected_free": 1 / (1 + e["free_strip"]) - 1,
+                                      "expected_cylinder": 1 / (1 + e["cylinder"]) - 1})
+        res.extra["poisson_table"] = table
         res.wall_time_s = time.perf_counter() - t0
         return res
 
     d1 = ("elastic strip stretched uniaxially: E and nu measured against F = E t w strain "
           f"and eps_y = -nu eps_x, meshes n = {STRETCH_MESHES}")
-    d2 = ("elastic plate strip (free long edges) simply supported under its weight: "
-          "deflection against linear plate theory, rigidity D (1 - nu^2) = E t^3/12, "
-          f"meshes n = {PLATE_MESHES}")
+    d2 = ("elastic plate strip under its weight on equilateral-lattice meshes, nu = "
+          f"{PLATE_POISSON}: free long edges (ends supported) against plate theory's E t^3/12 "
+          "and cylindrical bending (all edges supported) against D = E t^3/(12(1-nu^2)), "
+          f"meshes n = {PLATE_MESHES}; nu = {POISSON_TABLE} by the linear hinge solve in "
+          "extra['poisson_table'] (a hinge sheet is a nu = -1/3 plate: docs/science.md)")
     return [Case("continuum_strip_stretch", "continuum", d1, stretch, tier="fast",
                  family="continuum"),
             Case("continuum_plate_strip", "continuum", d2, plate, tier="standard",
