@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from origami.sim.plate_bending import plate_bending_error
+from origami.sim.plate_bending import PlateBendingWarning, plate_bending_error
 from origami.validate import cases as C
 from origami.validate.continuum import (
     CONTINUUM_RTOL,
@@ -27,7 +27,9 @@ def test_uniaxial_stretch_gives_young_and_poisson(n):
 
 
 def test_stretch_with_another_poisson_ratio():
-    r = strip_stretch(3, poisson=0.45, young=2e7)
+    """(nu = 0.45 is beyond the hinge sheet's bending range: the build warns, naming it.)"""
+    with pytest.warns(PlateBendingWarning, match="material.poisson 0.45"):
+        r = strip_stretch(3, poisson=0.45, young=2e7)
     assert abs(r["young_error"]) < 1e-3 and abs(r["poisson_error"]) < 1e-3
 
 
