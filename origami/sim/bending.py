@@ -38,6 +38,11 @@ blocks MuJoCo compiles for a folded reference (and the earlier
 zero hinge torque at rest but in-plane forces that the edge constraints had to cancel every
 step (``docs`` of ``benchmarks/bench_sim.py``).
 
+Panel edges of an elastic sheet (``material.in_plane = "elastic"``) are hinges too, of
+stiffness ``D* |e|^2 / (A1 + A2)``: which plate such a sheet is, and why ``D*`` is ``D``
+scaled by :func:`origami.sim.plate_bending.plate_rigidity_factor`, is in
+:mod:`origami.sim.plate_bending`.
+
 Examples
 --------
 A fold of stiffness 2 resting at 90 degrees exerts no force there:

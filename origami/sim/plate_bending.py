@@ -19,15 +19,13 @@ stores ``A D / 2 [nu tr(K)^2 + (1 - nu) |K|^2]``.  Only the scalars ``k_e`` are 
 which ``(D, nu)`` the affine fields of a mesh represent is a property of its geometry
 (docs/science.md, "Plate bending of the flex"):
 
-* an equilateral mesh: ``nu = -1/3`` whatever the ``k_e`` (MuJoCo's ``k_e = D |e|^2 / (A_1 +
-  A_2)`` gives ``D`` exactly there, with that ``nu``);
+* an equilateral mesh: isotropic only with equal ``k_e``, and then ``nu = -1/3`` (MuJoCo's
+  ``k_e = D |e|^2 / (A_1 + A_2)`` is that choice and gives ``D`` exactly, with that ``nu``);
 * square cells with alternating diagonals, and square cells split by both diagonals: exactly
   ``nu = 0`` for the affine field (axis edges carry no ``K_xx K_yy`` coupling, the diagonals
   only twist), but these meshes relax (below);
 * square cells with one diagonal direction: no isotropic plate at all (the axis edges couple
-  ``K_yy`` with the twist);
-* ``nu > 0`` needs edges whose isotropic part outweighs their deviatoric part, i.e. flaps that
-  lie beyond the ends of the edge (obtuse triangles at the edge's vertices).
+  ``K_yy`` with the twist).
 
 Those are the forms of the affine field.  The sheet is free to relax: its vertices take the
 deflection of least energy, and on a mesh with more than one vertex per cell that lowers the
@@ -67,14 +65,15 @@ import numpy as np
 
 __all__ = [
     "MESH_POISSON",
-    "PlateBendingWarning",
-    "elastic_sheet_rigidity_factor",
     "PLATE_RTOL_NU_RANGE",
+    "PlateBendingWarning",
     "balanced_rigidity",
     "bending_form",
     "curvature_moments",
     "effective_bending_form",
+    "elastic_sheet_rigidity_factor",
     "hinge_bound_form",
+    "hinge_deflection",
     "hinge_vectors",
     "plate_bending_error",
     "plate_bending_warning",
