@@ -12,15 +12,21 @@ enters):
     gives a uniform strain ``eps_x = F / (E t w)`` and lateral contraction
     ``eps_y = -nu eps_x``; the case reports the measured ``E`` and ``nu``.
 ``plate_strip``
-    Both ends simply supported, loaded by its own weight.  Cylindrical bending of a plate of
-    rigidity ``D = E t^3 / (12 (1 - nu^2))`` gives the deflection curve; the case reports the
-    fitted amplitude against it.  (A clamped end cannot be expressed with vertex joints on
-    the refined mesh without an O(h) uncertainty in the clamp line, hence simple supports on
-    the exact boundary lines.)
+    Both ends simply supported, free long edges, loaded by its own weight: the beam curve
+    of rigidity ``E t^3 / 12 = D (1 - nu^2)`` (the free edges curl anticlastically).
+``plate_cylinder``
+    The same strip supported on all four edges: cylindrical bending across the width,
+    rigidity ``D = E t^3 / (12 (1 - nu^2))``, against the Navier series.
+
+(A clamped end cannot be expressed with vertex joints without an O(h) uncertainty in the
+clamp line, hence simple supports on the exact boundary lines.)  Both plate cases run on the
+package's refined meshing of the rectangle or on an equilateral lattice
+(:func:`lattice_strip_fold`), by MuJoCo's static equilibrium or by the linear hinge solve.
 
 The membrane is MuJoCo's flex stretch elasticity (``elastic2d`` "both": stretch and
 bending); the bending blocks are the package's (:mod:`origami.sim.bending`), with the face
-rigidity factor 1 so that faces bend with the physical ``D``.
+rigidity factor 1: hinges of stiffness ``D* |e|^2 / (A1 + A2)``, a plate of Poisson ratio
+-1/3 whatever the material's (:mod:`origami.sim.plate_bending`).
 
 Examples
 --------
@@ -39,7 +45,6 @@ __all__ = [
     "convergence_table",
     "lattice_strip_fold",
     "plate_cylinder",
-    "bending_moduli",
     "cases",
     "navier_deflection",
     "plate_navier",
@@ -439,62 +444,6 @@ def _self_weight_deflection(doc: dict, gravity: float):
             load[adr] -= built.masses[v] * gravity * ax[2]
     q = static_equilibrium(built, load)
     return built, -(_positions(built, q)[:, 2] - built.start[:, 2])
-
-
-def bending_moduli(vertices, triangles, edges) -> dict:
-    """Energy of the package's face bending under uniform curvature fields, per unit ``D``.
-
-    The panel blocks of an elastic sheet are hinges of stiffness ``D |e|^2 / (A1 + A2)``
-    with energy ``k (1 - cos theta)`` (MuJoCo's flat cotangent block, force-free); this is
-    their total energy on the flat mesh lifted to ``z = eps x' K x / 2`` (``eps`` small: the
-    linear regime), divided by ``D eps^2 A / 2``, for four curvature tensors ``K``.  A
-    continuum plate of Poisson ratio ``nu`` gives ``cylinder_x = cylinder_y = 1``,
-    ``saddle`` (``K = diag(1, -1)``) ``= twist`` (``K = [[0, 1], [1, 0]]``) ``= 2 (1 - nu)``;
-    ``nu_saddle``, ``nu_twist`` are the Poisson ratios these imply (``1 - saddle / (2
-    cylinder_x)``).  Boundary edges carry no bending, so on a structured mesh
-    ``cylinder_x = 1 - 1/nx`` (half a cell short at each of the two lines the curvature
-    crosses).
-
-    Parameters
-    ----------
-    vertices : (V, 2) float
-    triangles : (T, 3) int
-    edges : (E, 2) int
-
-    Examples
-    --------
-    >>> f = strip_fold(0.1, 0.02, 20, 4)
-    >>> r = bending_moduli(f["vertices_coords"], f["faces_vertices"], f["edges_vertices"])
-    >>> round(r["cylinder_x"], 4), round(r["cylinder_y"], 4)
-    (0.95, 0.75)
-    """
-    from origami.pattern.geometry import edge_triangle_pairs, fold_angles
-
-    x2 = np.asarray(vertices, dtype=float)[:, :2]
-    tri = np.array(triangles, dtype=np.int64)
-    ev = np.asarray(edges, dtype=np.int64)
-    e1, e2 = x2[tri[:, 1]] - x2[tri[:, 0]], x2[tri[:, 2]] - x2[tri[:, 0]]
-    cross = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
-    tri[cross < 0] = tri[cross < 0][:, [0, 2, 1]]
-    area = 0.5 * np.abs(cross)
-    pairs = edge_triangle_pairs(tri, ev)
-    inner = (pairs >= 0).all(axis=1)
-    l2 = np.sum((x2[ev[inner, 1]] - x2[ev[inner, 0]]) ** 2, axis=1)
-    k = l2 / (area[pairs[inner, 0]] + area[pairs[inner, 1]])
-    xc = x2 - x2.mean(axis=0)
-    size = float(np.ptp(x2, axis=0).max())
-    eps = 1e-4 / size  # curvature x size = 1e-4 rad: linear
-
-    def energy(kap):
-        z = 0.5 * eps * np.einsum("ni,ij,nj->n", xc, np.asarray(kap, dtype=float), xc)
-        theta = fold_angles(np.column_stack([x2, z]), tri, ev[inner], pairs[inner])
-        return float(np.sum(k * (1 - np.cos(theta)))) / (0.5 * eps**2 * area.sum())
-
-    out = {"cylinder_x": energy([[1, 0], [0, 0]]), "cylinder_y": energy([[0, 0], [0, 1]]),
-           "saddle": energy([[1, 0], [0, -1]]), "twist": energy([[0, 1], [1, 0]])}
-    out["nu_saddle"] = 1 - out["saddle"] / (2 * out["cylinder_x"])
-    out["nu_twist"] = 1 - out["twist"] / (2 * out["cylinder_x"])
-    return {key: float(v) for key, v in out.items()}
 
 
 def navier_deflection(x: np.ndarray, y: np.ndarray, a: float, b: float, q: float,

@@ -2,17 +2,14 @@
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 from origami.sim.plate_bending import PlateBendingWarning, plate_bending_error
 from origami.validate import cases as C
 from origami.validate.continuum import (
     CONTINUUM_RTOL,
-    bending_moduli,
     plate_cylinder,
     plate_strip,
-    strip_fold,
     strip_stretch,
 )
 
@@ -42,19 +39,6 @@ def test_continuum_family_registered_with_convergence_table():
     assert r.passed and max(abs(e) for e in r.extra["errors"]["young_error"]) < 1e-3
     from origami.validate.report import to_markdown
     assert "n=8 (153 vertices)" in to_markdown([r])
-
-
-def test_bending_moduli_structured_mesh_by_hand():
-    """Structured strip, curvature along x: every interior hinge across x carries its
-    cylinder energy, the half cells at x = 0 and x = L are missing: 1 - 1/nx; turning the
-    mesh by 90 degrees swaps the two cylinders (a certificate of the directions)."""
-    f = strip_fold(0.1, 0.02, 20, 4)
-    x = np.array(f["vertices_coords"])
-    r = bending_moduli(x, f["faces_vertices"], f["edges_vertices"])
-    assert abs(r["cylinder_x"] - (1 - 1 / 20)) < 1e-6
-    turned = bending_moduli(x[:, ::-1] * [1, -1], f["faces_vertices"], f["edges_vertices"])
-    assert abs(turned["cylinder_y"] - r["cylinder_x"]) < 1e-6
-    assert abs(turned["cylinder_x"] - r["cylinder_y"]) < 1e-6
 
 
 @pytest.mark.parametrize("mesh", ["lattice", "refined"])
