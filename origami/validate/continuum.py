@@ -12,15 +12,21 @@ enters):
     gives a uniform strain ``eps_x = F / (E t w)`` and lateral contraction
     ``eps_y = -nu eps_x``; the case reports the measured ``E`` and ``nu``.
 ``plate_strip``
-    Both ends simply supported, loaded by its own weight.  Cylindrical bending of a plate of
-    rigidity ``D = E t^3 / (12 (1 - nu^2))`` gives the deflection curve; the case reports the
-    fitted amplitude against it.  (A clamped end cannot be expressed with vertex joints on
-    the refined mesh without an O(h) uncertainty in the clamp line, hence simple supports on
-    the exact boundary lines.)
+    Both ends simply supported, free long edges, loaded by its own weight: the beam curve
+    of rigidity ``E t^3 / 12 = D (1 - nu^2)`` (the free edges curl anticlastically).
+``plate_cylinder``
+    The same strip supported on all four edges: cylindrical bending across the width,
+    rigidity ``D = E t^3 / (12 (1 - nu^2))``, against the Navier series.
+
+(A clamped end cannot be expressed with vertex joints without an O(h) uncertainty in the
+clamp line, hence simple supports on the exact boundary lines.)  Both plate cases run on the
+package's refined meshing of the rectangle or on an equilateral lattice
+(:func:`lattice_strip_fold`), by MuJoCo's static equilibrium or by the linear hinge solve.
 
 The membrane is MuJoCo's flex stretch elasticity (``elastic2d`` "both": stretch and
 bending); the bending blocks are the package's (:mod:`origami.sim.bending`), with the face
-rigidity factor 1 so that faces bend with the physical ``D``.
+rigidity factor 1: hinges of stiffness ``D* |e|^2 / (A1 + A2)``, a plate of Poisson ratio
+-1/3 whatever the material's (:mod:`origami.sim.plate_bending`).
 
 Examples
 --------
@@ -31,11 +37,14 @@ Examples
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 __all__ = [
     "convergence_table",
-    "bending_moduli",
+    "lattice_strip_fold",
+    "plate_cylinder",
     "cases",
     "navier_deflection",
     "plate_navier",
@@ -80,6 +89,51 @@ def strip_fold(length: float, width: float, nx: int, ny: int) -> dict:
             "faces_vertices": faces}
 
 
+def lattice_strip_fold(length: float, width: float, n: int) -> dict:
+    """A strip meshed by the equilateral lattice: ``n`` rows across the width, rows along
+    ``x``, alternate rows offset by half a cell, the two ends cut straight (half cells
+    there).  Interior edges are ``J``.  Away from its ends every edge has the same stencil,
+    so the sheet is the ``nu = -1/3`` plate of :mod:`origami.sim.plate_bending` exactly.
+
+    >>> f = lattice_strip_fold(0.1, 0.02, 2)
+    >>> len(f["vertices_coords"]), len(f["faces_vertices"])
+    (31, 38)
+    """
+    dy = width / n
+    nx = int(round(length / (2 * dy / math.sqrt(3))))
+    verts, rows = [], []
+    for j in range(n + 1):
+        off = 0.5 * (j % 2)
+        xs = sorted({0.0, length, *[(i + off) * length / nx for i in range(nx + 1)
+                                    if (i + off) * length / nx < length * (1 - 1e-12)]})
+        rows.append(list(range(len(verts), len(verts) + len(xs))))
+        verts += [[float(x), j * dy] for x in xs]
+    faces = []
+    for j in range(n):
+        a, b = rows[j], rows[j + 1]
+        i = k = 0
+        while i < len(a) - 1 or k < len(b) - 1:  # zip the two rows together
+            if k == len(b) - 1 or (i < len(a) - 1 and verts[a[i + 1]][0] <= verts[b[k + 1]][0]):
+                faces.append([a[i], a[i + 1], b[k]])
+                i += 1
+            else:
+                faces.append([a[i], b[k + 1], b[k]])
+                k += 1
+    return _fold_from_faces(verts, faces)
+
+
+def _fold_from_faces(verts: list, faces: list) -> dict:
+    edges: dict = {}
+    for f in faces:
+        for k in range(3):
+            e = tuple(sorted((f[k], f[(k + 1) % 3])))
+            edges[e] = edges.get(e, 0) + 1
+    ev = sorted(edges)
+    return {"vertices_coords": verts, "edges_vertices": [list(e) for e in ev],
+            "edges_assignment": ["B" if edges[e] == 1 else "J" for e in ev],
+            "faces_vertices": faces}
+
+
 def _rectangle_fold(length: float, width: float, n: int) -> dict:
     """One rectangular face whose boundary carries ``n`` segments per width (and as many per
     unit length): its vertices are pattern vertices (joints may name them), and
@@ -103,7 +157,7 @@ def _scene(fold: dict, young, poisson, thickness, joints) -> dict:
 
 
 def static_equilibrium(built, load: np.ndarray, *, iterations: int = 30,
-                       rtol: float = 1e-5) -> np.ndarray:
+                       rtol: float = 1e-5, basis: np.ndarray | None = None) -> np.ndarray:
     """``qpos`` where MuJoCo's passive force balances the generalised load ``(nv,)``.
 
     A chord (modified Newton) iteration: the central finite-difference Jacobian of
@@ -113,6 +167,9 @@ def static_equilibrium(built, load: np.ndarray, *, iterations: int = 30,
     ``rtol`` x the load.  The residual's floor is the finite-difference noise of MuJoCo's
     forces: measured 8e-7 x the load on the plate strips (Newton steps do not lower it),
     hence ``rtol = 1e-5``, which moves a deflection by about that fraction.
+
+    ``basis`` (nv, r), optional: solve in the subspace ``qpos = basis @ r`` only (a linear
+    kinematic constraint; the residual is then the load and passive force projected on it).
 
     Raises
     ------
@@ -126,27 +183,30 @@ def static_equilibrium(built, load: np.ndarray, *, iterations: int = 30,
 
     m = built.model
     d = mujoco.MjData(m)
-    f = np.asarray(load, dtype=float)
-    q = m.qpos0.copy()
+    t_mat = np.eye(m.nv) if basis is None else np.asarray(basis, dtype=float)
+    f = t_mat.T @ np.asarray(load, dtype=float)
+    r_q = np.linalg.lstsq(t_mat, m.qpos0, rcond=None)[0]
     scale = float(np.abs(built.start).max()) or 1.0
-    h = 1e-7 * scale
+    h = 1e-7 * scale / max(float(np.abs(t_mat).max()), 1e-300)
 
-    def passive(qq):
-        d.qpos[:] = qq
+    def passive(rr):
+        d.qpos[:] = t_mat @ rr
         d.qvel[:] = 0.0
         # positions and velocities only: the passive force needs no acceleration solve
         mujoco.mj_fwdPosition(m, d)
         mujoco.mj_fwdVelocity(m, d)
-        return d.qfrc_passive.copy()
+        return t_mat.T @ d.qfrc_passive
 
-    def factor(qq):
-        jac = np.empty((m.nv, m.nv))
-        for j in range(m.nv):
-            e = np.zeros(m.nv)
+    def factor(rr):
+        nr = len(rr)
+        jac = np.empty((nr, nr))
+        for j in range(nr):
+            e = np.zeros(nr)
             e[j] = h
-            jac[:, j] = (passive(qq + e) - passive(qq - e)) / (2 * h)
+            jac[:, j] = (passive(rr + e) - passive(rr - e)) / (2 * h)
         return lu_factor(jac)
 
+    q = r_q
     lu = factor(q)
     limit = rtol * max(np.abs(f).max(), 1e-300)
     last = np.inf
@@ -154,7 +214,7 @@ def static_equilibrium(built, load: np.ndarray, *, iterations: int = 30,
         r = passive(q) + f
         res = float(np.abs(r).max())
         if res <= limit:
-            return q
+            return t_mat @ q
         if res > 0.5 * last:  # the chord stalls: a Newton step (fresh Jacobian)
             lu = factor(q)
         last = res
@@ -219,50 +279,147 @@ def strip_stretch(n: int, *, length: float = 0.1, width: float = 0.04, young: fl
 
 def plate_strip(n: int, *, length: float = 0.1, width: float = 0.02, young: float = 1e10,
                 poisson: float = 0.3, thickness: float = 5e-4, density: float = 1000.0,
-                gravity: float = 9.81) -> dict:
-    """Simply supported plate strip under its own weight, refined to about ``n`` triangles
-    across the width (module docs).
+                gravity: float = 9.81, mesh: str = "refined", linear: bool = False) -> dict:
+    """Simply supported plate strip (free long edges) under its own weight (module docs).
 
-    The strip is the pattern's one rectangular face refined by ``pattern.mesh`` (so every
-    interior edge is a face edge and bends with ``D``); the lines ``x = 0`` and ``x = L``
-    are held in z.  Under the load ``q = rho g t`` per area, linear plate theory with free
-    long edges gives the beam curve ``w(x) = q x (L^3 - 2 L x^2 + x^3) / (24 D (1 - nu^2))``:
-    the moment ``M`` per width bends the strip to ``w = -M (x^2 - nu y^2) / (2 D (1 -
-    nu^2))``, which meets the free-edge conditions (``M_yy = 0``) exactly, so the strip
-    curls anticlastically and its rigidity is ``D (1 - nu^2) = E t^3 / 12``, not ``D``
-    (``D`` holds where the anticlastic curl is prevented: a wide plate in the nonlinear
-    regime, or supported long edges, :func:`plate_navier`).  The measured deflections are
-    fitted by ``a w(x)`` (least squares over all vertices): ``error = a - 1``, and
-    ``plate_error`` the same against ``D`` (cylindrical bending).
+    The lines ``x = 0`` and ``x = L`` are held in z.  Under the load ``q = rho g t`` per
+    area, linear plate theory with free long edges gives the beam curve ``w(x) = q x (L^3 -
+    2 L x^2 + x^3) / (24 D (1 - nu^2))``: the moment ``M`` per width bends the strip to ``w
+    = -M (x^2 - nu y^2) / (2 D (1 - nu^2))``, which meets the free-edge conditions
+    (``M_yy = 0``) exactly, so the strip curls anticlastically and its rigidity is ``D (1 -
+    nu^2) = E t^3 / 12``, not ``D`` (``D`` holds where the curl is prevented,
+    :func:`plate_cylinder`).  The deflections are fitted by ``a w(x)`` (least squares over
+    all vertices): ``error = a - 1``, and ``plate_error`` the same against ``D``.
+
+    ``mesh``: ``"refined"`` or ``"lattice"`` (``_strip_scene``); ``linear=True`` solves the
+    linearised hinge problem (:func:`~origami.sim.plate_bending.hinge_deflection`: the same
+    mesh, stiffnesses and lumped loads, no MuJoCo, so 10^4 vertices take seconds) instead
+    of MuJoCo's static equilibrium (one finite-difference Jacobian of every dof).
     """
-    h = width / n
-    fold = _rectangle_fold(length, width, n)
-    doc = _scene(fold, young, poisson, thickness, [])
-    doc["pattern"]["mesh"] = {"max_area": 0.5 * h * h, "min_angle": 28}
-    doc["material"]["density"] = density
-    x = np.array(fold["vertices_coords"])
-    ends = np.flatnonzero(np.isclose(x[:, 0], 0.0) | np.isclose(x[:, 0], length))
-    anchor = int(ends[0])
-    other = int(ends[np.argmax(np.abs(x[ends, 0] - x[anchor, 0]))])
-    doc["joints"] = _simple_supports(ends, anchor, other)
-    built, got = _self_weight_deflection(doc, gravity)
+    doc, _ = _strip_scene(n, length, width, young, poisson, thickness, density, mesh)
+
+    def ends(p):
+        return np.isclose(p[:, 0], 0.0) | np.isclose(p[:, 0], length)
+
+    xv, got = _deflection(doc, poisson, density, thickness, gravity, ends, linear)
     d_plate = young * thickness**3 / (12 * (1 - poisson**2))
-    qa = density * gravity * thickness
-    xx = built.start[:, 0]
-    shape = qa * xx * (length**3 - 2 * length * xx**2 + xx**3) / 24
-    # free long edges: the strip curls anticlastically, rigidity D (1 - nu^2) = E t^3 / 12
-    beam = shape / (d_plate * (1 - poisson**2))
-    plate = shape / d_plate
+    xx = xv[:, 0]
+    plate = density * gravity * thickness * xx * (length**3 - 2 * length * xx**2 + xx**3) \
+        / (24 * d_plate)
+    beam = plate / (1 - poisson**2)  # free long edges: rigidity D (1 - nu^2) = E t^3 / 12
     amp = float(got @ beam / (beam @ beam))
     amp_plate = float(got @ plate / (plate @ plate))
-    mesh = built.mesh
-    mod = bending_moduli(mesh.pattern.vertices_coords, mesh.triangles,
-                         mesh.pattern.edges_vertices)
-    return {"case": "plate_strip", "n": n, "vertices": int(mesh.pattern.num_vertices),
-            "h": h, "max_deflection": float(got.max()), "theory_max": float(beam.max()),
-            "error": amp - 1.0, "plate_error": amp_plate - 1.0,
-            "mesh_cylinder_x": mod["cylinder_x"], "mesh_nu_saddle": mod["nu_saddle"],
-            "mesh_nu_twist": mod["nu_twist"]}
+    return {"case": "plate_strip", "mesh": mesh, "n": n, "poisson": poisson,
+            "vertices": len(xv), "h": width / n, "max_deflection": float(got.max()),
+            "theory_max": float(beam.max()), "error": amp - 1.0, "plate_error": amp_plate - 1.0}
+
+
+def plate_cylinder(n: int, *, length: float = 0.1, width: float = 0.02, young: float = 1e10,
+                   poisson: float = 0.3, thickness: float = 5e-4, density: float = 1000.0,
+                   gravity: float = 9.81, mesh: str = "refined", linear: bool = False) -> dict:
+    """The plate strip of :func:`plate_strip` in cylindrical bending, against ``D``.
+
+    The same mesh, now simply supported on all four edges: it bends across its width
+    between the long edges, and the supported short ends keep it from curling the other
+    way, so away from the ends (``length = 5 width``) the plate is in cylindrical bending,
+    ``w = q y (b^3 - 2 b y^2 + y^3) / (24 D)``, rigidity ``D`` itself.  The reference is the
+    exact Navier series of the supported rectangle (:func:`navier_deflection`; it differs
+    from that strip curve by 0.4 % at the centre); the deflections of all vertices are
+    fitted by ``a w_navier``: ``error = a - 1``.  ``mesh``, ``linear``: as :func:`plate_strip`.
+    """
+    doc, _ = _strip_scene(n, length, width, young, poisson, thickness, density, mesh)
+
+    def rim(p):
+        return (np.isclose(p[:, 0], 0.0) | np.isclose(p[:, 0], length)
+                | np.isclose(p[:, 1], 0.0) | np.isclose(p[:, 1], width))
+
+    xv, got = _deflection(doc, poisson, density, thickness, gravity, rim, linear)
+    d_plate = young * thickness**3 / (12 * (1 - poisson**2))
+    ref = navier_deflection(xv[:, 0], xv[:, 1], length, width,
+                            density * gravity * thickness, d_plate)
+    amp = float(got @ ref / (ref @ ref))
+    return {"case": "plate_cylinder", "mesh": mesh, "n": n, "poisson": poisson,
+            "vertices": len(xv), "h": width / n, "max_deflection": float(got.max()),
+            "theory_max": float(ref.max()), "error": amp - 1.0}
+
+
+def _deflection(doc, poisson, density, thickness, gravity, line, linear):
+    """``(xy (V, 2), w (V,))`` of the sheet of ``doc`` under its weight, ``w = 0`` on the
+    vertices where ``line(xy)``: MuJoCo's static equilibrium or the linear hinge solve."""
+    if linear:
+        young = doc["material"]["young"]
+        d_plate = young * thickness**3 / (12 * (1 - poisson**2))
+        return _linear_deflection(doc, poisson, d_plate, density, thickness, gravity, line)
+    doc = _supported_dofs_doc(doc, line)
+    built, got = _self_weight_deflection(doc, gravity)
+    return built.start[:, :2], got
+
+
+def _strip_scene(n: int, length: float, width: float, young: float, poisson: float,
+                 thickness: float, density: float, mesh: str = "refined"):
+    """The plate strip's scene document and its pattern vertices (V, 2).
+
+    ``mesh``: ``"refined"`` (one rectangular face refined by ``pattern.mesh`` to about ``n``
+    triangles across, the package's meshing of a user's sheet) or ``"lattice"``
+    (:func:`lattice_strip_fold`, ``n`` rows).
+    """
+    if mesh == "lattice":
+        fold = lattice_strip_fold(length, width, n)
+        doc = _scene(fold, young, poisson, thickness, [])
+    elif mesh == "refined":
+        h = width / n
+        # 2n boundary segments per width: the refinement splits coarser boundary segments
+        # in two (the same mesh either way), and only pattern vertices can carry joints
+        fold = _rectangle_fold(length, width, 2 * n)
+        doc = _scene(fold, young, poisson, thickness, [])
+        doc["pattern"]["mesh"] = {"max_area": 0.5 * h * h, "min_angle": 28}
+    else:
+        raise ValueError(f"mesh must be 'refined' or 'lattice', not {mesh!r}")
+    doc["material"]["density"] = density
+    return doc, np.array(fold["vertices_coords"])[:, :2]
+
+
+def _supported_dofs_doc(doc: dict, line) -> dict:
+    """Simple supports (``w = 0``, in-plane free) on every vertex of the meshed sheet where
+    ``line(xy) (V,) bool``; these must be pattern vertices (joints name only those)."""
+    from origami.errors import SceneError
+    from origami.sim.scene import load_scene
+    from origami.sim.sheet import scene_mesh
+
+    xv = scene_mesh(load_scene(doc)).pattern.vertices_coords[:, :2]
+    on = np.flatnonzero(line(xv))
+    if on.max() >= len(doc["pattern"]["fold"]["vertices_coords"]):
+        raise SceneError("internal: the refinement added a vertex on a support line",
+                         key="pattern.mesh")
+    anchor = int(on[0])
+    other = int(on[np.argmax(np.abs(xv[on, 0] - xv[anchor, 0]))])
+    doc["joints"] = _simple_supports(on, anchor, other)
+    return doc
+
+
+def _linear_deflection(doc, poisson, d_plate, density, thickness, gravity, supported):
+    """Mesh ``doc``'s sheet, solve the linear hinge problem under self weight with
+    ``w = 0`` where ``supported(xy) (V,) bool``: ``(xy (V, 2), w (V,))``."""
+    from origami.sim.plate_bending import hinge_deflection, plate_rigidity_factor
+    from origami.sim.scene import load_scene
+    from origami.sim.sheet import scene_mesh, vertex_masses
+
+    mesh = scene_mesh(load_scene(doc))
+    xv = mesh.pattern.vertices_coords[:, :2]
+    tri = mesh.triangles
+    ev = mesh.pattern.edges_vertices
+    inner = (mesh.pairs >= 0).all(axis=1)
+    e, pr = ev[inner], mesh.pairs[inner]
+    flap = [(tp * ((tp != e[:, :1]) & (tp != e[:, 1:]))).sum(axis=1)
+            for tp in (tri[pr[:, 0]], tri[pr[:, 1]])]
+    st = np.column_stack([e, flap[0], flap[1]])
+    e1, e2 = xv[tri[:, 1]] - xv[tri[:, 0]], xv[tri[:, 2]] - xv[tri[:, 0]]
+    area = 0.5 * np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+    length2 = np.sum((xv[e[:, 1]] - xv[e[:, 0]]) ** 2, axis=1)
+    k = d_plate * plate_rigidity_factor(poisson) * length2 / area[pr].sum(axis=1)
+    load = vertex_masses(mesh, density, thickness) * gravity
+    got = hinge_deflection(xv, st, k, load, np.flatnonzero(supported(xv)))
+    return xv, got
 
 
 def _simple_supports(supported, anchor: int, other: int) -> list:
@@ -287,62 +444,6 @@ def _self_weight_deflection(doc: dict, gravity: float):
             load[adr] -= built.masses[v] * gravity * ax[2]
     q = static_equilibrium(built, load)
     return built, -(_positions(built, q)[:, 2] - built.start[:, 2])
-
-
-def bending_moduli(vertices, triangles, edges) -> dict:
-    """Energy of the package's face bending under uniform curvature fields, per unit ``D``.
-
-    The panel blocks of an elastic sheet are hinges of stiffness ``D |e|^2 / (A1 + A2)``
-    with energy ``k (1 - cos theta)`` (MuJoCo's flat cotangent block, force-free); this is
-    their total energy on the flat mesh lifted to ``z = eps x' K x / 2`` (``eps`` small: the
-    linear regime), divided by ``D eps^2 A / 2``, for four curvature tensors ``K``.  A
-    continuum plate of Poisson ratio ``nu`` gives ``cylinder_x = cylinder_y = 1``,
-    ``saddle`` (``K = diag(1, -1)``) ``= twist`` (``K = [[0, 1], [1, 0]]``) ``= 2 (1 - nu)``;
-    ``nu_saddle``, ``nu_twist`` are the Poisson ratios these imply (``1 - saddle / (2
-    cylinder_x)``).  Boundary edges carry no bending, so on a structured mesh
-    ``cylinder_x = 1 - 1/nx`` (half a cell short at each of the two lines the curvature
-    crosses).
-
-    Parameters
-    ----------
-    vertices : (V, 2) float
-    triangles : (T, 3) int
-    edges : (E, 2) int
-
-    Examples
-    --------
-    >>> f = strip_fold(0.1, 0.02, 20, 4)
-    >>> r = bending_moduli(f["vertices_coords"], f["faces_vertices"], f["edges_vertices"])
-    >>> round(r["cylinder_x"], 4), round(r["cylinder_y"], 4)
-    (0.95, 0.75)
-    """
-    from origami.pattern.geometry import edge_triangle_pairs, fold_angles
-
-    x2 = np.asarray(vertices, dtype=float)[:, :2]
-    tri = np.array(triangles, dtype=np.int64)
-    ev = np.asarray(edges, dtype=np.int64)
-    e1, e2 = x2[tri[:, 1]] - x2[tri[:, 0]], x2[tri[:, 2]] - x2[tri[:, 0]]
-    cross = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
-    tri[cross < 0] = tri[cross < 0][:, [0, 2, 1]]
-    area = 0.5 * np.abs(cross)
-    pairs = edge_triangle_pairs(tri, ev)
-    inner = (pairs >= 0).all(axis=1)
-    l2 = np.sum((x2[ev[inner, 1]] - x2[ev[inner, 0]]) ** 2, axis=1)
-    k = l2 / (area[pairs[inner, 0]] + area[pairs[inner, 1]])
-    xc = x2 - x2.mean(axis=0)
-    size = float(np.ptp(x2, axis=0).max())
-    eps = 1e-4 / size  # curvature x size = 1e-4 rad: linear
-
-    def energy(kap):
-        z = 0.5 * eps * np.einsum("ni,ij,nj->n", xc, np.asarray(kap, dtype=float), xc)
-        theta = fold_angles(np.column_stack([x2, z]), tri, ev[inner], pairs[inner])
-        return float(np.sum(k * (1 - np.cos(theta)))) / (0.5 * eps**2 * area.sum())
-
-    out = {"cylinder_x": energy([[1, 0], [0, 0]]), "cylinder_y": energy([[0, 0], [0, 1]]),
-           "saddle": energy([[1, 0], [0, -1]]), "twist": energy([[0, 1], [1, 0]])}
-    out["nu_saddle"] = 1 - out["saddle"] / (2 * out["cylinder_x"])
-    out["nu_twist"] = 1 - out["twist"] / (2 * out["cylinder_x"])
-    return {key: float(v) for key, v in out.items()}
 
 
 def navier_deflection(x: np.ndarray, y: np.ndarray, a: float, b: float, q: float,
@@ -403,6 +504,11 @@ def convergence_table(ns=(2, 4, 8)) -> list[dict]:
 STRETCH_MESHES = (2, 4, 8)
 PLATE_MESHES = (2, 4, 8)
 CONTINUUM_RTOL = 0.05
+#: The plate case's Poisson ratio (within the hinge sheet's 5 % range, plate_bending), and
+#: the ratios and meshes of its recorded table.
+PLATE_POISSON = 0.3
+POISSON_TABLE = (0.0, 0.3, 0.45)
+POISSON_TABLE_MESHES = (4, 8)
 
 
 def _continuum_result(name, desc, rows, errors, st):
@@ -427,6 +533,7 @@ def cases() -> list:
     ['continuum_strip_stretch', 'continuum_plate_strip']
     """
     import time
+    import warnings
 
     from origami.validate.result import Case
 
@@ -439,18 +546,45 @@ def cases() -> list:
         return res
 
     def plate(st):
+        from origami.sim.plate_bending import PlateBendingWarning, plate_bending_error
+
         t0 = time.perf_counter()
-        rows = [plate_strip(n) for n in PLATE_MESHES]
-        res = _continuum_result("continuum_plate_strip", d2, rows, ("error",), st)
+        rows = []
+        for n in PLATE_MESHES:
+            free = plate_strip(n, poisson=PLATE_POISSON, mesh="lattice")
+            cyl = plate_cylinder(n, poisson=PLATE_POISSON, mesh="lattice")
+            rows.append({**free, "cylinder_error": cyl["error"]})
+        res = _continuum_result("continuum_plate_strip", d2, rows,
+                                ("error", "cylinder_error"), st)
         res.extra["plate_errors"] = [float(r["plate_error"]) for r in rows]
+        # the Poisson ratios the hinge sheet cannot take, by the linear hinge solve (the
+        # same model, checked against MuJoCo's static solve in the tests): recorded with
+        # the error the derivation expects, not checked
+        table = []
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", PlateBendingWarning)
+            for mesh in ("lattice", "refined"):
+                for nu in POISSON_TABLE:
+                    for n in POISSON_TABLE_MESHES:
+                        a = plate_strip(n, poisson=nu, mesh=mesh, linear=True)
+                        b = plate_cylinder(n, poisson=nu, mesh=mesh, linear=True)
+                        e = plate_bending_error(nu)
+                        table.append({"mesh": mesh, "poisson": nu, "n": n,
+                                      "vertices": a["vertices"], "free_error": a["error"],
+                                      "cylinder_error": b["error"],
+                                      "expected_free": 1 / (1 + e["free_strip"]) - 1,
+                                      "expected_cylinder": 1 / (1 + e["cylinder"]) - 1})
+        res.extra["poisson_table"] = table
         res.wall_time_s = time.perf_counter() - t0
         return res
 
     d1 = ("elastic strip stretched uniaxially: E and nu measured against F = E t w strain "
           f"and eps_y = -nu eps_x, meshes n = {STRETCH_MESHES}")
-    d2 = ("elastic plate strip (free long edges) simply supported under its weight: "
-          "deflection against linear plate theory, rigidity D (1 - nu^2) = E t^3/12, "
-          f"meshes n = {PLATE_MESHES}")
+    d2 = ("elastic plate strip under its weight on equilateral-lattice meshes, nu = "
+          f"{PLATE_POISSON}: free long edges (ends supported) against plate theory's E t^3/12 "
+          "and cylindrical bending (all edges supported) against D = E t^3/(12(1-nu^2)), "
+          f"meshes n = {PLATE_MESHES}; nu = {POISSON_TABLE} by the linear hinge solve in "
+          "extra['poisson_table'] (a hinge sheet is a nu = -1/3 plate: docs/science.md)")
     return [Case("continuum_strip_stretch", "continuum", d1, stretch, tier="fast",
                  family="continuum"),
             Case("continuum_plate_strip", "continuum", d2, plate, tier="standard",
