@@ -30,6 +30,9 @@ from origami.sim.build import BuiltModel, build_model  # noqa: E402
 from origami.sim.run import Simulation  # noqa: E402
 from origami.sim.scene import load_scene  # noqa: E402
 
+#: Edge strain above which a run counts as unstable (the runner's default check is 5 %).
+STRAIN_LIMIT = 0.05
+
 
 def _rigid_miura_error_deg(built: BuiltModel, m_: int, fold_angles_rad: np.ndarray) -> float:
     """Largest deviation (deg) of the fold angles from the rigid Miura at the best-fitting
@@ -157,10 +160,158 @@ def elastic_dt_table(youngs=(1e6, 1e8, 1e9, 1e10, 1e12),
 
 
 
+
+def _lift_to_ground(built: BuiltModel, sim: Simulation, gap: float = 0.002) -> None:
+    zmin = float(built.start[:, 2].min())
+    for dofs in built.vertex_qpos:
+        for adr, ax in dofs:
+            sim.data.qpos[adr] = (gap - zmin) * ax[2]
+    mujoco.mj_forward(built.model, sim.data)
+
+
+def sweep_row(built: BuiltModel, m_: int, dt: float, sim_time: float, min_steps: int,
+              contact: bool) -> dict:
+    """One model at one step: run ``max(sim_time, min_steps dt)`` s with the runner's check
+    every 10 steps (stable = it never fires); real-time factor from CPU time; fold-angle
+    deviation from the rigid Miura, largest edge strain and ground penetration at the end."""
+    sim = Simulation(built)
+    sim.max_strain = STRAIN_LIMIT
+    if contact:
+        _lift_to_ground(built, sim)
+    n = max(min_steps, int(round(sim_time / dt)))
+    ok, why, cpu, done = True, "", 0.0, 0
+    while done < n:
+        k = min(10, n - done)
+        c0 = time.process_time()
+        try:
+            sim.step(k)
+        except SimulationError as exc:
+            ok, why = False, str(exc)[:160]
+            cpu += time.process_time() - c0
+            break
+        cpu += time.process_time() - c0
+        done += k
+    row = {"vertices": (m_ + 1) ** 2, "dt": dt, "steps": done, "stable": ok,
+           "rtf": (done * dt / cpu) if cpu > 0 and done else None, "why": why,
+           "ncon": int(sim.data.ncon)}
+    if ok:
+        row["rigid_error_deg"] = _rigid_miura_error_deg(built, m_, sim.fold_angles())
+        row["max_edge_strain"] = float(np.abs(sim.edge_strain()).max())
+        if contact:
+            row["penetration_mm"] = float(max(0.0, -sim.vertex_positions()[:, 2].min()) * 1e3)
+    return row
+
+
+def model_sweep(sizes, dts=(1e-3, 2e-3, 5e-3, 1e-2, 2e-2, 5e-2, 1e-1), sim_time: float = 0.4,
+                min_steps: int = 20, contacts=(False, True),
+                in_planes=("inextensible", "elastic"), dts_for=None) -> list[dict]:
+    """Largest stable ``discrete`` step per size and model (module docs): the folded Miura of
+    ``bench_sim.miura_scene`` (fold springs resting at the 60 degree start), free (falling)
+    or landing on the ground, with inextensible edges or the elastic sheet (E 3 GPa), built
+    at every ``dt`` (``dts_for(vertices)`` or ``dts``) from small to large, stopping at the
+    first unstable one.  The model is built anew for each ``dt``: MuJoCo precomputes a
+    step-dependent preconditioner of the flex (``efm0_L``) at compile time, so changing
+    ``opt.timestep`` of a compiled model is not the same model.  Each row also carries the
+    step the package derives for the scene and what set it."""
+    from origami.sim.timestep import derive_options
+
+    rows = []
+    for m_ in sizes:
+        for in_plane in in_planes:
+            for contact in contacts:
+                doc = miura_scene(m_, contact=contact, layout="single", solver="CG")
+                doc["material"]["in_plane"] = in_plane
+                doc["sim"]["duration"] = sim_time
+                opts = derive_options(load_scene(doc))
+                for dt in (dts_for((m_ + 1) ** 2) if dts_for else dts):
+                    doc["sim"]["timestep"] = dt
+                    c0 = time.process_time()
+                    built = build_model(load_scene(doc))
+                    build_s = time.process_time() - c0
+                    row = sweep_row(built, m_, dt, sim_time, min_steps, contact)
+                    row.update({"contact": contact, "in_plane": in_plane,
+                                "derived_dt": opts.timestep, "derived_reason": opts.reason,
+                                "build_s": round(build_s, 2), "load": os.getloadavg()[0]})
+                    rows.append(row)
+                    print(f"  {row['vertices']:5d} {in_plane:12s} "
+                          f"{'ground' if contact else 'free  '} dt {dt * 1e3:6.1f} ms "
+                          f"{'stable  ' if row['stable'] else 'UNSTABLE'} rtf "
+                          f"{row['rtf'] or float('nan'):7.3f}  rigid error "
+                          f"{row.get('rigid_error_deg', float('nan')):6.3f} deg  strain "
+                          f"{row.get('max_edge_strain', float('nan')):.2e}  penetration "
+                          f"{row.get('penetration_mm', float('nan')):6.2f} mm  ncon "
+                          f"{row['ncon']} {row['why']}", flush=True)
+                    if not row["stable"]:
+                        break
+    return rows
+
+
+def elastic_e_table(youngs=(1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12),
+                    dts=(1e-4, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 2e-2, 5e-2),
+                    sim_time: float = 0.2) -> list[dict]:
+    """Largest stable ``discrete`` step of the elastic strip of :func:`elastic_dt_table` as
+    E grows, the full grid: per E every ``dt`` from small to large until the first unstable
+    one, with the step the package derives for the scene and the sag of the free end."""
+    from origami.sim.timestep import derive_options
+    from origami.validate.continuum import strip_fold
+
+    fold = strip_fold(0.1, 0.04, 10, 4)
+    x = np.array(fold["vertices_coords"])
+    left = [int(v) for v in np.flatnonzero(np.isclose(x[:, 0], 0.0))]
+    tip = np.flatnonzero(np.isclose(x[:, 0], x[:, 0].max()))
+    rows = []
+    for young in youngs:
+        best = None
+        for dt in dts:
+            doc = {"version": 1, "pattern": {"fold": fold},
+                   "material": {"young": young, "thickness": 3e-4, "density": 800,
+                                "face_rigidity": 1.0, "in_plane": "elastic"},
+                   "joints": [{"vertices": left, "type": "pinned"}],
+                   "sim": {"timestep": dt, "duration": sim_time, "record": ["positions"]}}
+            sc = load_scene(doc)
+            sim = Simulation(sc)
+            c0 = time.process_time()
+            try:
+                sim.step(max(1, int(round(sim_time / dt))))
+                ok = bool(np.isfinite(sim.data.qpos).all())
+                why = ""
+            except SimulationError as exc:
+                ok, why = False, str(exc)[:160]
+            cpu = time.process_time() - c0
+            del doc["sim"]["timestep"]
+            derived = derive_options(load_scene(doc)).timestep
+            row = {"young": young, "dt": dt, "stable": ok, "derived_dt": derived,
+                   "rtf": sim.time / cpu if cpu > 0 else None, "why": why}
+            if ok:
+                row["tip_sag_mm"] = float(-sim.vertex_positions()[tip, 2].mean() * 1e3)
+                best = dt
+            rows.append(row)
+            if not ok:
+                break
+        print(f"  E {young:8.0e} Pa: largest stable dt {best if best else 'none'} s "
+              f"(grid {dts[0]:g}..{dts[-1]:g}), derived {rows[-1]['derived_dt']:g} s",
+              flush=True)
+    return rows
+
+
+def _dts_for(nv: int) -> tuple:
+    """The steps tried per size (the largest sheets skip the small steps: minutes each)."""
+    if nv > 4000:
+        return (1e-2, 5e-2)
+    if nv > 2000:
+        return (5e-3, 1e-2, 2e-2, 5e-2, 1e-1)
+    return (1e-3, 2e-3, 5e-3, 1e-2, 2e-2, 5e-2, 1e-1)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="small sizes")
-    ap.add_argument("--sections", default="dt,elastic", help="comma-separated subset of dt,elastic")
+    ap.add_argument("--sections", default="models,elastic_e",
+                    help="comma-separated subset of models,elastic_e (the tables of this "
+                         "file) and dt,elastic (the older tables moved from bench_sim.py)")
+    ap.add_argument("--sizes", default=None,
+                    help="Miura cells per side for the models table (default 9,20,31,50,70; "
+                         "--quick 9,20)")
     ap.add_argument("--json", default=os.path.join(os.path.dirname(__file__), "out",
                                                    "bench_timestep.json"),
                     help="write all rows to this JSON file (default benchmarks/out/)")
@@ -173,6 +324,16 @@ def main(argv=None) -> int:
     if "dt" in sections:
         print("largest stable step (discrete integrator, folded Miura, 0.3 s simulated):")
         out["stable_dt"] = stable_dt_table([9, 20] if args.quick else [9, 20, 31])
+    if "models" in sections:
+        sizes = ([int(v) for v in args.sizes.split(",")] if args.sizes
+                 else ([9, 20] if args.quick else [9, 20, 31, 50, 70]))
+        print("largest stable discrete step per size and model (folded Miura, springs at "
+              "rest at the start):")
+        out["models"] = model_sweep(sizes, dts_for=_dts_for)
+    if "elastic_e" in sections:
+        print("elastic strip: largest stable discrete step as E grows (full grid):")
+        out["elastic_e"] = elastic_e_table((1e6, 1e9, 1e12) if args.quick else
+                                           (1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12))
     out["load_after"] = os.getloadavg()
     if args.json:
         os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)

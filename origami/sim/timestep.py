@@ -15,7 +15,26 @@
   fold stiffness nor the faces' inertia, so the rule is evaluated on the coarse mesh.
 
   ``dt = min(cap, 0.25 / omega_servo, FOLD_RAD_PER_STEP / omega_fold, duration / 50)``,
-  rounded down to 1, 2 or 5 x 10^n.  The servos are critically damped, so resolving their
+  rounded down to 1, 2 or 5 x 10^n.
+
+  *Sheets holding their shape* (``discrete``, inextensible, fold springs that all rest at
+  the start shape, :func:`resting_springs`, and no free objects): the fold-spring term is
+  dropped and ``cap`` is :data:`DISCRETE_CAP` (10 ms) or, smaller, the step at which the
+  weight strains the edge constraints by :data:`SAG_STRAIN` (:func:`sag_timestep`,
+  ``sqrt(SAG_STRAIN l_min / (SAG_COEFF g))``).  The evidence is the stable-dt table of
+  ``benchmarks/bench_timestep.py`` (folded Miura 100..5041 vertices, free and on the
+  ground): every size stable at 10 and 20 ms, fold angles within 0.06 degree of the rigid
+  Miura at 10 ms up to 1024 vertices (0.33 at 20 ms) though ``omega_fold dt`` reaches 6
+  (12), but the 2601-vertex sheet on the ground strains 2 % at 10 ms and tears at 20 ms:
+  the sag rule sets 10 ms at 100 and 441 vertices, 5 ms at 1024..5041; the flap
+  vertex's own mode is suppressed by the edge constraints and face bending and damped by
+  the integrator.  Springs that do not rest at the start (self-folding, the validation
+  drives, whose rest angles the harness moves) keep the fold-spring rule: there the
+  measured fold error of ``degree4_flat_b0`` is 2.0 degree ``(omega dt)^2`` (0.005,
+  0.022, 0.086, 0.49 degree at ``omega dt`` 0.05, 0.1, 0.2, 0.5), so 0.05 keeps it a
+  hundredth of the 0.5 degree tolerance.  The elastic sheet keeps the 2 ms cap (on the
+  ground its fold angles leave the rigid Miura by ~1 degree at 5 ms), scenes with free
+  objects too (not measured).  The servos are critically damped, so resolving their
   time scale is enough.  Fold springs: the ``discrete`` integrator takes the force-free
   bending blocks (:mod:`origami.sim.bending`) implicitly and was measured stable far past
   ``omega dt = 1``; the rule :data:`FOLD_RAD_PER_STEP` is an accuracy rule (see there for
@@ -64,12 +83,17 @@ from origami.tolerances import DEGENERACY_RTOL
 
 __all__ = [
     "ACCURACY_CAP",
+    "DISCRETE_CAP",
     "EDGE_TIMECONST",
     "FOLD_RAD_PER_STEP",
     "MAX_STEPS",
+    "SAG_COEFF",
+    "SAG_STRAIN",
     "DerivedOptions",
     "derive_options",
     "fold_omega",
+    "resting_springs",
+    "sag_timestep",
     "membrane_omega",
     "stiffness_omega",
 ]
@@ -91,6 +115,28 @@ ACCURACY_CAP = 2e-3
 #: ~ pi omega dt per period; hence 0.05 (~15 % per period).  Set ``sim.timestep`` for speed:
 #: the stable-dt table shows the error that buys.
 FOLD_RAD_PER_STEP = {"discrete": 0.05, "euler": 0.05, "rk4": 0.05}
+#: Upper bound on the derived ``discrete`` step of an inextensible sheet whose fold springs
+#: all rest at the start shape (no free objects), s: the largest step at which the contacts
+#: keep MuJoCo's default time constant 0.02 s (``contact_solref = max(0.02, 2 dt)``).  The
+#: stable-dt table (``benchmarks/bench_timestep.py``, section ``models``: folded Miura of
+#: 100..5041 vertices, free and landing on the ground) has every size stable at 10 and
+#: 20 ms, 50 ms tearing the 441- and 1024-vertex sheets on the ground past 5 % edge strain;
+#: at 10 ms the fold angles stay within 0.06 degree of the rigid Miura and the sheet sinks
+#: into the ground as at 1 ms (0.37 mm), at 20 ms 0.33 degree and 1.4 mm.
+DISCRETE_CAP = 1e-2
+#: Edge strain the weight may put on the edge constraints at the derived step (see
+#: :func:`sag_timestep`).  The linear sag law held in the table up to a predicted 3e-3
+#: (1024 vertices at 10 ms: 1.5e-3 measured) and broke above it (2601 vertices at 10 ms:
+#: 4.9e-3 predicted, 2.0e-2 measured, fold error 0.44 degree; torn at 20 ms), so 2e-3.
+SAG_STRAIN = 2e-3
+#: Ratio of the edge strain under a steady load ``a`` to ``a dt^2 / l`` (constraint
+#: ``solref = [dt / 2, 1]``, ``l`` the shortest edge).  The order follows from MuJoCo's soft
+#: constraint: under a steady load the violation is ``r = a (1 - d) / (d k)`` with the
+#: reference stiffness ``k = 1 / (d_max^2 tau^2)``, ``tau = dt / 2`` and impedance ``d`` of
+#: 0.9..0.95 (default ``solimp``), i.e. ``r / (a dt^2)`` of 0.011..0.023.  Measured: 0.0099
+#: to 0.0166 on the folded Miura of 100..1024 vertices at rest on the ground at 5 and
+#: 10 ms (the table's ``max_edge_strain``); 0.02 bounds both.
+SAG_COEFF = 0.02
 #: omega * dt of the fastest servo (critically damped: resolving its time scale suffices).
 SERVO_RAD_PER_STEP = 0.25
 #: Most steps a derived (or given) timestep may need for ``sim.duration``.
@@ -108,7 +154,8 @@ class DerivedOptions:
     edge_solref, contact_solref : (2,) tuple
         MuJoCo ``solref`` of the edge constraints and contacts.
     omega : float
-        Fastest resolved angular frequency, rad/s (0 without servos or springs).
+        Fastest angular frequency of the servos and fold springs, rad/s (0 without
+        either; a sheet holding its shape does not resolve its springs' one).
     reason : str
         What set the step.
     key : str or None
@@ -259,6 +306,81 @@ def membrane_omega(scene: Scene, mesh: SheetMesh, masses: np.ndarray,
     return float(math.sqrt(rows.max())) if len(rows) else 0.0
 
 
+def resting_springs(scene: Scene, mesh: SheetMesh, k_edges: np.ndarray) -> np.ndarray:
+    """(N,) bool: fold springs (``k > 0``) of ``mesh.fold_edges`` that rest at the start shape.
+
+    A spring rests at the start when its fold model has no ``rest_angle`` (the start's) or
+    one within :data:`~origami.tolerances.ANGLE_SLACK_DEG` of the start's fold angle (measured
+    on the start positions of the pattern's vertices; an edge added by refinement rests at
+    the start of its face).  A sheet whose springs all rest holds its shape: only external
+    loads move it, and the ``discrete`` integrator does not need to resolve the springs'
+    own oscillation for its fold angles (stable-dt table: within 0.33 degree of the rigid
+    Miura at ``omega dt`` up to 12).
+
+    Examples
+    --------
+    >>> from origami.sim.scene import load_scene, _SQUARE_FOLD
+    >>> from origami.sim.sheet import scene_mesh
+    >>> from origami.sim.bending import fold_stiffness
+    >>> sc = load_scene({"version": 1, "pattern": {"fold": _SQUARE_FOLD},
+    ...                  "folds": {"default": {"model": "spring", "stiffness": 1e-3}}})
+    >>> mesh = scene_mesh(sc)
+    >>> resting_springs(sc, mesh, fold_stiffness(sc, mesh)).tolist()
+    [True]
+    """
+    from origami.pattern.geometry import fold_angles
+    from origami.sim.sheet import start_positions
+    from origami.tolerances import ANGLE_SLACK_DEG
+
+    k_edges = np.asarray(k_edges, dtype=float)
+    live = k_edges > 0
+    src = mesh.source_edge[mesh.fold_edges]
+    rest = [None if e < 0 else scene.fold_spec(int(e)).rest_angle for e in src]
+    out = live.copy()
+    given = np.array([live[i] and r is not None for i, r in enumerate(rest)], dtype=bool)
+    if given.any():
+        coarse = triangulate_sheet(scene.pattern)
+        x0 = start_positions(scene)
+        ev = coarse.pattern.edges_vertices[coarse.fold_edges]
+        start = fold_angles(x0, coarse.triangles, ev, coarse.pairs[coarse.fold_edges])
+        by_edge = dict(zip(coarse.source_edge[coarse.fold_edges].tolist(), start.tolist(),
+                           strict=True))
+        for i in np.flatnonzero(given):
+            theta = by_edge.get(int(src[i]))
+            out[i] = theta is not None and abs(rest[i] - math.degrees(theta)) <= ANGLE_SLACK_DEG
+    return out
+
+
+def sag_timestep(scene: Scene, mesh: SheetMesh) -> float:
+    """Largest step at which the weight strains the edge constraints by :data:`SAG_STRAIN`.
+
+    The ``discrete`` integrator's edge constraints (``solref = [dt / 2, 1]``) give under a
+    steady load ``a`` a strain ``SAG_COEFF a dt^2 / l`` (``l`` the shortest edge,
+    :data:`SAG_COEFF` measured), so ``dt = sqrt(SAG_STRAIN l / (SAG_COEFF g))``; ``inf``
+    without gravity.  (Only sheets without free objects use it: an object's weight on the
+    sheet is not in it.)
+
+    Examples
+    --------
+    >>> from origami.sim.scene import load_scene, _SQUARE_FOLD
+    >>> from origami.sim.sheet import scene_mesh
+    >>> sc = load_scene({"version": 1, "pattern": {"fold": _SQUARE_FOLD}})
+    >>> mesh = scene_mesh(sc)
+    >>> dt = sag_timestep(sc, mesh)
+    >>> l = np.linalg.norm(np.diff(mesh.pattern.vertices_coords[
+    ...     mesh.pattern.edges_vertices], axis=1), axis=2).min()
+    >>> bool(abs(SAG_COEFF * 9.81 * dt**2 / l - SAG_STRAIN) < 1e-12)
+    True
+    """
+    g = float(np.linalg.norm(scene.gravity))
+    if g <= 0:
+        return math.inf
+    x = mesh.pattern.vertices_coords
+    ev = mesh.pattern.edges_vertices
+    length = float(np.linalg.norm(x[ev[:, 1]] - x[ev[:, 0]], axis=1).min())
+    return math.sqrt(SAG_STRAIN * length / (SAG_COEFF * g))
+
+
 def _actuator_key(scene: Scene, name: str) -> str:
     for i, a in enumerate(scene.actuators):
         if a.name == name:
@@ -322,13 +444,17 @@ def derive_options(scene: Scene, mesh: SheetMesh | None = None,
             omegas[label] = a.kv / m_a
             kvs[a.name] = a.kv
         keys[label] = _actuator_key(scene, a.name)
+    integ = scene.sim.integrator
     w_fold = fold_omega(scene, mesh, masses, moving, k_edges)
+    holding = (integ == "discrete" and scene.material.in_plane == "inextensible"
+               and not any(not o.fixed for o in scene.objects)
+               and bool((k_edges > 0).any())
+               and bool(resting_springs(scene, mesh, k_edges)[k_edges > 0].all()))
     if w_fold > 0:
         omegas["fold springs"] = w_fold
         keys["fold springs"] = "folds"
-    integ = scene.sim.integrator
     limits = {r: (FOLD_RAD_PER_STEP[integ] if r == "fold springs" else SERVO_RAD_PER_STEP) / w
-              for r, w in omegas.items() if w > 0}
+              for r, w in omegas.items() if w > 0 and not (holding and r == "fold springs")}
     if integ in _EXPLICIT_LIMIT:
         w_stiff = stiffness_omega(scene, mesh, masses, moving, k_edges)
         if w_stiff > 0:
@@ -341,6 +467,11 @@ def derive_options(scene: Scene, mesh: SheetMesh | None = None,
             limits[label] = 0.5 * _EXPLICIT_LIMIT[integ] / w_membrane
             keys[label] = "material.young"
     dt, reason, key = ACCURACY_CAP, f"accuracy cap {ACCURACY_CAP * 1e3:g} ms", None
+    if holding:
+        dt, reason = DISCRETE_CAP, f"discrete cap {DISCRETE_CAP * 1e3:g} ms"
+        sag = sag_timestep(scene, mesh)
+        if sag < dt:
+            dt, reason, key = sag, "edge sag under the weight", "gravity"
     omega = max(omegas.values(), default=0.0)
     if limits and min(limits.values()) < dt:
         reason = min(limits, key=limits.get)
@@ -357,7 +488,8 @@ def derive_options(scene: Scene, mesh: SheetMesh | None = None,
                                     "material.face_rigidity",
                   "folds": "lower the fold springs' stiffness (folds)",
                   "material.young": "use sim.integrator 'discrete' (implicit stretching) or "
-                                    "lower material.young"}.get(
+                                    "lower material.young",
+                  "gravity": "shorten sim.duration"}.get(
             key, f"lower {key}" if key else "shorten sim.duration")
         raise SceneError(f"the step {dt:.3g} s (set by {reason}) needs {steps:.3g} steps for "
                          f"sim.duration {scene.sim.duration:g} s, more than {MAX_STEPS:.0e}; "

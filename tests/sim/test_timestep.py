@@ -168,18 +168,20 @@ def _landing_miura(m=4, dt=None):
 
 def test_derived_fold_spring_step_has_the_measured_stability_margin():
     """The stable-dt table's evidence: the fold-spring rule (omega dt = 0.05) is accuracy,
-    not stability -- a folded Miura with springs landing on the ground runs stable at 100x
-    the derived step (omega dt = 5), and at the derived step its fold angles stay on the
-    rigid Miura."""
+    not stability -- a folded Miura with springs resting at its start, landing on the
+    ground, runs stable at 100x the fold rule's step (omega dt = 5); such a sheet holding
+    its shape therefore derives its step without it (``tests/sim/test_stable_dt.py``), and
+    at that step its fold angles stay on the rigid Miura."""
     from origami.kinematics.miura import miura_edge_fold_angles
     from origami.pattern import library
 
     sc = _landing_miura()
     o = derive_options(sc)
-    assert o.reason in ("fold springs", "accuracy cap 2 ms")
-    assert o.omega * o.timestep <= 0.05 + 1e-12
-    for dt in (o.timestep, 100 * o.timestep):
-        res = simulate(sc.replace(sim={"timestep": dt}))  # raises when unstable
+    assert o.reason in ("discrete cap 10 ms", "edge sag under the weight", "duration / 50")
+    fold_rule = 0.05 / o.omega
+    assert o.timestep > 2 * fold_rule
+    for dt, dur in ((o.timestep, 0.3), (100 * fold_rule, 2.0)):
+        res = simulate(sc.replace(sim={"timestep": dt, "duration": dur}))  # raises if unstable
         assert np.isfinite(res["fold_angles"]).all()
     res = simulate(sc)
     b = build_model(sc)
