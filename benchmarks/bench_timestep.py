@@ -1,11 +1,34 @@
 """Largest stable timestep of the ``discrete`` integrator: the evidence for the derived step.
 
-Moved from ``benchmarks/bench_sim.py`` (its ``dt`` and ``elastic`` sections).
+Sections (``--sections``, comma-separated):
+
+``models``
+    Per size (folded Miura of ``bench_sim.miura_scene``, 100, 441, 1024, 2601, 5041
+    vertices, fold springs resting at the 60 degree start) and model (free, falling / landing
+    on the ground from 2 mm with contact; inextensible edges / the elastic sheet, E 3 GPa),
+    every step of a grid from small to large until the first unstable one.  **Stable**: the
+    runner's own check (NaN, MuJoCo warnings such as a failed flex solve, edge strain above
+    5 %, runaway speed) passes after every 10 steps for ``max(0.4 s, 20 steps)`` simulated.
+    Each row: real-time factor (CPU time), fold-angle deviation from the rigid Miura at the
+    best-fitting folding parameter, largest edge strain and sink into the ground at the end.
+    The model is built anew for each step (MuJoCo precomputes a step-dependent flex
+    preconditioner at compile time).
+``defaults``
+    The inextensible sheets at the step the package derives (``derive_options``).
+``elastic_e``
+    The elastic strip (10 x 4 cells, 10 cm x 4 cm x 0.3 mm, pinned along a short side,
+    sagging 0.2 s) as E grows from 1 MPa to 1 TPa: largest stable step of the grid
+    0.1 ms .. 50 ms, the derived step, the tip sag.
+``dt``, ``elastic``
+    The older, shorter tables moved here from ``bench_sim.py`` (``stable_dt_table``,
+    ``elastic_dt_table``).
 
 Usage::
 
-    python benchmarks/bench_timestep.py --quick
-    python benchmarks/bench_timestep.py --sections dt,elastic
+    python benchmarks/bench_timestep.py --quick                      # ~3 min
+    python benchmarks/bench_timestep.py --sections defaults,elastic_e    # ~5 min
+    python benchmarks/bench_timestep.py --sections models --sizes 9,20,31 \
+        --json benchmarks/out/bench_timestep_models.json             # ~10 min
 """
 
 from __future__ import annotations
@@ -294,6 +317,35 @@ def elastic_e_table(youngs=(1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12),
     return rows
 
 
+
+def default_table(sizes, sim_time: float = 1.0) -> list[dict]:
+    """Each size's inextensible folded Miura, free and on the ground, at the step the
+    package derives (:func:`~origami.sim.timestep.derive_options`, ``sim.duration`` 1 s),
+    with the same measurements as :func:`model_sweep`: the target row (1024 vertices on
+    the ground: real-time factor >= 1, fold angles within 0.5 degree of the rigid Miura)."""
+    from origami.sim.timestep import derive_options
+
+    rows = []
+    for m_ in sizes:
+        for contact in (False, True):
+            doc = miura_scene(m_, contact=contact, layout="single", solver="CG")
+            doc["sim"]["duration"] = sim_time
+            opts = derive_options(load_scene(doc))
+            built = build_model(load_scene(doc))
+            row = sweep_row(built, m_, opts.timestep, sim_time, 1, contact)
+            row.update({"contact": contact, "in_plane": "inextensible", "default": True,
+                        "reason": opts.reason, "omega_fold_dt": opts.omega * opts.timestep,
+                        "load": os.getloadavg()[0]})
+            rows.append(row)
+            print(f"  {row['vertices']:5d} {'ground' if contact else 'free  '} default dt "
+                  f"{opts.timestep * 1e3:5.1f} ms ({opts.reason}) "
+                  f"{'stable' if row['stable'] else 'UNSTABLE'} rtf "
+                  f"{row['rtf'] or float('nan'):6.3f}  rigid error "
+                  f"{row.get('rigid_error_deg', float('nan')):.3f} deg  strain "
+                  f"{row.get('max_edge_strain', float('nan')):.2e}  load "
+                  f"{row['load']:.1f} {row['why']}", flush=True)
+    return rows
+
 def _dts_for(nv: int) -> tuple:
     """The steps tried per size (the largest sheets skip the small steps: minutes each)."""
     if nv > 4000:
@@ -306,8 +358,9 @@ def _dts_for(nv: int) -> tuple:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="small sizes")
-    ap.add_argument("--sections", default="models,elastic_e",
-                    help="comma-separated subset of models,elastic_e (the tables of this "
+    ap.add_argument("--sections", default="defaults,models,elastic_e",
+                    help="comma-separated subset of defaults,models,elastic_e (the tables of "
+                         "this "
                          "file) and dt,elastic (the older tables moved from bench_sim.py)")
     ap.add_argument("--sizes", default=None,
                     help="Miura cells per side for the models table (default 9,20,31,50,70; "
@@ -324,6 +377,9 @@ def main(argv=None) -> int:
     if "dt" in sections:
         print("largest stable step (discrete integrator, folded Miura, 0.3 s simulated):")
         out["stable_dt"] = stable_dt_table([9, 20] if args.quick else [9, 20, 31])
+    if "defaults" in sections:
+        print("the derived (default) step per size, inextensible folded Miura, 1 s:")
+        out["defaults"] = default_table([9, 20] if args.quick else [9, 20, 31, 50])
     if "models" in sections:
         sizes = ([int(v) for v in args.sizes.split(",")] if args.sizes
                  else ([9, 20] if args.quick else [9, 20, 31, 50, 70]))

@@ -109,7 +109,7 @@ ACCURACY_CAP = 2e-3
 #: stability limit.  With the force-free blocks the ``discrete`` integrator was measured
 #: stable at every step tried up to 50 ms on folded Miura sheets of 100, 441 and 1024
 #: vertices, falling and landing on the ground (omega dt up to 15-30, stable-dt table of
-#: ``benchmarks/bench_sim.py``), so stability does not bound it.  But at omega dt = 1 the
+#: ``benchmarks/bench_timestep.py``), so stability does not bound it.  But at omega dt = 1 the
 #: servo-driven validation cases lose accuracy (``degree4_flat_b0``: 0.76 degree against
 #: the 0.5 degree tolerance), and a freely oscillating spring is damped numerically by
 #: ~ pi omega dt per period; hence 0.05 (~15 % per period).  Set ``sim.timestep`` for speed:
@@ -119,10 +119,11 @@ FOLD_RAD_PER_STEP = {"discrete": 0.05, "euler": 0.05, "rk4": 0.05}
 #: all rest at the start shape (no free objects), s: the largest step at which the contacts
 #: keep MuJoCo's default time constant 0.02 s (``contact_solref = max(0.02, 2 dt)``).  The
 #: stable-dt table (``benchmarks/bench_timestep.py``, section ``models``: folded Miura of
-#: 100..5041 vertices, free and landing on the ground) has every size stable at 10 and
-#: 20 ms, 50 ms tearing the 441- and 1024-vertex sheets on the ground past 5 % edge strain;
-#: at 10 ms the fold angles stay within 0.06 degree of the rigid Miura and the sheet sinks
-#: into the ground as at 1 ms (0.37 mm), at 20 ms 0.33 degree and 1.4 mm.
+#: 100..5041 vertices, free and landing on the ground) has every size stable at 10 ms and
+#: up to 1024 vertices at 20 ms (50 ms tore the 441- and 1024-vertex sheets on the ground
+#: past 5 % edge strain, 20 ms the 2601-vertex one, see :data:`SAG_STRAIN`); up to 1024
+#: vertices at 10 ms the fold angles stay within 0.06 degree of the rigid Miura and the
+#: sheet sinks into the ground as at 1 ms (0.37 mm), at 20 ms 0.33 degree and 1.4 mm.
 DISCRETE_CAP = 1e-2
 #: Edge strain the weight may put on the edge constraints at the derived step (see
 #: :func:`sag_timestep`).  The linear sag law held in the table up to a predicted 3e-3
