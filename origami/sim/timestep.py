@@ -18,7 +18,8 @@
   rounded down to 1, 2 or 5 x 10^n.
 
   *Sheets holding their shape* (``discrete``, inextensible, fold springs that all rest at
-  the start shape, :func:`resting_springs`, and no free objects): the fold-spring term is
+  the start shape, :func:`resting_springs`, no actuators, no ``loading`` and no free
+  objects: only gravity and contact move the sheet): the fold-spring term is
   dropped and ``cap`` is :data:`DISCRETE_CAP` (10 ms) or, smaller, the step at which the
   weight strains the edge constraints by :data:`SAG_STRAIN` (:func:`sag_timestep`,
   ``sqrt(SAG_STRAIN l_min / (SAG_COEFF g))``).  The evidence is the stable-dt table of
@@ -34,16 +35,18 @@
   0.022, 0.086, 0.49 degree at ``omega dt`` 0.05, 0.1, 0.2, 0.5), so 0.05 keeps it a
   hundredth of the 0.5 degree tolerance.  The elastic sheet keeps the 2 ms cap (on the
   ground its fold angles leave the rigid Miura by ~1 degree at 5 ms), scenes with free
-  objects too (not measured).  The servos are critically damped, so resolving their
-  time scale is enough.  Fold springs: the ``discrete`` integrator takes the force-free
-  bending blocks (:mod:`origami.sim.bending`) implicitly and was measured stable far past
-  ``omega dt = 1``; the rule :data:`FOLD_RAD_PER_STEP` is an accuracy rule (see there for
-  the evidence).  With ``discrete`` face bending is not resolved
-  (it is stable for it).  The explicit integrators must resolve it: ``dt <= 0.5 c /
-  omega_max`` with ``c`` the integrator's stability limit for an undamped oscillator
-  (semi-implicit Euler 2, RK4 2 sqrt(2)) and ``omega_max`` a Gershgorin bound on the
-  stiffest bending mode (:func:`stiffness_omega`) and, for the elastic sheet
-  (``material.in_plane = "elastic"``), on the stiffest membrane mode
+  objects or actuators too (not in the table; a servo-compressed Miura,
+  ``barhinge_compare``, lost accuracy at the servo rule's larger step).
+
+  The servos are critically damped, so resolving their time scale is enough. Fold springs:
+  the ``discrete`` integrator takes the force-free bending blocks
+  (:mod:`origami.sim.bending`) implicitly and was measured stable far past ``omega dt = 1``;
+  the rule :data:`FOLD_RAD_PER_STEP` is an accuracy rule (see there for the evidence). With
+  ``discrete`` face bending is not resolved (it is stable for it). The explicit integrators
+  must resolve it: ``dt <= 0.5 c / omega_max`` with ``c`` the integrator's stability limit
+  for an undamped oscillator (semi-implicit Euler 2, RK4 2 sqrt(2)) and ``omega_max`` a
+  Gershgorin bound on the stiffest bending mode (:func:`stiffness_omega`) and, for the
+  elastic sheet (``material.in_plane = "elastic"``), on the stiffest membrane mode
   (:func:`membrane_omega`).
 * Refusal: a step that would need more than :data:`MAX_STEPS` steps for ``sim.duration`` is
   refused with a :class:`~origami.errors.SceneError` naming the parameter that set it.
@@ -448,6 +451,7 @@ def derive_options(scene: Scene, mesh: SheetMesh | None = None,
     integ = scene.sim.integrator
     w_fold = fold_omega(scene, mesh, masses, moving, k_edges)
     holding = (integ == "discrete" and scene.material.in_plane == "inextensible"
+               and not scene.actuators and scene.loading is None
                and not any(not o.fixed for o in scene.objects)
                and bool((k_edges > 0).any())
                and bool(resting_springs(scene, mesh, k_edges)[k_edges > 0].all()))

@@ -126,6 +126,12 @@ def test_free_holding_sheet_and_what_keeps_the_old_rules():
         od = derive_options(load_scene(doc))
         assert od.timestep <= ACCURACY_CAP, name
         assert od.timestep <= FOLD_RAD_PER_STEP["discrete"] / w * (1 + 1e-12), name
+    # servos moving a sheet with resting springs (the in-plane compressed Miura of
+    # barhinge_compare lost its 0.5 % Poisson-ratio accuracy at the servo rule's step)
+    from origami.validate.barhinge_compare import MiuraCase
+
+    od = derive_options(load_scene(MiuraCase(theta_deg=40.0).scene()))
+    assert od.reason == "fold springs"
 
 
 def test_prestressed_springs_and_the_validation_drives_keep_the_fold_rule():
