@@ -139,7 +139,10 @@ SAG_STRAIN = 2e-3
 #: reference stiffness ``k = 1 / (d_max^2 tau^2)``, ``tau = dt / 2`` and impedance ``d`` of
 #: 0.9..0.95 (default ``solimp``), i.e. ``r / (a dt^2)`` of 0.011..0.023.  Measured: 0.0099
 #: to 0.0166 on the folded Miura of 100..1024 vertices at rest on the ground at 5 and
-#: 10 ms (the table's ``max_edge_strain``); 0.02 bounds both.
+#: 10 ms (the table's ``max_edge_strain``); 0.02 bounds these.  Not an upper bound on the
+#: largest sheets: 0.024 at 2601 vertices and 0.043 at 5041 (5 ms; strain 7.3e-3, fold
+#: angles still within 0.11 degree of the rigid Miura, stable) -- the sag grows with the
+#: sheet's size, not only with ``dt^2 / l``.
 SAG_COEFF = 0.02
 #: omega * dt of the fastest servo (critically damped: resolving its time scale suffices).
 SERVO_RAD_PER_STEP = 0.25
