@@ -18,8 +18,11 @@
   rounded down to 1, 2 or 5 x 10^n.
 
   *Sheets holding their shape* (``discrete``, inextensible, fold springs that all rest at
-  the start shape, :func:`resting_springs`, no actuators, no ``loading`` and no free
-  objects: only gravity and contact move the sheet): the fold-spring term is
+  the start shape, :func:`resting_springs`, no joints, no actuators, no ``loading`` and no
+  free objects: only gravity and contact move the sheet, and gravity alone moves a free
+  sheet rigidly; a pinned or guided sheet sags against its springs, so joints keep the
+  fold-spring rule -- a cantilevered single crease at 2 ms was 0.4 degree, a factor 2, off
+  its converged fold angle after 0.1 s): the fold-spring term is
   dropped and ``cap`` is :data:`DISCRETE_CAP` (10 ms) or, smaller, the step at which the
   weight strains the edge constraints by :data:`SAG_STRAIN` (:func:`sag_timestep`,
   ``sqrt(SAG_STRAIN l_min / (SAG_COEFF g))``).  The evidence is the stable-dt table of
@@ -454,7 +457,7 @@ def derive_options(scene: Scene, mesh: SheetMesh | None = None,
     integ = scene.sim.integrator
     w_fold = fold_omega(scene, mesh, masses, moving, k_edges)
     holding = (integ == "discrete" and scene.material.in_plane == "inextensible"
-               and not scene.actuators and scene.loading is None
+               and not scene.actuators and scene.loading is None and not scene.joints
                and not any(not o.fixed for o in scene.objects)
                and bool((k_edges > 0).any())
                and bool(resting_springs(scene, mesh, k_edges)[k_edges > 0].all()))
