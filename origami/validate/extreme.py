@@ -201,7 +201,8 @@ def _list() -> list:
         out.append(Extreme(f"timestep_{dt:g}", f"degree-4 vertex, dt = {dt:g} s (drive "
                            "coarsely resolved: no accuracy claim)", d4,
                            {"timestep": dt}, bound))
-    out.append(Extreme("euler_2ms", "degree-4 vertex, Euler integrator, dt = 2 ms", d4,
+    out.append(Extreme("euler_2ms", "degree-4 vertex, Euler integrator, dt = 2 ms (stability "
+                       "only: no accuracy claim, the error is reported)", d4,
                        {"integrator": "euler", "timestep": 2e-3}, None))
     return out
 
