@@ -264,7 +264,11 @@ def designs():
 
     root = tempfile.mkdtemp()
     fig1 = GuiSession(root)
-    fig1.design.load_scene(load_scene(builtin_scene_path("main_scene")))
+    # the run pauses at sim.duration (4 s, reached before the edits end): keep it running
+    # for the whole measurement, so frames are counted while the edits go on
+    doc = json.loads(Path(builtin_scene_path("main_scene")).read_text(encoding="utf-8"))
+    doc["sim"]["duration"] = 600.0
+    fig1.design.load_scene(load_scene(doc))
     miura = GuiSession(root)
     miura.design.load_pattern(miura_ori(m=20, n=20, a=0.01, b=0.01), name="miura441")
     miura.design.apply({"op": "fold_to_targets", "angle": 30, "stiffness": 1e-4})
