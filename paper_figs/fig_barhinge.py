@@ -12,7 +12,7 @@ the bar-and-hinge model with the exact plane-stress triangles (``in_plane="cst"`
 law) and with the NNLS-matched bars (drawn x10).
 
 ``python paper_figs/fig_barhinge.py [-o OUT] [--data DIR]`` (computes its data: two Miura
-runs and one 300 s Kresling ramp, ~1 min of CPU)
+runs and one 600 s Kresling ramp, ~1 min of CPU)
 """
 
 from __future__ import annotations

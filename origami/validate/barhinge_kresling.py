@@ -18,9 +18,10 @@ What the comparison finds (the rows' ``reason`` and :data:`KRESLING_ELASTIC_NOTE
   squared edge lengths).
 * The dynamic MuJoCo curve differs from the static one by the ramp's inertia: the top ring
   twists by ~40 deg while it descends, and the twist is a slow membrane mode; the deviation
-  falls as the ramp gets slower (:data:`KRESLING_ELASTIC_NOTE`: 5 % of the peak force at the
-  default 300 s ramp, whose kinetic energy reaches 2.5 % of the driver work, above the
-  package's 1 % quasi-static criterion: reported, not required).
+  falls as the ramp gets slower (:data:`KRESLING_ELASTIC_NOTE`: 5.3 % of the peak force at
+  a 300 s ramp, whose kinetic energy reaches 2.5 % of the driver work, above the package's
+  1 % quasi-static criterion; 1.4 % at the default 600 s ramp, kinetic energy at most 0.7 %
+  of the driver work: quasi-static by the criterion, which the case requires).
 * The bars snap with ~13x less barrier energy and ~15x less peak force: over the uniform
   strains of these triangles the truss stores 0.03-1.7x the plane-stress energy
   (:func:`origami.barhinge.laws.truss_plate_ratio`).
@@ -45,16 +46,18 @@ __all__ = ["KRESLING_ELASTIC_NOTE", "KRESLING_ELASTIC_TOLERANCES", "KreslingCase
            "kresling_static_identity", "run_kresling"]
 
 #: Stated tolerances of the elastic Kresling case: the static identity of the two laws
-#: (relative to the largest reaction; measured 1e-13) and, for the 300 s servo ramp, the
+#: (relative to the largest reaction; measured 1e-13) and, for the 600 s servo ramp, the
 #: largest deviation of the MuJoCo curve from the bar-and-hinge membrane's over the ramp
 #: relative to its peak force (a dynamic effect, see KRESLING_ELASTIC_NOTE).
-KRESLING_ELASTIC_TOLERANCES = {"static_identity": 1e-9, "curve_deviation": 0.1}
+KRESLING_ELASTIC_TOLERANCES = {"static_identity": 1e-9, "curve_deviation": 0.05}
 #: Why the dynamic MuJoCo curve deviates from the static one (measured by ramp time).
 KRESLING_ELASTIC_NOTE = ("the largest deviation of the MuJoCo reaction from the static "
                          "bar-and-hinge membrane path (relative to its peak force) falls with "
                          "the ramp time as ~1/T^2, as an inertial (acceleration) effect "
                          "does: 0.21 at a 150 s ramp, 0.053 at 300 s (peak push +4.4 %, "
-                         "barrier +1.3 %); with membrane damping 1 s it stays 0.059 at 300 s, "
+                         "barrier +1.3 %), 0.014 at 600 s (push +0.4 %, barrier +0.4 %, "
+                         "kinetic energy <= 0.7 % of the driver work); with membrane damping "
+                         "1 s it stays 0.059 at 300 s, "
                          "so it is not a free vibration; most likely the lag of the top "
                          "ring's twist (~40 deg over the ramp, a slow membrane mode); the servo's "
                          "actuator_force would add kp dt dq/dt (0.35 at 150 s), hence the "
@@ -82,7 +85,7 @@ class KreslingCase:
     density: float = 1000.0
     damping: float = 0.0  # flex damping (Rayleigh time constant of the membrane), s
     kp: float = 1e3  # N/m per servo: >> the cell's negative stiffness (~2 N/m)
-    ramp_time: float = 300.0
+    ramp_time: float = 600.0
     hold_time: float = 5.0
     samples: int = 240
 
@@ -291,6 +294,7 @@ def kresling_elastic_case():
             "static_identity": max(si["z_difference_rel"], si["xy_residual_rel"])
             <= tol["static_identity"],
             "curve_deviation": r["mujoco"]["max_deviation_rel"] <= tol["curve_deviation"],
+            "quasi_static": bool(r["mujoco"]["quasi_static"]["ok"]),
             "snaps_through": r["mujoco"]["unstable_u_m"] is not None,
         }
         return _result(name, desc, rows, checks, st, t0,

@@ -5,7 +5,7 @@ The fast test is a certificate that does not involve the dynamics: MuJoCo's pass
 (its own C implementation of the flex stretch) at equilibria found by the bar-and-hinge
 Newton solver (numpy, the edge form of :mod:`origami.barhinge.membrane`) must balance in x
 and y and equal the bar-and-hinge reactions in z.  The bars do not pass it (a check that
-can fail).  The slow test runs the validation case (one 300 s servo ramp).
+can fail).  The slow test runs the validation case (one 600 s servo ramp).
 """
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ def test_curve_metrics_on_a_hand_curve():
     assert curve_metrics(u, -np.abs(f) - 1)["unstable_u_m"] is None
 
 
-@pytest.mark.slow  # one 300 s servo ramp of the MuJoCo sheet (~20 s of CPU quiet)
+@pytest.mark.slow  # one 600 s servo ramp of the MuJoCo sheet (~25 s of CPU quiet)
 def test_kresling_elastic_case_passes_and_reports_the_bars():
     from origami.validate.cases import run_case
 
