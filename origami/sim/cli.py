@@ -1,11 +1,13 @@
 """``origami simulate`` and ``origami mjcf``.
 
 ``origami simulate [SCENE] [-o DIR] [--duration T] [--layout L] [--json] [--no-render]
-[--animate] [--fields]``
+[--animate [--fps F] [--frames N] [--size WxH]] [--fields]``
 runs a scene (default: the built-in seed-paper scene ``main_scene``), prints a summary (fold
 angles, object positions, strain, run time), writes ``results.npz``, ``summary.json``,
 ``fold_angles.csv`` and, when offscreen rendering works, ``final.png`` (and with
-``--animate`` ``animation.gif``) into ``DIR`` (default ``./out``).  ``SCENE`` is a
+``--animate`` ``animation.gif``: ``--frames`` samples of the run, at ``--fps`` frames per
+second (default: the run's own pace), ``--size`` pixels up to the offscreen buffer's
+640x480) into ``DIR`` (default ``./out``).  ``SCENE`` is a
 JSON/TOML file or a built-in scene name.  A scene with a ``loading`` section runs that
 quasi-static loading instead (:func:`origami.sim.loading.run_scene_loading`) and writes its
 force-displacement curve, ``force_displacement.csv`` and ``.json`` (units in the column
@@ -24,6 +26,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -32,7 +35,7 @@ import numpy as np
 # importing origami.sim (this package) chose the offscreen GL backend before mujoco
 from origami.atomic import atomic_write_text
 
-__all__ = ["exact_model_path", "register", "resolve_scene"]
+__all__ = ["OFFSCREEN_MAX", "animation_options", "exact_model_path", "register", "resolve_scene"]
 
 
 def resolve_scene(arg: str | None):
@@ -49,9 +52,46 @@ def resolve_scene(arg: str | None):
     return load_scene(p)  # reports the missing file
 
 
+#: MuJoCo's default offscreen buffer (``visual.global.offwidth`` x ``offheight``), pixels.
+OFFSCREEN_MAX = (640, 480)
+
+
+def animation_options(args: argparse.Namespace) -> dict:
+    """``--fps``, ``--frames`` and ``--size`` checked: keyword arguments of
+    :func:`origami.sim.render.render_animation`.
+
+    >>> ns = argparse.Namespace(fps=12.0, frames=30, size="320x240")
+    >>> animation_options(ns)
+    {'fps': 12.0, 'max_frames': 30, 'width': 320, 'height': 240}
+    >>> try:
+    ...     animation_options(argparse.Namespace(fps=None, frames=60, size="1920x1080"))
+    ... except Exception as exc:
+    ...     print(exc)
+    --size: must be WxH pixels within the offscreen buffer's 640x480, got '1920x1080'
+    """
+    from origami.errors import SceneError
+
+    if args.fps is not None and not (math.isfinite(args.fps) and 0 < args.fps <= 100):
+        raise SceneError(f"must be a frame rate in (0, 100] frames/s, got {args.fps}",
+                         key="--fps")
+    if not 2 <= args.frames <= 10_000:
+        raise SceneError(f"must be a number of frames in [2, 10000], got {args.frames}",
+                         key="--frames")
+    try:
+        w, h = (int(v) for v in args.size.lower().split("x"))
+    except ValueError:
+        w = h = -1
+    if not (16 <= w <= OFFSCREEN_MAX[0] and 16 <= h <= OFFSCREEN_MAX[1]):
+        raise SceneError("must be WxH pixels within the offscreen buffer's "
+                         f"{OFFSCREEN_MAX[0]}x{OFFSCREEN_MAX[1]}, got {args.size!r}",
+                         key="--size")
+    return {"fps": args.fps, "max_frames": args.frames, "width": w, "height": h}
+
+
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from origami.sim.run import simulate
 
+    anim = animation_options(args) if args.animate else None
     scene = resolve_scene(args.scene)
     changes = {}
     if args.duration is not None:
@@ -93,7 +133,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             if args.animate:
                 from origami.sim.render import render_animation
 
-                paths["animation"] = render_animation(sim, res, out / "animation.gif")
+                paths["animation"] = render_animation(sim, res, out / "animation.gif",
+                                                      **anim)
         except SimulationError as exc:  # no offscreen OpenGL here: say why, skip images
             print(f"origami simulate: no image: {exc}", file=sys.stderr)
     if args.fields:
@@ -215,6 +256,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-render", action="store_true", help="do not render final.png")
     p.add_argument("--animate", action="store_true",
                    help="also write animation.gif (Pillow; else PNG frames)")
+    p.add_argument("--fps", type=float, default=None,
+                   help="animation frame rate, frames/s (default: the run's own pace)")
+    p.add_argument("--frames", type=int, default=60,
+                   help="animation frames, sampled evenly from the run (default 60)")
+    p.add_argument("--size", default="480x360",
+                   help="animation size WxH in pixels, up to 640x480 (default 480x360)")
     p.add_argument("--fields", action="store_true",
                    help="also write the fields on the sheet per recorded sample (strain, "
                         "bending, fold angle and moment) to fields.xdmf/.vtu (meshio)")

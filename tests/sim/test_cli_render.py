@@ -146,3 +146,27 @@ def test_simulate_cli_image_is_the_last_sample(tmp_path, capsys):
     got = _png_pixels(tmp_path / "final.png")
     assert got.shape == want.shape and want.std() > 5
     np.testing.assert_array_equal(got, want)
+
+
+@pytest.mark.skipif(not rendering_available(), reason="no offscreen OpenGL")
+def test_animation_frame_rate_count_and_size_are_the_ones_asked(tmp_path, capsys):
+    PIL = pytest.importorskip("PIL.Image")
+    out = tmp_path / "o"
+    rc = main(["simulate", "--duration", "0.5", "--animate", "--fps", "10", "--frames", "8",
+               "--size", "200x150", "-o", str(out), "--json"])
+    assert rc == 0
+    im = PIL.open(out / "animation.gif")
+    assert im.size == (200, 150)
+    assert im.n_frames == 8
+    assert im.info["duration"] == 100  # ms per frame at 10 frames/s
+
+
+@pytest.mark.parametrize("flag, value", [("--size", "2000x10"), ("--size", "wide"),
+                                         ("--fps", "0"), ("--fps", "nan"), ("--frames", "1")])
+def test_animation_options_out_of_range_are_refused_before_the_run(tmp_path, capsys, flag,
+                                                                   value):
+    args = ["simulate", "--animate", flag, value, "-o", str(tmp_path / "o")]
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert flag in err and "got" in err
+    assert not (tmp_path / "o").exists()  # refused before anything ran or was written
