@@ -15,32 +15,20 @@ The public API is small; each stage lives in its own sub-package:
 5
 """
 
-import importlib
-
 from origami.errors import KinematicsError, PatternError, SceneError, SimulationError
+from origami.lazy import lazy_attributes
 
 #: Public name -> the module that defines it (imported on first use, PEP 562: ``import
 #: origami.sim`` or ``origami simulate`` does not import every pattern module).
 _LAZY = {
     "CreasePattern": "origami.pattern.model",
-    "library": None,
     "load": "origami.pattern.io",
     "save": "origami.pattern.io",
 }
 
 
-def __getattr__(name: str):
-    if name not in _LAZY:
-        raise AttributeError(f"module 'origami' has no attribute {name!r}")
-    module = _LAZY[name]
-    value = (importlib.import_module("origami.pattern.library") if module is None
-             else getattr(importlib.import_module(module), name))
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_LAZY))
+__getattr__, __dir__ = lazy_attributes(__name__, _LAZY,
+                                       modules={"library": "origami.pattern.library"})
 
 
 __all__ = [

@@ -20,7 +20,7 @@ by where it runs:
     ``FAMILIES``); by-name imports it cannot resolve are listed, not drawn.
 
 From that it derives the module graph and the stage graph (``core`` = the root modules
-errors, atomic, tolerances, documents; then the sub-packages ``pattern``, ``kinematics``,
+errors, atomic, tolerances, documents, lazy; then the sub-packages ``pattern``, ``kinematics``,
 ``sim``, ``barhinge``, ``validate``, ``studies``, ``gui``; ``api`` = the entry points on top:
 ``origami/__init__.py``, ``__main__.py`` and ``cli.py``, which loads every stage's ``cli`` by
 name), the
@@ -75,7 +75,7 @@ STAGES = ("core", "pattern", "kinematics", "sim", "barhinge", "validate", "studi
 #: Root modules that form the ``core`` stage (everything else at the root is ``api``).
 #: ``cli`` is not core: it imports every stage's ``cli`` module (by name), so it is an entry
 #: point on top of the stages, like ``__main__``.
-CORE_MODULES = ("errors", "atomic", "tolerances", "documents")
+CORE_MODULES = ("errors", "atomic", "tolerances", "documents", "lazy")
 
 _BELOW_SIM = {"core", "pattern", "kinematics"}
 #: Which stages each stage may import (itself always allowed).  One-way along

@@ -9,8 +9,7 @@ Pure numpy/scipy/sympy: importing this package never imports mujoco.
 (8, 8, True)
 """
 
-import importlib
-import importlib.util
+from origami.lazy import lazy_attributes
 
 #: Where each public name lives.  The submodules are imported on first use (PEP 562):
 #: ``origami dof`` needs the counting modules only, and importing all of them (energy
@@ -54,16 +53,4 @@ _LOCATIONS = {
 __all__ = sorted(_LOCATIONS)
 
 
-def __getattr__(name: str):
-    module = _LOCATIONS.get(name)
-    if module is None:  # a submodule (``origami.kinematics.rank``) not imported yet
-        if importlib.util.find_spec(f"{__name__}.{name}") is None:
-            raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-        return importlib.import_module(f"{__name__}.{name}")
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value  # later look-ups skip this function
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_attributes(__name__, _LOCATIONS, submodules=True)

@@ -6,13 +6,12 @@
 (1, True)
 """
 
-import importlib
+from origami.lazy import lazy_attributes
 
 #: Public name -> the module that defines it (imported on first use, PEP 562: a scene that
 #: needs the library and the mesher does not import the SVG reader, the planariser or
 #: shapely's users).
 _LAZY = {
-    "library": None,
     "face_at_point": "origami.pattern.faces",
     "planar_faces": "origami.pattern.faces",
     "with_faces": "origami.pattern.faces",
@@ -39,18 +38,8 @@ _LAZY = {
 }
 
 
-def __getattr__(name: str):
-    if name not in _LAZY:
-        raise AttributeError(f"module 'origami.pattern' has no attribute {name!r}")
-    module = _LAZY[name]
-    value = (importlib.import_module("origami.pattern.library") if module is None
-             else getattr(importlib.import_module(module), name))
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_LAZY))
+__getattr__, __dir__ = lazy_attributes(__name__, _LAZY,
+                                       modules={"library": "origami.pattern.library"})
 
 
 __all__ = [

@@ -13,8 +13,7 @@ or MuJoCo itself.
 
 from __future__ import annotations
 
-import importlib
-
+from origami.lazy import lazy_attributes
 from origami.sim import _gl  # noqa: F401  (must run before mujoco is imported)
 
 #: Public name -> the module that defines it.
@@ -35,14 +34,4 @@ _LAZY = {
 __all__ = sorted(_LAZY)
 
 
-def __getattr__(name: str):
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module 'origami.sim' has no attribute {name!r}")
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_LAZY))
+__getattr__, __dir__ = lazy_attributes(__name__, _LAZY)
