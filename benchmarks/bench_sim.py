@@ -42,6 +42,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
+from origami.atomic import atomic_write_text  # noqa: E402
 from origami.errors import SimulationError  # noqa: E402
 from origami.sim.build import (  # noqa: E402
     BuiltModel,
@@ -679,9 +680,7 @@ def main(argv=None) -> int:
                                         before=args.before)
     out["load_after"] = os.getloadavg()
     if args.json:
-        os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)
-        with open(args.json, "w", encoding="utf-8") as fh:
-            json.dump(out, fh, indent=2)
+        atomic_write_text(args.json, json.dumps(out, indent=2) + "\n")
     return 0
 
 

@@ -19,9 +19,9 @@ Sections (``--sections``, comma-separated):
     The elastic strip (10 x 4 cells, 10 cm x 4 cm x 0.3 mm, pinned along a short side,
     sagging 0.2 s) as E grows from 1 MPa to 1 TPa: largest stable step of the grid
     0.1 ms .. 50 ms, the derived step, the tip sag.
-``dt``, ``elastic``
-    The older, shorter tables moved here from ``bench_sim.py`` (``stable_dt_table``,
-    ``elastic_dt_table``).
+(The older tables moved here from ``bench_sim.py``, a 0.3 s stable-dt table and a
+four-step elastic table, are superseded by ``models`` and ``elastic_e``: over 0.3 s a
+sheet that tears at 0.7 s looked stable.)
 
 Usage::
 
@@ -48,6 +48,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
 from bench_sim import miura_scene  # noqa: E402
 
+from origami.atomic import atomic_write_text  # noqa: E402
 from origami.errors import SimulationError  # noqa: E402
 from origami.sim.build import BuiltModel, build_model  # noqa: E402
 from origami.sim.run import Simulation  # noqa: E402
@@ -78,109 +79,6 @@ def _rigid_miura_error_deg(built: BuiltModel, m_: int, fold_angles_rad: np.ndarr
                           bounds=(1e-3, math.pi / 2 - 1e-3), method="bounded",
                           options={"xatol": 1e-10})
     return float(np.degrees(np.abs(pred(res.x) - got).max()))
-
-
-def stable_dt_table(sizes, dts=(1e-3, 2e-3, 5e-3, 1e-2, 2e-2, 5e-2), sim_time: float = 0.3,
-                    contacts=(False, True)) -> list[dict]:
-    """Largest stable step of the ``discrete`` integrator per size, with and without ground.
-
-    The folded Miura of :func:`miura_scene` (fold springs resting at the start, falling;
-    with ``contact`` it starts 2 mm above the ground and lands), stepped ``sim_time`` s at
-    each ``dt`` in turn with the runner's own instability check (NaN, MuJoCo warnings, edge
-    strain > 5 %, runaway speed) every 10 steps, stopping at the first unstable step.  Each
-    row also gives the real-time factor (CPU time), the fold-angle deviation from the rigid
-    Miura at the end, and the fold-spring angular frequency ``omega`` of the derived-step
-    rule (:func:`origami.sim.timestep.fold_omega`), so ``omega * dt`` at the stability limit
-    is the evidence for the rule.
-    """
-    from origami.sim.sheet import moving_vertices
-    from origami.sim.timestep import fold_omega
-
-    rows = []
-    for m_ in sizes:
-        for contact in contacts:
-            for dt in dts:
-                doc = miura_scene(m_, contact=contact, layout="single", solver="CG", dt=dt)
-                doc["sim"]["duration"] = sim_time
-                built = build_model(load_scene(doc))
-                sim = Simulation(built)
-                if contact:
-                    zmin = float(built.start[:, 2].min())
-                    for dofs in built.vertex_qpos:
-                        for adr, ax in dofs:
-                            sim.data.qpos[adr] = (0.002 - zmin) * ax[2]
-                    mujoco.mj_forward(built.model, sim.data)
-                n = max(1, int(round(sim_time / dt)))
-                ok, why, cpu = True, "", 0.0
-                done = 0
-                while done < n:
-                    k = min(10, n - done)
-                    c0 = time.process_time()
-                    try:
-                        sim.step(k)
-                    except SimulationError as exc:
-                        ok, why = False, str(exc)[:120]
-                        break
-                    cpu += time.process_time() - c0
-                    done += k
-                sc = built.scene
-                w = fold_omega(sc, built.mesh, built.masses,
-                               moving_vertices(sc, built.mesh.pattern.num_vertices),
-                               built.fold_k)
-                row = {"vertices": (m_ + 1) ** 2, "contact": contact, "dt": dt, "stable": ok,
-                       "omega_fold": w, "omega_dt": w * dt,
-                       "rtf": (done * dt / cpu) if cpu > 0 else None,
-                       "ncon": int(sim.data.ncon), "why": why}
-                if ok:
-                    row["rigid_error_deg"] = _rigid_miura_error_deg(built, m_, sim.fold_angles())
-                rows.append(row)
-                print(f"  {row['vertices']:5d} {'ground' if contact else 'free  '} dt "
-                      f"{dt * 1e3:5.1f} ms  omega dt {w * dt:8.2f}  "
-                      f"{'stable' if ok else 'UNSTABLE'}  rtf "
-                      f"{row['rtf'] if row['rtf'] is not None else float('nan'):6.3f}  "
-                      f"rigid error {row.get('rigid_error_deg', float('nan')):.3f} deg  "
-                      f"ncon {row['ncon']} {why}", flush=True)
-                if not ok:
-                    break
-    return rows
-
-
-def elastic_dt_table(youngs=(1e6, 1e8, 1e9, 1e10, 1e12),
-                     dts=(1e-4, 1e-3, 5e-3, 2e-2), sim_time: float = 0.2) -> list[dict]:
-    """Largest stable step of an elastic sheet (``material.in_plane = "elastic"``) as E grows.
-
-    A 10 x 10-cell strip (``origami.validate.continuum.strip_fold``, 10 cm x 4 cm, 0.3 mm)
-    pinned along one short side, sagging under gravity, stepped ``sim_time`` s with the
-    runner's instability check at each ``dt`` from small to large.
-    """
-    from origami.validate.continuum import strip_fold
-
-    fold = strip_fold(0.1, 0.04, 10, 4)
-    x = np.array(fold["vertices_coords"])
-    left = [int(v) for v in np.flatnonzero(np.isclose(x[:, 0], 0.0))]
-    rows = []
-    for young in youngs:
-        best = None
-        for dt in dts:
-            doc = {"version": 1, "pattern": {"fold": fold},
-                   "material": {"young": young, "thickness": 3e-4, "density": 800,
-                                "face_rigidity": 1.0, "in_plane": "elastic"},
-                   "joints": [{"vertices": left, "type": "pinned"}],
-                   "sim": {"timestep": dt, "duration": sim_time, "record": ["positions"]}}
-            sim = Simulation(load_scene(doc))
-            try:
-                sim.step(max(1, int(round(sim_time / dt))))
-                best = dt
-                ok = True
-            except SimulationError:
-                ok = False
-            rows.append({"young": young, "dt": dt, "stable": ok})
-            if not ok:
-                break
-        print(f"  E {young:8.0e} Pa: largest stable dt {best if best else 'none'} s "
-              f"(of {', '.join(f'{d:g}' for d in dts)})", flush=True)
-    return rows
-
 
 
 
@@ -272,7 +170,7 @@ def model_sweep(sizes, dts=(1e-3, 2e-3, 5e-3, 1e-2, 2e-2, 5e-2, 1e-1), sim_time:
 def elastic_e_table(youngs=(1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12),
                     dts=(1e-4, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 2e-2, 5e-2),
                     sim_time: float = 0.2) -> list[dict]:
-    """Largest stable ``discrete`` step of the elastic strip of :func:`elastic_dt_table` as
+    """Largest stable ``discrete`` step of an elastic strip as
     E grows, the full grid: per E every ``dt`` from small to large until the first unstable
     one, with the step the package derives for the scene and the sag of the free end."""
     from origami.sim.timestep import derive_options
@@ -359,9 +257,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="small sizes")
     ap.add_argument("--sections", default="defaults,models,elastic_e",
-                    help="comma-separated subset of defaults,models,elastic_e (the tables of "
-                         "this "
-                         "file) and dt,elastic (the older tables moved from bench_sim.py)")
+                    help="comma-separated subset of defaults,models,elastic_e")
     ap.add_argument("--sizes", default=None,
                     help="Miura cells per side for the models table (default 9,20,31,50,70; "
                          "--quick 9,20)")
@@ -371,12 +267,6 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     sections = set(args.sections.split(","))
     out: dict = {"load": os.getloadavg(), "mujoco": mujoco.__version__}
-    if "elastic" in sections:
-        print("elastic sheet: largest stable step as E grows (discrete integrator):")
-        out["elastic_dt"] = elastic_dt_table()
-    if "dt" in sections:
-        print("largest stable step (discrete integrator, folded Miura, 0.3 s simulated):")
-        out["stable_dt"] = stable_dt_table([9, 20] if args.quick else [9, 20, 31])
     if "defaults" in sections:
         print("the derived (default) step per size, inextensible folded Miura, 1 s:")
         out["defaults"] = default_table([9, 20] if args.quick else [9, 20, 31, 50])
@@ -392,9 +282,7 @@ def main(argv=None) -> int:
                                            (1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12))
     out["load_after"] = os.getloadavg()
     if args.json:
-        os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)
-        with open(args.json, "w", encoding="utf-8") as fh:
-            json.dump(out, fh, indent=2)
+        atomic_write_text(args.json, json.dumps(out, indent=2) + "\n")
     return 0
 
 

@@ -78,15 +78,7 @@ def strip_fold(length: float, width: float, nx: int, ny: int) -> dict:
                 faces += [[a, b, c], [a, c, d]]
             else:
                 faces += [[a, b, d], [b, c, d]]
-    edges: dict = {}
-    for f in faces:
-        for k in range(3):
-            e = tuple(sorted((f[k], f[(k + 1) % 3])))
-            edges[e] = edges.get(e, 0) + 1
-    ev = sorted(edges)
-    return {"vertices_coords": verts, "edges_vertices": [list(e) for e in ev],
-            "edges_assignment": ["B" if edges[e] == 1 else "J" for e in ev],
-            "faces_vertices": faces}
+    return _fold_from_faces(verts, faces)
 
 
 def lattice_strip_fold(length: float, width: float, n: int) -> dict:
