@@ -57,3 +57,23 @@ def refined_crease(max_area=None, split=True):
         "folds": {"default": {"model": "spring", "stiffness": 2e-3, "rest_angle": 0}},
         "shape": {"fold_angles": {"6": 5}}, "vertices": "free",
         "sim": {"duration": 0.5, "record_rate": 4000, "record": ["fold_angles"]}})
+
+
+def spring_miura_doc(m: int, *, ground: bool = False, pinned: bool = False,
+                     sim: dict | None = None) -> dict:
+    """The folded Miura sheet of ``benchmarks/bench_sim.py`` (m x m cells, 0.2 m wide, fold
+    springs resting at the start, 5 cm above z = 0) as a scene document; ``ground`` adds the
+    ground plane, ``pinned`` pins the first row of vertices, ``sim`` is its ``sim`` section
+    (default: recorded positions)."""
+    a = 0.2 / m
+    doc = {"version": 1, "pattern": {"library": "miura_ori", "params": {
+        "m": m, "n": m, "a": a, "b": a, "sector_angle": 60.0, "fold_angle": 60.0}},
+        "shape": {"offset": [0, 0, 0.05]},
+        "material": {"young": 3e9, "thickness": 3e-4, "density": 800, "face_rigidity": 10},
+        "folds": {"default": {"model": "spring", "stiffness": 1e-4 * a / 0.02}},
+        "sim": dict(sim) if sim is not None else {"record": ["positions"]}}
+    if ground:
+        doc["ground"] = {"height": 0.0}
+    if pinned:
+        doc["joints"] = [{"vertices": list(range(m + 1)), "type": "pinned"}]
+    return doc

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from sim_scenes import spring_miura_doc
 
 import origami.sim.sheet as sheet
 from origami.sim.build import build_model
@@ -12,17 +13,7 @@ from origami.sim.simulation import Simulation
 
 
 def _miura(m: int, pinned: bool = False) -> dict:
-    """A folded Miura sheet with fold springs (``benchmarks/bench_sim.py``'s scene)."""
-    a = 0.2 / m
-    doc = {"version": 1, "pattern": {"library": "miura_ori", "params": {
-        "m": m, "n": m, "a": a, "b": a, "sector_angle": 60.0, "fold_angle": 60.0}},
-        "shape": {"offset": [0, 0, 0.05]},
-        "material": {"young": 3e9, "thickness": 3e-4, "density": 800, "face_rigidity": 10},
-        "folds": {"default": {"model": "spring", "stiffness": 1e-4 * a / 0.02}},
-        "sim": {"timestep": 1e-3, "record": ["positions"]}}
-    if pinned:
-        doc["joints"] = [{"vertices": list(range(m + 1)), "type": "pinned"}]
-    return doc
+    return spring_miura_doc(m, pinned=pinned, sim={"timestep": 1e-3, "record": ["positions"]})
 
 
 def _both(doc: dict, monkeypatch, force: bool = True):

@@ -18,6 +18,7 @@ import math
 import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
+from sim_scenes import spring_miura_doc
 
 from origami.sim.bending import fold_stiffness
 from origami.sim.build import build_model
@@ -36,16 +37,8 @@ from origami.sim.timestep import (
 
 
 def _miura_doc(m: int, *, ground: bool = True, duration: float = 1.0) -> dict:
-    a = 0.2 / m
-    doc = {"version": 1, "pattern": {"library": "miura_ori", "params": {
-        "m": m, "n": m, "a": a, "b": a, "sector_angle": 60.0, "fold_angle": 60.0}},
-        "shape": {"offset": [0, 0, 0.05]},
-        "material": {"young": 3e9, "thickness": 3e-4, "density": 800, "face_rigidity": 10},
-        "folds": {"default": {"model": "spring", "stiffness": 1e-4 * a / 0.02}},
-        "sim": {"duration": duration, "record": ["positions"]}}
-    if ground:
-        doc["ground"] = {"height": 0.0}
-    return doc
+    return spring_miura_doc(m, ground=ground, sim={"duration": duration,
+                                                   "record": ["positions"]})
 
 
 def _rigid_error_deg(built, m: int, got: np.ndarray) -> float:

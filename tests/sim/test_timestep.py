@@ -9,7 +9,7 @@ import math
 import mujoco
 import numpy as np
 import pytest
-from sim_scenes import D4, degree4, miura, refined_crease
+from sim_scenes import D4, degree4, miura, refined_crease, spring_miura_doc
 
 from origami.errors import SceneError
 from origami.sim.bending import fold_stiffness
@@ -154,16 +154,10 @@ def test_default_face_rigidity_is_near_rigid():
 
 
 def _landing_miura(m=4, dt=None):
-    a = 0.2 / m
-    doc = {"version": 1, "pattern": {"library": "miura_ori", "params": {
-        "m": m, "n": m, "a": a, "b": a, "sector_angle": 60.0, "fold_angle": 60.0}},
-        "shape": {"offset": [0, 0, 0.05]},
-        "material": {"young": 3e9, "thickness": 3e-4, "density": 800, "face_rigidity": 10},
-        "folds": {"default": {"model": "spring", "stiffness": 1e-4 * a / 0.02}},
-        "ground": {"height": 0.0}, "sim": {"duration": 0.3, "record": ["fold_angles"]}}
+    sim = {"duration": 0.3, "record": ["fold_angles"]}
     if dt is not None:
-        doc["sim"]["timestep"] = dt
-    return load_scene(doc)
+        sim["timestep"] = dt
+    return load_scene(spring_miura_doc(m, ground=True, sim=sim))
 
 
 def test_derived_fold_spring_step_has_the_measured_stability_margin():
