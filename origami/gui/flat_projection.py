@@ -53,6 +53,9 @@ from typing import Any
 
 import numpy as np
 
+from origami.errors import KinematicsError
+from origami.kinematics.degree4 import flat_foldable_multipliers
+
 __all__ = ["PROJECTION_RTOL", "flatness_residuals", "project_flat_foldable"]
 
 #: Largest residual (rad) and largest vertex move (times the shortest crease) that
@@ -62,21 +65,12 @@ _FOLDING = ("M", "V", "U")
 
 
 def _multipliers(s: np.ndarray, label: int) -> np.ndarray | None:
-    """Tangent-half multipliers ``m`` (``tan(rho_k/2) = m_k tan(rho_0/2)``) of a flat-foldable
-    degree-4 vertex with sectors ``s`` (``s[0]`` between creases 0 and 1); ``label`` 1: creases
-    0 and 2 fold alike, 2: creases 1 and 3 fold alike.  The same closed form as the private
-    helper of :mod:`origami.kinematics.degree4` (not importable across modules; the
-    projection's tests certify it: the projected patterns fold rigidly).  None for a
+    """:func:`~origami.kinematics.degree4.flat_foldable_multipliers`, or None for a
     straight-line fold (crease 0 does not fold on that branch)."""
-    a, b = float(s[0]), float(s[1])
-    if label == 1:
-        p = np.cos(0.5 * (a + b)) / np.cos(0.5 * (a - b))
-        return np.array([1.0, -p, 1.0, p])
-    den = np.sin(0.5 * (a - b))
-    if abs(den) < 1e-15:
+    try:
+        return flat_foldable_multipliers(np.asarray(s, dtype=float), label)
+    except KinematicsError:
         return None
-    q = np.sin(0.5 * (a + b)) / den
-    return np.array([1.0, q, -1.0, q])
 
 
 class _Conditions:

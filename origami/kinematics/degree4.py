@@ -40,6 +40,7 @@ __all__ = [
     "NEAR_FLAT_ANGLE",
     "degree4_branches",
     "degree4_fold_angles",
+    "flat_foldable_multipliers",
 ]
 
 
@@ -415,7 +416,7 @@ def degree4_fold_angles(sector_angles, driving_angle, driving_fold: int = 0, bra
     if method == "tan":
         if not is_flat_foldable(s):
             raise KinematicsError("method 'tan' needs a flat-foldable vertex (Kawasaki)")
-        m = _flat_foldable_multipliers(sr, (b.label - d) % 2)
+        m = flat_foldable_multipliers(sr, (b.label - d) % 2)
         half = 0.5 * t[:, None]
         m = np.where(np.abs(m) < DEGENERACY_RTOL, 0.0, m)  # collinear creases: a straight-line fold
         out = 2.0 * np.arctan2(m[None, :] * np.sin(half), np.cos(half))
@@ -447,8 +448,29 @@ def degree4_fold_angles(sector_angles, driving_angle, driving_fold: int = 0, bra
     return out[0] if scalar else out
 
 
-def _flat_foldable_multipliers(s, label):
-    """Constant tan-half-angle multipliers of a flat-foldable vertex, crease 0 driven."""
+def flat_foldable_multipliers(s, label: int) -> np.ndarray:
+    """Constant tangent-half multipliers of a flat-foldable degree-4 vertex, crease 0 driven.
+
+    ``tan(rho_k / 2) = m_k tan(rho_0 / 2)`` along the branch.
+
+    Parameters
+    ----------
+    s : (4,) float
+        Sector angles, rad (``s[0]`` between creases 0 and 1).
+    label : int
+        1: creases 0 and 2 fold alike (1 and 3 oppositely); 2: creases 1 and 3 fold alike.
+
+    Raises
+    ------
+    KinematicsError
+        Crease 0 does not fold on this branch (a straight-line fold).
+
+    Examples
+    --------
+    >>> m = flat_foldable_multipliers(np.radians([90, 90, 90, 90]), 1)
+    >>> np.round(m, 12).tolist()
+    [1.0, -0.0, 1.0, 0.0]
+    """
     a, b = s[0], s[1]
     if label == 1:  # creases 1, 3 fold oppositely; 0 and 2 alike
         p = np.cos(0.5 * (a + b)) / np.cos(0.5 * (a - b))
