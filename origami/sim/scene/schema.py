@@ -349,11 +349,14 @@ class SimOptions:
                                      "derived timestep)" for m in ("implicit", "implicitfast")},
                            doc="discrete, or explicit euler / rk4 (their derived step "
                                "resolves face bending)")
-    solver: str = spec("CG", kind="choice", choices=("CG", "Newton"), fold_case=True,
+    solver: str = spec("CG", kind="choice", choices=("CG", "Newton", "auto"), fold_case=True,
                        label="solver",
                        rejected={"PGS": "is rejected by MuJoCo 4 with a flex under the "
-                                        "discrete integrator; use 'CG' (default) or 'Newton'"},
-                       doc="constraint solver")
+                                        "discrete integrator; use 'CG' (default), 'Newton' "
+                                        "or 'auto'"},
+                       doc="constraint solver; auto: CG, or Newton on the steps where CG "
+                           "needs more than 25 iterations, chosen from iteration counts "
+                           "(deterministic; origami.sim.solver_choice)")
     layout: str = spec("single", kind="choice", choices=("single", "per_face"), label="layout",
                        doc="single flex over the sheet, or one per face")
     iterations: int = spec(100, kind="integer", lo=1, hi=10000, label="solver iterations",
