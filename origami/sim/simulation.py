@@ -63,6 +63,7 @@ from origami.sim.measure import (
     sheet_fold_angles,
 )
 from origami.sim.scene import Scene, load_scene
+from origami.sim.solver_choice import auto_solver
 
 __all__ = ["CHECK_WALL_S", "Simulation"]
 
@@ -149,6 +150,10 @@ class Simulation:
         self.max_strain = self.scene.sim.max_strain
         self._chunk = 1
         self._state = np.empty(mujoco.mj_stateSize(self.model, _STATE))
+        # sim.solver "auto": CG or Newton chosen before each step (origami.sim.solver_choice)
+        self._auto = auto_solver(self.scene, self.model)
+        self._mj_step = mujoco.mj_step if self._auto is None else self._auto.step
+        self._auto_saved = None
         self.reset()
 
     # -- state -------------------------------------------------------------------------
@@ -165,6 +170,8 @@ class Simulation:
     def reset(self) -> None:
         """Back to the start shape at t = 0 (held controls are kept)."""
         mujoco.mj_resetData(self.model, self.data)
+        if self._auto is not None:
+            self._auto.reset()
         self._mj_messages: list[str] = []
         with _captured_mujoco_warnings(self._mj_messages):
             self._apply_ctrl()
@@ -205,7 +212,7 @@ class Simulation:
         m, d = self.model, self.data
         n = int(n)
         if not self._signals:
-            mujoco.mj_step(m, d, n)
+            self._mj_step(m, d, n)
             return
         # the controls of a block of steps are evaluated at once (signal_values), then
         # applied before each step: the same values as calling _apply_ctrl every step
@@ -221,7 +228,7 @@ class Simulation:
                 u[:, i] = self._held[i] if i in self._held else signal_values(s, times)
             for row in u:
                 ctrl[:] = row
-                mujoco.mj_step(m, d)
+                self._mj_step(m, d)
             n -= k
 
     def _warning_counts(self) -> np.ndarray:
@@ -254,6 +261,7 @@ class Simulation:
                 k = min(n - done, self._chunk)
                 if k > 1:
                     mujoco.mj_getState(m, d, self._state, _STATE)
+                    self._auto_saved = self._auto and self._auto.snapshot()
                 self._clear_warnings()
                 t_before = float(d.time)
                 w0 = _time.perf_counter()
@@ -278,6 +286,8 @@ class Simulation:
         if k == 1:
             self._raise_bad(self.steps + 1, t_before)
         mujoco.mj_setState(m, d, self._state, _STATE)
+        if self._auto is not None:
+            self._auto.restore(self._auto_saved)
         self._mj_messages.clear()
         self._clear_warnings()  # (the counters are not part of the saved state)
         for i in range(k):
