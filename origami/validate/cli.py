@@ -90,7 +90,7 @@ def register(sub) -> None:
     p.add_argument("--list", action="store_true", help="list the cases and exit")
     p.add_argument("--timestep", type=float, help="override the timestep (s)")
     p.add_argument("--integrator", choices=("discrete", "euler"))
-    p.add_argument("--solver", choices=("CG", "Newton"))
+    p.add_argument("--solver", choices=("CG", "Newton", "auto"))
     p.add_argument("--layout", choices=("single", "per_face"))
     p.add_argument("--size", type=float, help="sheet size in metres (default 0.1)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")

@@ -68,8 +68,8 @@ class Settings:
         ``sim.timestep`` (s); None derives it (:func:`origami.sim.build.derive_options`).
     integrator : {"discrete", "euler", "rk4"} or None
         ``sim.integrator``.
-    solver : {"CG", "Newton"} or None
-        ``sim.solver``.
+    solver : {"CG", "Newton", "auto"} or None
+        ``sim.solver`` (auto: :mod:`origami.sim.solver_choice`).
     iterations : int or None
         ``sim.iterations``.
     layout : {"single", "per_face"} or None
