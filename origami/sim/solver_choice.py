@@ -87,7 +87,7 @@ def solver_iterations(model: mujoco.MjModel, data: mujoco.MjData) -> int:
     0
     """
     n = max(1, int(data.nisland))
-    return int(np.max(data.solver_niter[:n]))
+    return max(data.solver_niter[:n].tolist())
 
 
 class AutoSolver:
@@ -131,6 +131,7 @@ class AutoSolver:
         """Back to the first step's choice (CG); counters zeroed."""
         self.current = "CG"
         self.model.opt.solver = _CG
+        self._set = "CG"  # the solver set in the model
         self._interval = self.probe_steps
         self._left = 0  # Newton steps before the next try of CG
         self.steps = {"CG": 0, "Newton": 0}
@@ -156,18 +157,21 @@ class AutoSolver:
         m = self.model
         if model is not m:
             raise ValueError("AutoSolver.step: not the model this chooser was made for")
-        cap = int(m.opt.iterations)
+        opt = m.opt
+        cap = int(opt.iterations)
+        state, step, niter = self._state, mujoco.mj_step, data.solver_niter
         for _ in range(int(nstep)):
             if self.current == "CG":
                 probing, self._probing = self._probing, False
-                m.opt.solver = _CG
-                mujoco.mj_getState(m, data, self._state, _STATE)
-                mujoco.mj_step(m, data)
-                n = solver_iterations(m, data)
+                if self._set != "CG":
+                    opt.solver, self._set = _CG, "CG"
+                mujoco.mj_getState(m, data, state, _STATE)
+                step(m, data)
+                n = int(niter[0]) if data.nisland <= 1 else solver_iterations(m, data)
                 if n >= cap:  # not converged: redo this step with Newton
-                    mujoco.mj_setState(m, data, self._state, _STATE)
-                    m.opt.solver = _NEWTON
-                    mujoco.mj_step(m, data)
+                    mujoco.mj_setState(m, data, state, _STATE)
+                    opt.solver, self._set = _NEWTON, "Newton"
+                    step(m, data)
                     self.redone += 1
                     self._kept("Newton")
                     self._to_newton(probing)
@@ -178,8 +182,9 @@ class AutoSolver:
                     else:
                         self._interval = self.probe_steps  # CG is cheap: a fresh backoff
             else:
-                m.opt.solver = _NEWTON
-                mujoco.mj_step(m, data)
+                if self._set != "Newton":
+                    opt.solver, self._set = _NEWTON, "Newton"
+                step(m, data)
                 self._kept("Newton")
                 self._left -= 1
                 if self._left <= 0:
@@ -188,7 +193,7 @@ class AutoSolver:
 
     def _kept(self, solver: str) -> None:
         self.steps[solver] += 1
-        if solver != self._last:
+        if solver is not self._last:
             self.switches += 1
             self._last = solver
 

@@ -1,0 +1,301 @@
+"""CG, Newton and ``sim.solver = "auto"`` (origami.sim.solver_choice) on batch runs.
+
+Sections:
+
+``breakeven``
+    From the same states, one step of CG run for a fixed number of iterations (tolerance
+    0) against one Newton step (default tolerance): CPU per step, and the CG iteration
+    count at which CG costs one Newton step.  This is the evidence for
+    :data:`origami.sim.solver_choice.SWITCH_ITERATIONS`.  States: flat Miura sheets
+    folding under springs (100 / 441 / 1024 / 2601 vertices, after 30 Newton steps) and
+    bench_sim's folded Miura resting on the ground (441 / 1024 vertices, after landing).
+``cases``
+    Whole runs with CG, Newton and auto, interleaved (the order rotates every round),
+    CPU time (``time.process_time``) and the largest difference from a Newton run
+    converged to a tolerance of 1e-14 (vertex positions / sheet size, fold angles in
+    degrees): the self-folding Miura validation case (``self_folding_miura_3x3``), the
+    corner-driven Miura 9 x 9 of :mod:`origami.validate.miura` (2 s ramp), bench_sim's
+    441- and 1024-vertex Miura sheets folding under springs from flat (the GUI's design,
+    1 cm cells, springs resting at 30 degrees; 0.01 s), and the 1024-vertex folded Miura
+    landing on the ground from 2 mm and resting (1 s at its derived step).
+
+Usage::
+
+    python benchmarks/bench_solver.py --quick          # small sizes, one round (~1-2 min)
+    python benchmarks/bench_solver.py                  # everything (~10-15 min CPU)
+    python benchmarks/bench_solver.py --sections cases --rounds 3 --json bench_solver.json
+
+Output: ``benchmarks/out/bench_solver.json`` (or ``--json NAME`` in benchmarks/out), with
+``uptime`` before and after.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+import mujoco
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+sys.path.insert(0, os.path.dirname(__file__))
+
+from bench_sim import miura_scene  # noqa: E402
+
+import origami.sim.simulation as _simulation  # noqa: E402
+from origami.atomic import atomic_write_text  # noqa: E402
+from origami.pattern.library import miura_ori  # noqa: E402
+from origami.sim.build import build_model  # noqa: E402
+from origami.sim.run import Simulation  # noqa: E402
+from origami.sim.scene import load_scene  # noqa: E402
+
+OUT = os.path.join(os.path.dirname(__file__), "out")
+SOLVERS = ("CG", "Newton", "auto")
+
+
+def _uptime() -> str:
+    try:
+        return subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
+    except OSError:
+        return ""
+
+
+def flat_spring_miura(m: int, rest: float = 30.0, k: float = 1e-4) -> dict:
+    """A flat m x m Miura, 1 cm cells, fold springs resting at +-rest degrees (valley +):
+    the GUI's ``fold_to_targets`` design of bench_gui (folds fast from flat)."""
+    cp = miura_ori(m, m, a=0.01, b=0.01)
+    edges = {str(e): {"model": "spring", "stiffness": k,
+                      "rest_angle": rest if a == "V" else -rest}
+             for e, a in enumerate(cp.edges_assignment) if a in ("M", "V")}
+    return {"version": 1, "name": f"flat_spring_miura{m}",
+            "pattern": {"library": "miura_ori", "params": {"m": m, "n": m, "a": 0.01,
+                                                            "b": 0.01}},
+            "folds": {"default": {"model": "free"}, "edges": edges}, "sim": {}}
+
+
+def _drop_to_ground(built, sim) -> None:
+    """Start bench_sim's sheet 2 mm above the ground (as bench_sim's contact rows)."""
+    zmin = float(built.start[:, 2].min())
+    for dofs in built.vertex_qpos:
+        for adr, ax in dofs:
+            sim.data.qpos[adr] = (0.002 - zmin) * ax[2]
+    mujoco.mj_forward(built.model, sim.data)
+
+
+# ----------------------------------------------------------------------------- breakeven
+def breakeven(states, caps=(20, 35, 50), reps: int = 3) -> list[dict]:
+    rows = []
+    # (a cap below about 10 iterations also stops MuJoCo's inner M + K solve short, which
+    # warns and under-counts the fixed cost: the fit uses 20..50)
+    prev = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(lambda text: None)
+    try:
+        for label, doc, pre, ground in states:
+            rows.append(_breakeven_row(label, doc, pre, ground, caps, reps))
+    finally:
+        mujoco.set_mju_user_warning(prev)
+    return rows
+
+
+def _breakeven_row(label, doc, pre, ground, caps, reps) -> dict:
+    built = build_model(load_scene(doc))
+    m = built.model
+    sim = Simulation(built)
+    d = sim.data
+    if ground:
+        _drop_to_ground(built, sim)
+    m.opt.solver = mujoco.mjtSolver.mjSOL_NEWTON
+    mujoco.mj_step(m, d, pre)
+    saved = mujoco.MjData(m)
+    mujoco.mj_copyData(saved, m, d)
+    tol0, it0 = float(m.opt.tolerance), int(m.opt.iterations)
+    cost = {}
+    variants = [("CG", c, 0.0) for c in caps] + [("CG", it0, tol0), ("Newton", it0, tol0)]
+    for solver, iters, tol in variants:
+        m.opt.solver = (mujoco.mjtSolver.mjSOL_CG if solver == "CG"
+                        else mujoco.mjtSolver.mjSOL_NEWTON)
+        m.opt.tolerance, m.opt.iterations = tol, iters
+        best = float("inf")
+        for _ in range(reps):
+            mujoco.mj_copyData(d, m, saved)
+            c0 = time.process_time()
+            mujoco.mj_step(m, d)
+            best = min(best, time.process_time() - c0)
+        key = f"CG{iters}" if (solver == "CG" and tol == 0.0) else (
+            "CG" if solver == "CG" else "Newton")
+        cost[key] = {"ms": 1e3 * best, "iterations": int(d.solver_niter[0])}
+    m.opt.tolerance, m.opt.iterations = tol0, it0
+    # CG cost a + b n from the fixed-iteration runs (least squares), break-even with Newton
+    n = np.array([cost[f"CG{c}"]["iterations"] for c in caps], float)
+    t = np.array([cost[f"CG{c}"]["ms"] for c in caps])
+    b, a = np.polyfit(n, t, 1)
+    newton = cost["Newton"]["ms"]
+    row = {"state": label, "nv": int(m.nv), "ncon": int(d.ncon), "dt": float(m.opt.timestep),
+           "cost": cost, "cg_ms_fixed": float(a), "cg_ms_per_iteration": float(b),
+           "breakeven_iterations": float((newton - a) / b) if b > 0 else None}
+    print(f"{label:12s} nv {m.nv:5d} ncon {d.ncon:4d}  CG {a:7.2f} + {b:6.3f} ms/it, "
+          f"Newton {newton:7.2f} ms -> break-even {row['breakeven_iterations']:.1f} "
+          f"iterations (CG at default tolerance: {cost['CG']['iterations']} it, "
+          f"{cost['CG']['ms']:.2f} ms)", flush=True)
+    return row
+
+
+# ----------------------------------------------------------------------------- cases
+class _Tally:
+    """Keeps the AutoSolver a Simulation makes (to report its choices)."""
+
+    def __init__(self):
+        self.made = []
+        self._orig = _simulation.auto_solver
+
+    def __enter__(self):
+        def spy(scene, model, **kw):
+            a = self._orig(scene, model, **kw)
+            if a is not None:
+                self.made.append(a)
+            return a
+        _simulation.auto_solver = spy
+        return self
+
+    def __exit__(self, *exc):
+        _simulation.auto_solver = self._orig
+
+
+def _sheet_run(doc: dict, steps: int, *, ground: bool):
+    def run(solver: str, tol: float | None = None):
+        d = dict(doc)
+        d["sim"] = dict(d.get("sim", {}), solver=solver)
+        built = build_model(load_scene(d))
+        sim = Simulation(built)
+        if tol is not None:
+            sim.model.opt.tolerance = tol
+        if ground:
+            _drop_to_ground(built, sim)
+        c0 = time.process_time()
+        sim.step(steps)
+        cpu = time.process_time() - c0
+        x = sim.vertex_positions()
+        return {"cpu_s": cpu, "positions": x, "angles_deg": np.degrees(sim.fold_angles()),
+                "scale": float(np.ptp(x[:, :2], axis=0).max()), "steps": steps,
+                "dt": sim.timestep}
+    return run
+
+
+def _case_run(name: str):
+    def run(solver: str, tol: float | None = None):
+        from origami.validate.cases import run_case
+        from origami.validate.harness import run_motion
+        from origami.validate.miura import miura_corner_motion
+        from origami.validate.settings import Settings
+
+        st = {"solver": solver}
+        if tol is not None:
+            st["tolerance"] = tol
+        c0 = time.process_time()
+        if name == "self_folding_miura_3x3":
+            r = run_case(name, settings=st)
+        else:
+            m = int(name.split("_")[-1].split("x")[0])
+            r = run_motion(miura_corner_motion(name, m, m, drive_time=2.0), Settings(**st),
+                           tolerance=0.5, modes=False)
+        cpu = time.process_time() - c0
+        return {"cpu_s": cpu, "angles_deg": np.asarray(r.series["simulated_deg"]),
+                "max_error_deg": r.max_error_deg, "passed": r.passed, "error": r.error,
+                "steps": r.steps}
+    return run
+
+
+def run_cases(cases, rounds: int) -> list[dict]:
+    rows = []
+    for label, run in cases:
+        print(f"{label}: reference (Newton, tolerance 1e-14) ...", flush=True)
+        ref = run("Newton", 1e-14)
+        times = {s: [] for s in SOLVERS}
+        diffs, stats, extra = {}, {}, {}
+        for r in range(rounds):
+            order = SOLVERS[r % 3:] + SOLVERS[:r % 3]
+            for s in order:
+                with _Tally() as tally:
+                    out = run(s)
+                times[s].append(out["cpu_s"])
+                da = float(np.abs(out["angles_deg"] - ref["angles_deg"]).max())
+                dx = (float(np.abs(out["positions"] - ref["positions"]).max()) / ref["scale"]
+                      if "positions" in out else None)
+                diffs[s] = {"fold_angle_deg": da, "position_rel": dx}
+                if tally.made:
+                    a = tally.made[-1]
+                    stats[s] = {"steps": dict(a.steps), "switches": a.switches,
+                                "redone": a.redone}
+                extra[s] = {k: out[k] for k in ("max_error_deg", "passed", "error", "steps",
+                                                "dt") if k in out}
+        med = {s: statistics.median(times[s]) for s in SOLVERS}
+        row = {"case": label, "cpu_s": times, "median_cpu_s": med,
+               "auto_over_cg": med["auto"] / med["CG"],
+               "auto_over_newton": med["auto"] / med["Newton"],
+               "difference_from_reference": diffs, "auto_choices": stats.get("auto"),
+               "runs": extra}
+        rows.append(row)
+        print(f"{label:24s} CPU s: CG {med['CG']:.2f}  Newton {med['Newton']:.2f}  auto "
+              f"{med['auto']:.2f}  (auto/CG {row['auto_over_cg']:.2f}, auto/Newton "
+              f"{row['auto_over_newton']:.2f}); max fold-angle difference from the reference "
+              + ", ".join(f"{s} {diffs[s]['fold_angle_deg']:.1e}" for s in SOLVERS)
+              + f" deg; auto {stats.get('auto')}", flush=True)
+    return rows
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--quick", action="store_true", help="small sizes, one round")
+    p.add_argument("--sections", default="breakeven,cases")
+    p.add_argument("--rounds", type=int, default=None, help="rounds of the cases (default 2)")
+    p.add_argument("--json", default=None, help="output file name in benchmarks/out")
+    args = p.parse_args(argv)
+    sections = set(args.sections.split(","))
+    out = {"uptime_before": _uptime(), "quick": args.quick, "mujoco": mujoco.__version__}
+    c_all = time.process_time()
+    if "breakeven" in sections:
+        states = [("flat100", flat_spring_miura(9), 30, False),
+                  ("flat441", flat_spring_miura(20), 30, False),
+                  ("ground441", miura_scene(20, contact=True, layout="single", solver="CG"),
+                   400, True)]
+        if not args.quick:
+            states += [("flat1024", flat_spring_miura(31), 30, False),
+                       ("ground1024", miura_scene(31, contact=True, layout="single",
+                                                  solver="CG"), 200, True),
+                       ("flat2601", flat_spring_miura(50), 10, False)]
+        print("break-even: CG with a fixed iteration count against one Newton step", flush=True)
+        out["breakeven"] = breakeven(states)
+    if "cases" in sections:
+        rounds = args.rounds or (1 if args.quick else 2)
+        if args.quick:
+            cases = [("self_folding_miura_3x3", _case_run("self_folding_miura_3x3")),
+                     ("corner_miura_3x3", _case_run("miura_corner_3x3")),
+                     ("flat_spring_441", _sheet_run(flat_spring_miura(20), 30, ground=False)),
+                     ("ground_441", _sheet_run(miura_scene(20, contact=True, layout="single",
+                                                           solver="CG"), 100, ground=True))]
+        else:
+            cases = [("self_folding_miura_3x3", _case_run("self_folding_miura_3x3")),
+                     ("corner_miura_9x9", _case_run("miura_corner_9x9")),
+                     ("flat_spring_441", _sheet_run(flat_spring_miura(20), 100, ground=False)),
+                     ("flat_spring_1024", _sheet_run(flat_spring_miura(31), 100,
+                                                     ground=False)),
+                     ("ground_1024", _sheet_run(miura_scene(31, contact=True, layout="single",
+                                                            solver="CG"), 200, ground=True))]
+        print(f"whole runs, CPU s, {rounds} round(s) interleaved", flush=True)
+        out["cases"] = run_cases(cases, rounds)
+    out["cpu_s"] = time.process_time() - c_all
+    out["uptime_after"] = _uptime()
+    name = args.json or ("bench_solver_quick.json" if args.quick else "bench_solver.json")
+    path = os.path.join(OUT, os.path.basename(name))
+    atomic_write_text(path, json.dumps(out, indent=1, default=float))
+    print(f"wrote {path} ({out['uptime_after']})")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
