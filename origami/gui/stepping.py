@@ -23,8 +23,18 @@ the sheet is wide to reach that tolerance: the 441-vertex Miura hits the 100-ite
 (47-70 ms a step), while at rest it needs one.  Newton solves the same convex problem (for
 the edge equalities alone, exactly quadratic) in one iteration at the cost of factoring the
 Hessian (~20 ms there, also at rest).  Both give the same state to the solver tolerance
-(``tests/gui/test_stepping.py``); the GUI takes whichever is cheaper now and tries the
-other again every :data:`PROBE_S` seconds.  Runs outside the GUI keep the scene's solver.
+(``tests/gui/test_stepping.py``).
+
+Batch runs choose deterministically, from iteration counts (``sim.solver = "auto"``,
+:mod:`origami.sim.solver_choice`, whose solver helpers this module uses).  The live view
+keeps its choice by measured cost instead: a GUI run is paced by the wall clock, so it is
+not reproducible whatever the solver rule, and what matters is the cost of a step on this
+machine now.  The iteration rule stands for a cost through one break-even count (25 CG
+iterations per Newton step), while the measured break-even ranges from about 7 (a sheet
+resting on the ground with contacts) to 33 (``benchmarks/bench_solver.py``, section
+``breakeven``): measuring picks the cheaper solver directly.  So the GUI takes whichever is
+cheaper now and tries the other again every :data:`PROBE_S` seconds, also for a scene that
+says ``"auto"`` (its deterministic chooser is turned off for the live run).
 """
 
 from __future__ import annotations
@@ -34,6 +44,8 @@ import os
 import threading
 import time
 from typing import Any
+
+from origami.sim.solver_choice import set_solver, solver_name
 
 __all__ = ["CHUNK_S", "MAX_LAG_S", "PROBE_S", "STEP_NICE", "SolverChoice", "Stepper",
            "lower_thread_priority"]
@@ -152,7 +164,10 @@ class Stepper:
     def __init__(self, runner: Any):
         self.runner = runner
         self.stop_event = threading.Event()
-        self.choice = SolverChoice(_solver_name(runner.sim.model))
+        auto = getattr(runner.sim, "_auto", None)  # sim.solver "auto": the live view
+        if auto is not None:                        # chooses by cost instead
+            auto.enabled = False
+        self.choice = SolverChoice(solver_name(runner.sim.model))
         self.steps_per_s = 0.0
         self.thread = threading.Thread(target=self._run, daemon=True, name="sim-step")
 
@@ -199,7 +214,7 @@ class Stepper:
             with r._lock:
                 if r.state != "running" or self.stop_event.is_set():
                     continue
-                _set_solver(sim.model, self.choice.current)
+                set_solver(sim.model, self.choice.current)
                 c0 = time.thread_time()
                 w0 = time.perf_counter()
                 try:
@@ -221,14 +236,5 @@ class Stepper:
             time.sleep(0)  # let a waiting thread have the interpreter
 
 
-def _solver_name(model) -> str:
-    import mujoco
-
-    return "Newton" if int(model.opt.solver) == int(mujoco.mjtSolver.mjSOL_NEWTON) else "CG"
-
-
-def _set_solver(model, name: str) -> None:
-    import mujoco
-
-    model.opt.solver = (mujoco.mjtSolver.mjSOL_NEWTON if name == "Newton"
-                        else mujoco.mjtSolver.mjSOL_CG)
+# the names the GUI tests import (the helpers live in origami.sim.solver_choice)
+_solver_name, _set_solver = solver_name, set_solver

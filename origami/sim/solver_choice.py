@@ -60,7 +60,7 @@ import mujoco
 import numpy as np
 
 __all__ = ["AUTO", "MAX_PROBE_STEPS", "PROBE_STEPS", "SWITCH_ITERATIONS", "AutoSolver",
-           "auto_solver", "solver_iterations"]
+           "auto_solver", "set_solver", "solver_iterations", "solver_name"]
 
 #: The ``sim.solver`` value that selects :class:`AutoSolver`.
 AUTO = "auto"
@@ -75,6 +75,23 @@ MAX_PROBE_STEPS = 160
 _CG = mujoco.mjtSolver.mjSOL_CG
 _NEWTON = mujoco.mjtSolver.mjSOL_NEWTON
 _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+
+
+def solver_name(model: mujoco.MjModel) -> str:
+    """``"Newton"`` or ``"CG"``: the solver ``model.opt.solver`` is set to (PGS counts as CG).
+
+    Examples
+    --------
+    >>> m = mujoco.MjModel.from_xml_string("<mujoco/>")   # MuJoCo's default is Newton
+    >>> solver_name(m), (set_solver(m, "CG"), solver_name(m))[1]
+    ('Newton', 'CG')
+    """
+    return "Newton" if int(model.opt.solver) == int(_NEWTON) else "CG"
+
+
+def set_solver(model: mujoco.MjModel, name: str) -> None:
+    """Set ``model.opt.solver`` to ``"Newton"`` or (anything else) CG."""
+    model.opt.solver = _NEWTON if name == "Newton" else _CG
 
 
 def solver_iterations(model: mujoco.MjModel, data: mujoco.MjData) -> int:
@@ -112,6 +129,9 @@ class AutoSolver:
         Changes of solver between kept steps.
     redone : int
         CG steps that reached the cap and were redone with Newton.
+    enabled : bool
+        False: :meth:`step` is plain ``mujoco.mj_step`` with whatever solver the model has
+        (the GUI, which chooses by measured cost, turns it off).
     """
 
     def __init__(self, model: mujoco.MjModel, *, switch_iterations: int = SWITCH_ITERATIONS,
@@ -125,6 +145,7 @@ class AutoSolver:
         self.probe_steps = int(probe_steps)
         self.max_probe_steps = int(max_probe_steps)
         self._state = np.empty(mujoco.mj_stateSize(model, _STATE))
+        self.enabled = True
         self.reset()
 
     def reset(self) -> None:
@@ -157,6 +178,9 @@ class AutoSolver:
         m = self.model
         if model is not m:
             raise ValueError("AutoSolver.step: not the model this chooser was made for")
+        if not self.enabled:
+            mujoco.mj_step(m, data, int(nstep))
+            return
         opt = m.opt
         cap = int(opt.iterations)
         state, step, niter = self._state, mujoco.mj_step, data.solver_niter

@@ -196,3 +196,22 @@ def test_an_expensive_step_does_not_pile_up_a_debt():
     st.thread.join(5)
     ran = sim.time - s_switch
     assert ran <= (time.perf_counter() - t_switch) + MAX_LAG_S + 0.02
+
+
+def test_an_auto_scene_runs_live_on_the_cost_choice():
+    """A scene with sim.solver "auto": the live view turns the deterministic chooser off
+    (its steps are plain mj_step with the solver the stepping thread sets) and starts on
+    CG, the chooser's first solver."""
+    from origami.sim.run import Simulation
+    from origami.sim.scene import load_scene
+
+    doc = _miura_spring_scene(m=2, n=2)
+    doc["sim"] = {**doc.get("sim", {}), "solver": "auto"}
+    sim = Simulation(load_scene(doc))
+    assert sim._auto is not None and sim._auto.enabled
+    st = Stepper(_Runner(sim))
+    assert not sim._auto.enabled and st.choice.current == "CG"
+    _set_solver(sim.model, "Newton")
+    sim.step(3)
+    assert sim.model.opt.solver == mujoco.mjtSolver.mjSOL_NEWTON  # left as the GUI set it
+    assert sim._auto.steps == {"CG": 0, "Newton": 0}
