@@ -36,12 +36,19 @@ Usage::
     python benchmarks/bench_error_vs_time.py --sections miura_10x10 --no-plot -o /tmp/p2
     python benchmarks/bench_error_vs_time.py --sections miura_20x20 --no-plot -o /tmp/p3
     python benchmarks/bench_error_vs_time.py --combine /tmp/p1 /tmp/p2 /tmp/p3
+    # only the large-sheet runs an existing output lacks (absent rows; repeats short of 2),
+    # then that output and the new runs as one, the repeats of a row pooled:
+    python benchmarks/bench_error_vs_time.py --fill benchmarks/out --sections miura_20x20 \
+        --large-repeats 2 -o /tmp/fill20
+    python benchmarks/bench_error_vs_time.py --combine benchmarks/out /tmp/fill20 \
+        --pool-repeats -o benchmarks/out
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import statistics
 import sys
 import time
 from pathlib import Path
@@ -207,11 +214,88 @@ def _write(out: Path, rows, summary, text, api, run, *, quick, repeats, plot=Tru
     return written
 
 
-def combine_main(dirs: list[str], out: Path, plot: bool = True) -> int:
-    """``--combine``: one output from the parts run in separate processes."""
+def repeat_times(row: dict) -> list[float]:
+    """The CPU times of a row's repeats, where its columns determine them (one repeat: its
+    time; two: the min and the max); a ValueError otherwise."""
+    n = int(row.get("repeats") or 1)
+    if n == 1:
+        return [float(row["time_s"])]
+    if n == 2:
+        return [float(row["time_min_s"]), float(row["time_max_s"])]
+    raise ValueError(f"row {(row['case'], row['setting'])} has {n} repeats: its times are not "
+                     "all in the row (only median, min, max); pool rows of at most 2 repeats")
+
+
+def pool_rows(a: dict, b: dict) -> dict:
+    """One row from two runs of the same ``(case, setting)``: the repeats' CPU times pooled
+    (median, min-max), wall time the median of the two rows' medians.  The runs must agree
+    on the physics (same timestep, stability and fold-angle error to 1e-9 relative: the
+    runs are deterministic), so rows of different trees are never pooled."""
+    key = (a["case"], a["setting"])
+    ea, eb = a.get("max_error_deg"), b.get("max_error_deg")
+    same = (a.get("timestep") == b.get("timestep") and a["stable"] == b["stable"]
+            and ((ea is None and eb is None) or (ea is not None and eb is not None
+                                                 and math.isclose(ea, eb, rel_tol=1e-9))))
+    if not same:
+        raise ValueError(f"row {key}: the runs differ (timestep {a.get('timestep')} / "
+                         f"{b.get('timestep')}, max error {ea} / {eb} deg): not the same "
+                         "tree or settings; rerun the row in full instead of pooling")
+    times = repeat_times(a) + repeat_times(b)
+    out = dict(a)
+    out.update(time_s=round(float(statistics.median(times)), 5),
+               time_min_s=round(min(times), 5), time_max_s=round(max(times), 5),
+               repeats=len(times),
+               wall_time_s=round(float(statistics.median([a["wall_time_s"],
+                                                          b["wall_time_s"]])), 5))
+    return out
+
+
+def pool_repeats(docs: list[dict]) -> list[dict]:
+    """``--pool-repeats``: a ``(case, setting)`` present in several parts becomes one row
+    (:func:`pool_rows`), kept in the first part that has it."""
+    docs = [dict(d, rows=[dict(r) for r in d["rows"]]) for d in docs]
+    first: dict = {}
+    for i, d in enumerate(docs):
+        keep = []
+        for r in d["rows"]:
+            key = (r["case"], r["setting"])
+            if key in first:
+                j, k = first[key]
+                docs[j]["rows"][k] = pool_rows(docs[j]["rows"][k], r)
+            else:
+                first[key] = (i, len(keep))
+                keep.append(r)
+        d["rows"] = keep
+    return docs
+
+
+def missing_plan(existing: dict, sections, repeats: int | None) -> list[tuple]:
+    """``--fill``: the large-sheet runs missing from an existing output: ``(case, setting
+    label, runs)`` for every setting of :data:`analysis.error_vs_time.LARGE_SETTINGS` in
+    ``sections`` that has fewer repeats there than wanted (``repeats``, else the plan's
+    own), an absent row counting as none."""
+    have = {(r["case"], r["setting"]): int(r.get("repeats") or 1) for r in existing["rows"]
+            if r.get("stable")}
+    plan = []
+    for bench in evt.LARGE_CASES:
+        if bench not in sections:
+            continue
+        for _group, label, _st, n_rep in evt.LARGE_SETTINGS[bench]:
+            want = n_rep if repeats is None else int(repeats)
+            got = have.get((bench, label), 0)
+            if got < want:
+                plan.append((bench, label, want - got))
+    return plan
+
+
+def combine_main(dirs: list[str], out: Path, plot: bool = True, pool: bool = False) -> int:
+    """``--combine``: one output from the parts run in separate processes (``pool``: the
+    same row in several parts is one row with their repeats pooled)."""
     from analysis.common import read_json
 
     docs = [read_json(Path(d) / "error_vs_time_summary.json") for d in dirs]
+    if pool:
+        docs = pool_repeats(docs)
     rows, summary = evt.combine(docs)
     print_table(rows)
     text = defaults_text(summary, rows)
@@ -221,7 +305,8 @@ def combine_main(dirs: list[str], out: Path, plot: bool = True) -> int:
            "uptime_end": evt.uptime(),  # at the combine; each part's own in "parts"
            "cpu_s": round(sum(p["cpu_s"] for p in parts), 1),
            "wall_s": round(max(p["wall_s"] for p in parts), 1),
-           "command": "python benchmarks/bench_error_vs_time.py --combine " + " ".join(dirs),
+           "command": "python benchmarks/bench_error_vs_time.py --combine " + " ".join(dirs)
+                      + (" --pool-repeats" if pool else ""),
            "parts": parts}
     api = [r for d in docs for r in d.get("api_crosscheck", [])]
     written = _write(out, rows, summary, text, api, run,
@@ -233,6 +318,43 @@ def combine_main(dirs: list[str], out: Path, plot: bool = True) -> int:
 
 
 SECTIONS = ("small", *evt.LARGE_CASES)
+
+
+def fill_main(args, out: Path) -> int:
+    """``--fill DIR``: run the missing large-sheet runs (:func:`missing_plan`) into ``out``."""
+    from analysis.common import read_json
+
+    existing = read_json(Path(args.fill) / "error_vs_time_summary.json")
+    sections = set(evt.LARGE_CASES if args.sections is None else args.sections)
+    plan = missing_plan(existing, sections, args.large_repeats)
+    if args.large_groups:
+        plan = [p for p in plan if p[1] in args.large_groups or any(
+            p[1] == lab and g in args.large_groups
+            for g, lab, _s, _n in evt.LARGE_SETTINGS[p[0]])]
+    t0, c0 = time.perf_counter(), time.process_time()
+    before = evt.machine()
+    print(f"machine: {before['cpu']} x {before['cores']}; uptime at the start: "
+          f"{before['uptime']}", flush=True)
+    print("missing runs: " + ("; ".join(f"{c} {lab} x{n}" for c, lab, n in plan) or "none"),
+          flush=True)
+    rows = []
+    for case, label, n in plan:
+        rows += evt.run_large(cases=[case], groups=[label], repeats=n, progress=True)
+    evt._mark_pareto(rows)
+    summary = evt.summarize(rows)
+    print_table(rows)
+    after = evt.uptime()
+    cpu_s, wall_s = time.process_time() - c0, time.perf_counter() - t0
+    run = {"machine": before, "uptime_start": before["uptime"], "uptime_end": after,
+           "cpu_s": round(cpu_s, 1), "wall_s": round(wall_s, 1),
+           "command": "python benchmarks/bench_error_vs_time.py " + " ".join(sys.argv[1:]),
+           "filled_from": str(args.fill), "plan": [list(p) for p in plan]}
+    written = _write(out, rows, summary, defaults_text(summary, rows), [], run, quick=False,
+                     repeats=None, plot=False)
+    print(f"uptime at the end: {after}; run {cpu_s:.0f} s CPU; wrote "
+          f"{', '.join(str(p) for p in written)}")
+    return 0
+
 
 
 def main(argv=None) -> int:
@@ -257,12 +379,22 @@ def main(argv=None) -> int:
                     help="repeats of every large setting (default: LARGE_SETTINGS' own)")
     ap.add_argument("--combine", nargs="+", metavar="DIR", default=None,
                     help="write one output into -o from the parts' output directories")
+    ap.add_argument("--pool-repeats", action="store_true",
+                    help="with --combine: a row in several parts becomes one row with the "
+                         "repeats pooled (the runs must agree on timestep and error)")
+    ap.add_argument("--fill", metavar="DIR", default=None,
+                    help="run only the large-sheet runs missing from DIR's output (absent "
+                         "rows, and repeats short of --large-repeats or the plan's own), "
+                         "for the large cases of --sections; then --combine DIR and this "
+                         "output with --pool-repeats")
     ap.add_argument("--no-api", action="store_true",
                     help="skip the cross-check with origami.validate's spring-driven cases")
     args = ap.parse_args(argv)
     out = Path(args.out)
     if args.combine:
-        return combine_main(args.combine, out, plot=not args.no_plot)
+        return combine_main(args.combine, out, plot=not args.no_plot, pool=args.pool_repeats)
+    if args.fill:
+        return fill_main(args, out)
     sections = set(SECTIONS if args.sections is None else args.sections)
     if args.no_large:
         sections -= set(evt.LARGE_CASES)

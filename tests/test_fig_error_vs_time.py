@@ -228,3 +228,57 @@ def test_parts_combine_into_one_sweep():
         error_vs_time.combine([{"rows": part_a}, {"rows": part_a}])
     # a part without the defaults still summarizes (rows only)
     assert "defaults" not in error_vs_time.summarize(part_a)["miura_20x20"]
+
+
+def _bench():
+    sys.path.insert(0, str(REPO / "benchmarks"))
+    import bench_error_vs_time
+
+    return bench_error_vs_time
+
+
+def test_repeats_of_a_row_in_two_parts_pool_into_one_row():
+    """--pool-repeats: an old 1-repeat row and a new 1-repeat run of the same (deterministic)
+    setting become one row with both times (median, min-max); a row whose runs disagree on
+    the physics (another tree: other step or error) is refused, never averaged."""
+    b = _bench()
+    old = _row("miura_20x20", "defaults", "package defaults", 179.4, 0.0582, dt=5e-4)
+    old["repeats"] = 1
+    new = dict(old, time_s=151.0, time_min_s=151.0, time_max_s=151.0, wall_time_s=300.0)
+    got = b.pool_rows(old, new)
+    assert got["repeats"] == 2 and (got["time_min_s"], got["time_max_s"]) == (151.0, 179.4)
+    assert got["time_s"] == pytest.approx(0.5 * (151.0 + 179.4))
+    assert got["max_error_deg"] == old["max_error_deg"]
+    two = dict(new, repeats=2, time_min_s=150.0, time_max_s=152.0)
+    got3 = b.pool_rows(old, two)
+    assert got3["repeats"] == 3 and got3["time_s"] == 152.0
+    with pytest.raises(ValueError, match="the runs differ"):
+        b.pool_rows(old, dict(new, max_error_deg=0.07))
+    with pytest.raises(ValueError, match="the runs differ"):
+        b.pool_rows(old, dict(new, timestep=1e-3))
+    with pytest.raises(ValueError, match="repeats"):
+        b.pool_rows(dict(old, repeats=3), new)
+    face = _row("miura_20x20", "face", "face_rigidity 1000", 170.0, 0.03, dt=5e-4)
+    face["repeats"] = 1
+    docs = b.pool_repeats([{"rows": [old]}, {"rows": [new, face]}])
+    rows, _ = error_vs_time.combine(docs)
+    assert sorted((r["setting"], r["repeats"]) for r in rows) == [
+        ("face_rigidity 1000", 1), ("package defaults", 2)]
+
+
+def test_fill_plans_exactly_the_missing_large_runs():
+    """--fill: absent rows of the plan run in full, present ones only their missing repeats;
+    an unstable row does not count as present; other sections are left alone."""
+    b = _bench()
+    have = [dict(_row("miura_20x20", "defaults", "package defaults", 179.4, 0.058, dt=5e-4),
+                 repeats=1),
+            dict(_row("miura_20x20", "timestep", "dt=0.002", 42.6, 0.68, dt=2e-3), repeats=1),
+            dict(_row("miura_10x10", "defaults", "package defaults", 22.6, 0.14), repeats=2)]
+    plan = b.missing_plan({"rows": have}, {"miura_20x20"}, repeats=2)
+    assert plan == [("miura_20x20", "package defaults", 1),
+                    ("miura_20x20", "face_rigidity 1000", 2), ("miura_20x20", "dt=0.002", 1)]
+    # the plan's own repeats (1 at 20 x 20): only the absent face_rigidity 1000 row
+    assert b.missing_plan({"rows": have}, {"miura_20x20"}, None) == [
+        ("miura_20x20", "face_rigidity 1000", 1)]
+    have[1]["stable"] = False
+    assert ("miura_20x20", "dt=0.002", 2) in b.missing_plan({"rows": have}, {"miura_20x20"}, 2)
