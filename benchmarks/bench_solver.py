@@ -3,11 +3,12 @@
 Sections:
 
 ``breakeven``
-    From the same states, one step of CG run for a fixed number of iterations (tolerance
-    0) against one Newton step (default tolerance): CPU per step, and the CG iteration
-    count at which CG costs one Newton step.  This is the evidence for
+    From the same states, 40 CG steps (CPU and iterations of each; CG's cost fitted as
+    ``a + b n`` in its iteration count) and 40 Newton steps: the CG iteration count at
+    which a CG step costs a Newton step.  This is the evidence for
     :data:`origami.sim.solver_choice.SWITCH_ITERATIONS`.  States: flat Miura sheets
-    folding under springs (100 / 441 / 1024 / 2601 vertices, after 30 Newton steps) and
+    folding under springs (100 / 441 / 1024 / 2601 vertices, after 30 Newton steps), the
+    servo-driven corner Miura of ``analysis.driving`` (3 x 3, 9 x 9 cells, after 0.1 s) and
     bench_sim's folded Miura resting on the ground (441 / 1024 vertices, after landing).
 ``cases``
     Whole runs with CG, Newton and auto, interleaved (the order rotates every round),
@@ -78,6 +79,19 @@ def flat_spring_miura(m: int, rest: float = 30.0, k: float = 1e-4) -> dict:
             "folds": {"default": {"model": "free"}, "edges": edges}, "sim": {}}
 
 
+def _corner_doc(n: int) -> dict:
+    """The servo-driven corner Miura of ``analysis.driving`` with n x n cells (as bench_sim's
+    corner-driven accuracy rows), 1 s."""
+    import analysis.driving as drv
+
+    keep = drv.MIURA_CELLS
+    try:
+        drv.MIURA_CELLS = (n, n)
+        return drv.driving_scene("miura", drv.PACKAGE_DEFAULTS, duration=1.0)
+    finally:
+        drv.MIURA_CELLS = keep
+
+
 def _drop_to_ground(built, sim) -> None:
     """Start bench_sim's sheet 2 mm above the ground (as bench_sim's contact rows)."""
     zmin = float(built.start[:, 2].min())
@@ -88,60 +102,62 @@ def _drop_to_ground(built, sim) -> None:
 
 
 # ----------------------------------------------------------------------------- breakeven
-def breakeven(states, caps=(20, 35, 50), reps: int = 3) -> list[dict]:
-    rows = []
-    # (a cap below about 10 iterations also stops MuJoCo's inner M + K solve short, which
-    # warns and under-counts the fixed cost: the fit uses 20..50)
-    prev = mujoco.get_mju_user_warning()
-    mujoco.set_mju_user_warning(lambda text: None)
-    try:
-        for label, doc, pre, ground in states:
-            rows.append(_breakeven_row(label, doc, pre, ground, caps, reps))
-    finally:
-        mujoco.set_mju_user_warning(prev)
-    return rows
+def breakeven(states, steps: int = 40) -> list[dict]:
+    """Per state: ``steps`` CG steps at the default tolerance (CPU and iterations of each),
+    then the same number of Newton steps from the same state; CG's cost per step fitted as
+    ``a + b n`` over its iteration counts ``n`` (where they spread over >= 10), and the
+    break-even ``(Newton - a) / b``.  (CG cannot be timed at a fixed iteration count: with
+    tolerance 0 MuJoCo 4.1's inner M + K solve, which shares ``opt.iterations`` and
+    ``opt.tolerance``, runs to the cap too.)"""
+    return [_breakeven_row(label, doc, pre, ground, steps)
+            for label, doc, pre, ground in states]
 
 
-def _breakeven_row(label, doc, pre, ground, caps, reps) -> dict:
+def _timed_steps(sim, solver: str, steps: int) -> tuple[list, list]:
+    m, d = sim.model, sim.data
+    m.opt.solver = (mujoco.mjtSolver.mjSOL_CG if solver == "CG"
+                    else mujoco.mjtSolver.mjSOL_NEWTON)
+    cpu, its = [], []
+    for _ in range(steps):
+        c0 = time.process_time()
+        sim.step(1, check=False)
+        cpu.append(time.process_time() - c0)
+        its.append(int(d.solver_niter[0]))
+    return cpu, its
+
+
+def _breakeven_row(label, doc, pre, ground, steps) -> dict:
     built = build_model(load_scene(doc))
-    m = built.model
     sim = Simulation(built)
-    d = sim.data
+    m, d = sim.model, sim.data
     if ground:
         _drop_to_ground(built, sim)
     m.opt.solver = mujoco.mjtSolver.mjSOL_NEWTON
-    mujoco.mj_step(m, d, pre)
-    saved = mujoco.MjData(m)
-    mujoco.mj_copyData(saved, m, d)
-    tol0, it0 = float(m.opt.tolerance), int(m.opt.iterations)
-    cost = {}
-    variants = [("CG", c, 0.0) for c in caps] + [("CG", it0, tol0), ("Newton", it0, tol0)]
-    for solver, iters, tol in variants:
-        m.opt.solver = (mujoco.mjtSolver.mjSOL_CG if solver == "CG"
-                        else mujoco.mjtSolver.mjSOL_NEWTON)
-        m.opt.tolerance, m.opt.iterations = tol, iters
-        best = float("inf")
-        for _ in range(reps):
-            mujoco.mj_copyData(d, m, saved)
-            c0 = time.process_time()
-            mujoco.mj_step(m, d)
-            best = min(best, time.process_time() - c0)
-        key = f"CG{iters}" if (solver == "CG" and tol == 0.0) else (
-            "CG" if solver == "CG" else "Newton")
-        cost[key] = {"ms": 1e3 * best, "iterations": int(d.solver_niter[0])}
-    m.opt.tolerance, m.opt.iterations = tol0, it0
-    # CG cost a + b n from the fixed-iteration runs (least squares), break-even with Newton
-    n = np.array([cost[f"CG{c}"]["iterations"] for c in caps], float)
-    t = np.array([cost[f"CG{c}"]["ms"] for c in caps])
-    b, a = np.polyfit(n, t, 1)
-    newton = cost["Newton"]["ms"]
+    sim.step(pre, check=False)
+    saved = np.empty(mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_INTEGRATION))
+    mujoco.mj_getState(m, d, saved, mujoco.mjtState.mjSTATE_INTEGRATION)
+    cg_t, cg_n = _timed_steps(sim, "CG", steps)
+    mujoco.mj_setState(m, d, saved, mujoco.mjtState.mjSTATE_INTEGRATION)
+    nw_t, nw_n = _timed_steps(sim, "Newton", steps)
+    newton = 1e3 * statistics.median(nw_t)
     row = {"state": label, "nv": int(m.nv), "ncon": int(d.ncon), "dt": float(m.opt.timestep),
-           "cost": cost, "cg_ms_fixed": float(a), "cg_ms_per_iteration": float(b),
-           "breakeven_iterations": float((newton - a) / b) if b > 0 else None}
-    print(f"{label:12s} nv {m.nv:5d} ncon {d.ncon:4d}  CG {a:7.2f} + {b:6.3f} ms/it, "
-          f"Newton {newton:7.2f} ms -> break-even {row['breakeven_iterations']:.1f} "
-          f"iterations (CG at default tolerance: {cost['CG']['iterations']} it, "
-          f"{cost['CG']['ms']:.2f} ms)", flush=True)
+           "steps": steps, "cg_ms_median": 1e3 * statistics.median(cg_t),
+           "cg_iterations_median": statistics.median(cg_n),
+           "cg_iterations_range": [min(cg_n), max(cg_n)],
+           "newton_ms_median": newton, "newton_iterations_median": statistics.median(nw_n),
+           "newton_over_cg": newton / (1e3 * statistics.median(cg_t)),
+           "cg_ms_fixed": None, "cg_ms_per_iteration": None, "breakeven_iterations": None}
+    if max(cg_n) - min(cg_n) >= 10:
+        b, a = np.polyfit(np.array(cg_n, float), 1e3 * np.array(cg_t), 1)
+        row.update(cg_ms_fixed=float(a), cg_ms_per_iteration=float(b),
+                   breakeven_iterations=float((newton - a) / b) if b > 0 else None)
+    be = row["breakeven_iterations"]
+    print(f"{label:12s} nv {m.nv:5d} ncon {d.ncon:4d}  CG {row['cg_ms_median']:7.2f} ms at "
+          f"{row['cg_iterations_median']:5.1f} it ({min(cg_n)}..{max(cg_n)}), Newton "
+          f"{newton:7.2f} ms at {row['newton_iterations_median']:.0f} it (x"
+          f"{row['newton_over_cg']:.2f})"
+          + ("" if be is None else f"; CG {row['cg_ms_fixed']:.2f} + "
+             f"{row['cg_ms_per_iteration']:.3f} ms/it -> break-even {be:.1f} it"), flush=True)
     return row
 
 
@@ -261,14 +277,17 @@ def main(argv=None) -> int:
     if "breakeven" in sections:
         states = [("flat100", flat_spring_miura(9), 30, False),
                   ("flat441", flat_spring_miura(20), 30, False),
+                  ("corner3", _corner_doc(3), 100, False),
                   ("ground441", miura_scene(20, contact=True, layout="single", solver="CG"),
                    400, True)]
         if not args.quick:
-            states += [("flat1024", flat_spring_miura(31), 30, False),
+            states += [("corner9", _corner_doc(9), 100, False),
+                       ("flat1024", flat_spring_miura(31), 30, False),
                        ("ground1024", miura_scene(31, contact=True, layout="single",
                                                   solver="CG"), 200, True),
                        ("flat2601", flat_spring_miura(50), 10, False)]
-        print("break-even: CG with a fixed iteration count against one Newton step", flush=True)
+        print("break-even: CG steps (cost against iterations) and Newton steps from the same "
+              "states", flush=True)
         out["breakeven"] = breakeven(states)
     if "cases" in sections:
         rounds = args.rounds or (1 if args.quick else 2)

@@ -145,6 +145,8 @@ class AutoSolver:
         self.probe_steps = int(probe_steps)
         self.max_probe_steps = int(max_probe_steps)
         self._state = np.empty(mujoco.mj_stateSize(model, _STATE))
+        self._opt = model.opt
+        self._data = self._niter = None
         self.enabled = True
         self.reset()
 
@@ -175,32 +177,35 @@ class AutoSolver:
     def step(self, model: mujoco.MjModel, data: mujoco.MjData, nstep: int = 1) -> None:
         """Advance ``nstep`` steps with ``mujoco.mj_step``, choosing the solver before each
         (same signature as ``mujoco.mj_step``)."""
-        m = self.model
-        if model is not m:
+        if model is not self.model:
             raise ValueError("AutoSolver.step: not the model this chooser was made for")
         if not self.enabled:
-            mujoco.mj_step(m, data, int(nstep))
+            mujoco.mj_step(model, data, nstep)
             return
-        opt = m.opt
-        cap = int(opt.iterations)
-        state, step, niter = self._state, mujoco.mj_step, data.solver_niter
-        for _ in range(int(nstep)):
+        if data is not self._data:  # views of this data, made once (each access allocates)
+            self._data, self._niter = data, data.solver_niter
+        opt, state, niter, step = self._opt, self._state, self._niter, mujoco.mj_step
+        cap = opt.iterations
+        for _ in range(nstep):
             if self.current == "CG":
                 probing, self._probing = self._probing, False
                 if self._set != "CG":
                     opt.solver, self._set = _CG, "CG"
-                mujoco.mj_getState(m, data, state, _STATE)
-                step(m, data)
-                n = int(niter[0]) if data.nisland <= 1 else solver_iterations(m, data)
+                mujoco.mj_getState(model, data, state, _STATE)
+                step(model, data)
+                n = niter[0] if data.nisland <= 1 else solver_iterations(model, data)
                 if n >= cap:  # not converged: redo this step with Newton
-                    mujoco.mj_setState(m, data, state, _STATE)
+                    mujoco.mj_setState(model, data, state, _STATE)
                     opt.solver, self._set = _NEWTON, "Newton"
-                    step(m, data)
+                    step(model, data)
                     self.redone += 1
                     self._kept("Newton")
                     self._to_newton(probing)
                 else:
-                    self._kept("CG")
+                    self.steps["CG"] += 1
+                    if self._last != "CG":
+                        self.switches += 1
+                        self._last = "CG"
                     if n > self.switch_iterations:
                         self._to_newton(probing)
                     else:
@@ -208,7 +213,7 @@ class AutoSolver:
             else:
                 if self._set != "Newton":
                     opt.solver, self._set = _NEWTON, "Newton"
-                step(m, data)
+                step(model, data)
                 self._kept("Newton")
                 self._left -= 1
                 if self._left <= 0:
