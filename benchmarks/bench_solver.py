@@ -3,9 +3,10 @@
 Sections:
 
 ``breakeven``
-    From the same states, 40 CG steps (CPU and iterations of each; CG's cost fitted as
-    ``a + b n`` in its iteration count) and 40 Newton steps: the CG iteration count at
-    which a CG step costs a Newton step.  This is the evidence for
+    From the same states, 40 CG steps (CPU and iterations of each) and 40 Newton steps:
+    the CG iteration count at which a CG step costs a Newton step, bounded above by
+    ``median iterations x Newton / CG`` (CG's cost ``a + b n`` with ``a >= 0``), and fitted
+    where the counts spread.  This is the evidence for
     :data:`origami.sim.solver_choice.SWITCH_ITERATIONS`.  States: flat Miura sheets
     folding under springs (100 / 441 / 1024 / 2601 vertices, after 30 Newton steps), the
     servo-driven corner Miura of ``analysis.driving`` (3 x 3, 9 x 9 cells, after 0.1 s) and
@@ -147,17 +148,25 @@ def _breakeven_row(label, doc, pre, ground, steps) -> dict:
            "newton_ms_median": newton, "newton_iterations_median": statistics.median(nw_n),
            "newton_over_cg": newton / (1e3 * statistics.median(cg_t)),
            "cg_ms_fixed": None, "cg_ms_per_iteration": None, "breakeven_iterations": None}
+    # CG's cost a + b n with a >= 0: the break-even (Newton - a) / b is at most
+    # n_median * Newton / CG (a = 0), the bound reported; the fit over the iteration counts
+    # seen (when they spread over >= 10 and give a >= 0) is the estimate
+    n_med = row["cg_iterations_median"]
+    row["breakeven_bound"] = (float(n_med * row["newton_over_cg"]) if n_med >= 5 else None)
     if max(cg_n) - min(cg_n) >= 10:
         b, a = np.polyfit(np.array(cg_n, float), 1e3 * np.array(cg_t), 1)
-        row.update(cg_ms_fixed=float(a), cg_ms_per_iteration=float(b),
-                   breakeven_iterations=float((newton - a) / b) if b > 0 else None)
+        if a >= 0 and b > 0:
+            row.update(cg_ms_fixed=float(a), cg_ms_per_iteration=float(b),
+                       breakeven_iterations=float((newton - a) / b))
     be = row["breakeven_iterations"]
+    bound = row["breakeven_bound"]
     print(f"{label:12s} nv {m.nv:5d} ncon {d.ncon:4d}  CG {row['cg_ms_median']:7.2f} ms at "
           f"{row['cg_iterations_median']:5.1f} it ({min(cg_n)}..{max(cg_n)}), Newton "
           f"{newton:7.2f} ms at {row['newton_iterations_median']:.0f} it (x"
           f"{row['newton_over_cg']:.2f})"
-          + ("" if be is None else f"; CG {row['cg_ms_fixed']:.2f} + "
-             f"{row['cg_ms_per_iteration']:.3f} ms/it -> break-even {be:.1f} it"), flush=True)
+          + ("" if bound is None else f"; break-even <= {bound:.1f} it")
+          + ("" if be is None else f" (fit CG {row['cg_ms_fixed']:.2f} + "
+             f"{row['cg_ms_per_iteration']:.3f} ms/it: {be:.1f} it)"), flush=True)
     return row
 
 

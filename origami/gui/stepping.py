@@ -30,9 +30,10 @@ Batch runs choose deterministically, from iteration counts (``sim.solver = "auto
 keeps its choice by measured cost instead: a GUI run is paced by the wall clock, so it is
 not reproducible whatever the solver rule, and what matters is the cost of a step on this
 machine now.  The iteration rule stands for a cost through one break-even count (25 CG
-iterations per Newton step), while the measured break-even ranges from about 7 (a sheet
-resting on the ground with contacts) to 33 (``benchmarks/bench_solver.py``, section
-``breakeven``): measuring picks the cheaper solver directly.  So the GUI takes whichever is
+iterations per Newton step), while the measured break-even ranges over a factor 2 or more
+between scenes (at most 16 to 37 iterations on moving Miura sheets, up to 69 in a noisy
+sample; ``benchmarks/bench_solver.py``, section ``breakeven``) and with the machine's
+load: measuring picks the cheaper solver directly.  So the GUI takes whichever is
 cheaper now and tries the other again every :data:`PROBE_S` seconds, also for a scene that
 says ``"auto"`` (its deterministic chooser is turned off for the live run).
 """

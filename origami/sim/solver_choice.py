@@ -16,11 +16,14 @@ needs one or two iterations and is 2-5 times cheaper than Newton.
 The rule, all in iteration counts:
 
 * CG first.  A CG step that needs more than ``switch_iterations`` iterations makes the
-  next step a Newton step.  The break-even was measured by running CG with a fixed number
-  of iterations against one Newton step from the same states (``benchmarks/
-  bench_solver.py``, section ``breakeven``): 17-33 CG iterations cost one Newton step on
-  flat-folding and ground-resting Miura sheets from 100 to 2601 vertices; 25 is the
-  default (:data:`SWITCH_ITERATIONS`).
+  next step a Newton step.  The break-even, measured on the same states with both solvers
+  (``benchmarks/bench_solver.py --sections breakeven``, ``bench_solver_breakeven.json``,
+  load 3-4: a CG step's cost is ``a + b n`` with ``a >= 0``, so the break-even is at most
+  ``n x Newton / CG``): at most 28 / 21 / 37 CG iterations on flat Miura sheets folding
+  under springs at 100 / 441 / 2601 vertices (69 at 1024 in one noisy sample), 18 and 16
+  on the servo-driven corner Miura at 3 x 3 and 9 x 9 cells; at rest on the ground CG
+  needs 0-1 iterations and is 2.9-6.6 times cheaper than Newton.  25 is the default
+  (:data:`SWITCH_ITERATIONS`).
 * A CG step that reaches its iteration cap (``opt.iterations``: not converged) is redone
   from the saved state with Newton, so that every step kept is converged to MuJoCo's
   tolerance (a plain CG run keeps the unconverged step).
@@ -34,6 +37,19 @@ The rule, all in iteration counts:
 
 Every decision depends only on the states MuJoCo computes, so two runs from the same
 state give identical trajectories (``tests/sim/test_solver_choice.py``).
+
+Measured (``benchmarks/bench_solver.py``, ``bench_solver.json``, CPU s of whole runs,
+medians of 2 interleaved rounds, load 2.4-4.3): auto / CG = 0.44 and 0.47 on the 441- and
+1024-vertex Miura folding under springs from flat (Newton on 97 of 100 steps; 1.16-1.20 x
+a pure Newton run, the cost of the tries of CG), 0.86 on the self-folding Miura validation
+case, 0.92 on the corner-driven Miura 9 x 9, 1.03 on the 1024-vertex sheet landing and
+resting on the ground (the last three never leave CG).  Largest fold-angle difference from
+a Newton run converged to 1e-14: where auto switches, 3e-8 / 7e-8 degree (CG: 1.2e-5 /
+2.5e-5); where it stays on CG, CG's own (0.10 degree on the corner-driven 9 x 9 after a
+2 s ramp, 2.5e-3 on the self-folding Miura, against 1e-8 and 2e-7 for Newton at the
+default tolerance).  It is not the default: a run with auto steps one step at a time in
+Python and saves the state before each CG step, which made the main scene (8000 steps of
+about 0.1 ms, servos and a ball) 1.14-1.6 times slower than CG in the same run.
 
 Examples
 --------
@@ -64,8 +80,8 @@ __all__ = ["AUTO", "MAX_PROBE_STEPS", "PROBE_STEPS", "SWITCH_ITERATIONS", "AutoS
 
 #: The ``sim.solver`` value that selects :class:`AutoSolver`.
 AUTO = "auto"
-#: CG iterations above which a Newton step is cheaper (measured break-even 17-33 from 100
-#: to 2601 vertices, flat-folding and resting on the ground).
+#: CG iterations above which a Newton step is cheaper (measured break-even at most 16-37
+#: from 9 to 2601 vertices; see the module docs).
 SWITCH_ITERATIONS = 25
 #: Newton steps before the first try of CG.
 PROBE_STEPS = 10
