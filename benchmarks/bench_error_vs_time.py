@@ -42,6 +42,9 @@ Usage::
         --large-repeats 2 -o /tmp/fill20
     python benchmarks/bench_error_vs_time.py --combine benchmarks/out /tmp/fill20 \
         --pool-repeats -o benchmarks/out
+    # rows re-run in full on a changed tree (pooling refuses runs that disagree) replace
+    # the old ones:
+    python benchmarks/bench_error_vs_time.py --combine benchmarks/out /tmp/p3 --replace-rows
 """
 
 from __future__ import annotations
@@ -269,6 +272,17 @@ def pool_repeats(docs: list[dict]) -> list[dict]:
     return docs
 
 
+def replace_rows(docs: list[dict]) -> list[dict]:
+    """``--replace-rows``: a ``(case, setting)`` present in several parts keeps only the row
+    of the last part that has it (a row re-run on a changed tree replaces the old one)."""
+    last = {}
+    for i, d in enumerate(docs):
+        for r in d["rows"]:
+            last[(r["case"], r["setting"])] = i
+    return [dict(d, rows=[r for r in d["rows"] if last[(r["case"], r["setting"])] == i])
+            for i, d in enumerate(docs)]
+
+
 def missing_plan(existing: dict, sections, repeats: int | None) -> list[tuple]:
     """``--fill``: the large-sheet runs missing from an existing output: ``(case, setting
     label, runs)`` for every setting of :data:`analysis.error_vs_time.LARGE_SETTINGS` in
@@ -288,14 +302,19 @@ def missing_plan(existing: dict, sections, repeats: int | None) -> list[tuple]:
     return plan
 
 
-def combine_main(dirs: list[str], out: Path, plot: bool = True, pool: bool = False) -> int:
+def combine_main(dirs: list[str], out: Path, plot: bool = True, pool: bool = False,
+                 replace: bool = False) -> int:
     """``--combine``: one output from the parts run in separate processes (``pool``: the
     same row in several parts is one row with their repeats pooled)."""
     from analysis.common import read_json
 
     docs = [read_json(Path(d) / "error_vs_time_summary.json") for d in dirs]
+    if pool and replace:
+        raise ValueError("--pool-repeats and --replace-rows exclude each other")
     if pool:
         docs = pool_repeats(docs)
+    if replace:
+        docs = replace_rows(docs)
     rows, summary = evt.combine(docs)
     print_table(rows)
     text = defaults_text(summary, rows)
@@ -306,7 +325,8 @@ def combine_main(dirs: list[str], out: Path, plot: bool = True, pool: bool = Fal
            "cpu_s": round(sum(p["cpu_s"] for p in parts), 1),
            "wall_s": round(max(p["wall_s"] for p in parts), 1),
            "command": "python benchmarks/bench_error_vs_time.py --combine " + " ".join(dirs)
-                      + (" --pool-repeats" if pool else ""),
+                      + (" --pool-repeats" if pool else "")
+                      + (" --replace-rows" if replace else ""),
            "parts": parts}
     api = [r for d in docs for r in d.get("api_crosscheck", [])]
     written = _write(out, rows, summary, text, api, run,
@@ -382,6 +402,9 @@ def main(argv=None) -> int:
     ap.add_argument("--pool-repeats", action="store_true",
                     help="with --combine: a row in several parts becomes one row with the "
                          "repeats pooled (the runs must agree on timestep and error)")
+    ap.add_argument("--replace-rows", action="store_true",
+                    help="with --combine: a row in several parts keeps the last part's run "
+                         "(rows re-run on a changed tree replace the old ones)")
     ap.add_argument("--fill", metavar="DIR", default=None,
                     help="run only the large-sheet runs missing from DIR's output (absent "
                          "rows, and repeats short of --large-repeats or the plan's own), "
@@ -392,7 +415,8 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     out = Path(args.out)
     if args.combine:
-        return combine_main(args.combine, out, plot=not args.no_plot, pool=args.pool_repeats)
+        return combine_main(args.combine, out, plot=not args.no_plot, pool=args.pool_repeats,
+                            replace=args.replace_rows)
     if args.fill:
         return fill_main(args, out)
     sections = set(SECTIONS if args.sections is None else args.sections)

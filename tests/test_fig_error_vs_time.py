@@ -282,3 +282,15 @@ def test_fill_plans_exactly_the_missing_large_runs():
         ("miura_20x20", "face_rigidity 1000", 1)]
     have[1]["stable"] = False
     assert ("miura_20x20", "dt=0.002", 2) in b.missing_plan({"rows": have}, {"miura_20x20"}, 2)
+
+
+def test_rows_rerun_on_a_changed_tree_replace_the_old_ones():
+    b = _bench()
+    old = _row("miura_20x20", "defaults", "package defaults", 179.4, 0.058, dt=5e-4)
+    keep = _row("miura_10x10", "defaults", "package defaults", 22.6, 0.14)
+    new = _row("miura_20x20", "defaults", "package defaults", 90.0, 0.05, dt=1e-3)
+    docs = b.replace_rows([{"rows": [old, keep]}, {"rows": [new]}])
+    rows, _ = error_vs_time.combine(docs)
+    got = {(r["case"], r["setting"]): r["timestep"] for r in rows}
+    assert got == {("miura_20x20", "package defaults"): 1e-3,
+                   ("miura_10x10", "package defaults"): keep["timestep"]}
