@@ -31,7 +31,7 @@ keeps its choice by measured cost instead: a GUI run is paced by the wall clock,
 not reproducible whatever the solver rule, and what matters is the cost of a step on this
 machine now.  The iteration rule stands for a cost through one break-even count (25 CG
 iterations per Newton step), while the measured break-even ranges over a factor 2 or more
-between scenes (at most 16 to 37 iterations on moving Miura sheets, up to 69 in a noisy
+between scenes (at most 16 to 38 iterations on moving Miura sheets, up to 69 in a noisy
 sample; ``benchmarks/bench_solver.py``, section ``breakeven``) and with the machine's
 load: measuring picks the cheaper solver directly.  So the GUI takes whichever is
 cheaper now and tries the other again every :data:`PROBE_S` seconds, also for a scene that

@@ -11,7 +11,7 @@ that folds fast (a flat 441-vertex Miura folding under springs, the self-folding
 a corner-driven Miura) the constraint forces change every step and CG needs 60 to 100
 iterations (its cap), while Newton solves the same problem (the edge equalities alone are
 exactly quadratic) in one iteration at the cost of factoring its Hessian.  At rest CG
-needs one or two iterations and is 2-5 times cheaper than Newton.
+needs 0-1 iterations and is 3-7 times cheaper than Newton (441 and 1024 vertices).
 
 The rule, all in iteration counts:
 
@@ -19,7 +19,7 @@ The rule, all in iteration counts:
   next step a Newton step.  The break-even, measured on the same states with both solvers
   (``benchmarks/bench_solver.py --sections breakeven``, ``bench_solver_breakeven.json``,
   load 3-4: a CG step's cost is ``a + b n`` with ``a >= 0``, so the break-even is at most
-  ``n x Newton / CG``): at most 28 / 21 / 37 CG iterations on flat Miura sheets folding
+  ``n x Newton / CG``): at most 29 / 21 / 38 CG iterations on flat Miura sheets folding
   under springs at 100 / 441 / 2601 vertices (69 at 1024 in one noisy sample), 18 and 16
   on the servo-driven corner Miura at 3 x 3 and 9 x 9 cells; at rest on the ground CG
   needs 0-1 iterations and is 2.9-6.6 times cheaper than Newton.  25 is the default
@@ -30,9 +30,11 @@ The rule, all in iteration counts:
 * Newton's own iteration count says nothing of what CG would need, so after
   ``probe_steps`` Newton steps one step is tried with CG (subject to the two rules above:
   a probe that needs more than ``switch_iterations`` goes back to Newton).  A failed probe
-  doubles the interval up to ``max_probe_steps``; a successful one resets it.  With the
-  backoff the probes cost at most a few percent of a Newton phase, and a sheet that comes
-  to rest is back on CG within about as many steps as it spent moving, at most
+  doubles the interval up to ``max_probe_steps``; a successful one resets it.  A failed
+  try costs about what 4-5 Newton steps cost (CG to its cap, then the step redone): 16-20 %
+  over a pure Newton run in the first 100 steps of a Newton phase (tries after 10, 20, 40
+  steps; measured), an estimated 3 % once the interval is 160.  A sheet that comes to rest
+  is back on CG within about as many steps as it spent moving, at most
   ``max_probe_steps``.
 
 Every decision depends only on the states MuJoCo computes, so two runs from the same
@@ -80,7 +82,7 @@ __all__ = ["AUTO", "MAX_PROBE_STEPS", "PROBE_STEPS", "SWITCH_ITERATIONS", "AutoS
 
 #: The ``sim.solver`` value that selects :class:`AutoSolver`.
 AUTO = "auto"
-#: CG iterations above which a Newton step is cheaper (measured break-even at most 16-37
+#: CG iterations above which a Newton step is cheaper (measured break-even at most 16-38
 #: from 9 to 2601 vertices; see the module docs).
 SWITCH_ITERATIONS = 25
 #: Newton steps before the first try of CG.
