@@ -135,5 +135,9 @@ def test_probe_interval_backs_off_and_resets():
         auto.step(sim.model, sim.data)
         seen.append(auto._interval)
     assert max(seen) == 8 and 4 in seen
+    auto.switch_iterations = 10**6  # now every try succeeds: the interval starts afresh
+    for _ in range(10):
+        auto.step(sim.model, sim.data)
+    assert auto.current == "CG" and auto._interval == 2
     with pytest.raises(ValueError):
         AutoSolver(sim.model, probe_steps=0)
