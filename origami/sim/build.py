@@ -298,7 +298,7 @@ def build_spec(scene: Scene, *, layout: str | None = None):
         flexes.append(add_flex(spec, name, mesh.triangles[tids], names_by_vertex, x0, radius,
                                young_face, mat, sheet_bits, selfc,
                                scene.contact.self_collision != "none", csolref,
-                               opts.edge_solref))
+                               opts.edge_solref, edge_solimp=opts.edge_solimp))
     hinges, hinge_edges = (add_hinge_flexes(spec, mesh, fold_k, names_by_vertex, x0, radius,
                                             mat, csolref)
                            if layout == "per_face" else ([], []))

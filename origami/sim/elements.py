@@ -155,7 +155,7 @@ def _quat(euler_deg) -> np.ndarray:
 
 
 def add_flex(spec, name, tris, names_by_vertex, x0, radius, young, mat, bits, selfc, selfon,
-              csolref, edge_solref, *, poisson=None, elastic2d=1):
+              csolref, edge_solref, *, poisson=None, elastic2d=1, edge_solimp=None):
     verts = sorted(set(tris.ravel().tolist()))
     local = {v: i for i, v in enumerate(verts)}
     vertbody = [names_by_vertex[v] for v in verts]
@@ -173,8 +173,10 @@ def add_flex(spec, name, tris, names_by_vertex, x0, radius, young, mat, bits, se
     if not selfon:
         fl.selfcollide = mujoco.mjtFlexSelf.mjFLEXSELF_NONE
     if edge_solref is not None and any(b != "world" for b in vertbody):
-        spec.add_equality(type=mujoco.mjtEq.mjEQ_FLEX, name=f"{name}_edges", name1=name,
-                          solref=list(edge_solref))
+        eq = spec.add_equality(type=mujoco.mjtEq.mjEQ_FLEX, name=f"{name}_edges", name1=name,
+                               solref=list(edge_solref))
+        if edge_solimp is not None:
+            eq.solimp = list(edge_solimp)
     return fl
 
 

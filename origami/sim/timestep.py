@@ -23,14 +23,18 @@
   sheet rigidly; a pinned or guided sheet sags against its springs, so joints keep the
   fold-spring rule -- a cantilevered single crease at 2 ms was 0.4 degree, a factor 2, off
   its converged fold angle after 0.1 s): the fold-spring term is
-  dropped and ``cap`` is :data:`DISCRETE_CAP` (10 ms) or, smaller, the step at which the
+  dropped and ``cap`` is :data:`DISCRETE_CAP` (50 ms) or, smaller, the step at which the
   weight strains the edge constraints by :data:`SAG_STRAIN` (:func:`sag_timestep`,
-  ``sqrt(SAG_STRAIN l_min / (SAG_COEFF g))``).  The evidence is the stable-dt table of
-  ``benchmarks/bench_timestep.py`` (folded Miura 100..5041 vertices, free and on the
-  ground): every size stable at 10 and 20 ms, fold angles within 0.06 degree of the rigid
-  Miura at 10 ms up to 1024 vertices (0.33 at 20 ms) though ``omega_fold dt`` reaches 6
-  (12), but the 2601-vertex sheet on the ground strains 2 % at 10 ms and tears at 20 ms:
-  the sag rule sets 10 ms at 100 and 441 vertices, 5 ms at 1024..5041; the flap
+  ``sqrt(SAG_STRAIN l_min / (SAG_COEFF g))``); such a sheet's edges are near-hard
+  (:data:`EDGE_SOLIMP_HOLDING`: 55 times less sag than MuJoCo's default impedance) and its
+  contacts keep MuJoCo's 0.02 s time constant at every step.  The evidence is the stable-dt
+  table of ``benchmarks/bench_timestep.py`` (folded Miura 100..5041 vertices, free and
+  landing on the ground, 2 s): 100..2601 vertices stable and steady at 50 ms, 100..1024 at
+  100 ms, fold angles within 0.08 degree of the rigid Miura, edge strain at most 2.1e-3, the
+  sink into the ground as at 1 ms, though ``omega_fold dt`` reaches 30; the sag rule sets
+  50 ms up to 2601 vertices and 20 ms at 5041 (at 50 ms that sheet's strain crept past
+  :data:`SAG_STRAIN` within 2 s).  With MuJoCo's default edge impedance and contacts at
+  ``2 dt`` the 1024-vertex sheet tore at 20 ms and the rule had to stop at 5 ms.  The flap
   vertex's own mode is suppressed by the edge constraints and face bending and damped by
   the integrator.  Springs that do not rest at the start (self-folding, the validation
   drives, whose rest angles the harness moves) keep the fold-spring rule: there the
@@ -57,7 +61,10 @@
   integrator (:data:`EDGE_TIMECONST`): ``dt / 2`` for ``discrete`` (the constraint force is
   implicit there; MuJoCo's ``refsafe`` clamp is disabled), ``2 dt`` for the explicit ones
   (their damper is stable only for ``tau > dt``).
-* Contacts: ``solref = [max(0.02, 2 dt), 1]``.
+* Contacts: ``solref = [max(0.02, 2 dt), 1]``; for a sheet holding its shape ``[0.02, 1]``
+  (MuJoCo's default) at every step, so the sheet sinks into the ground as at 1 ms
+  (0.375 mm; with ``2 dt`` it sank 2.3 / 3.3 / 7.4 mm at 25 / 30 / 50 ms), and its edge
+  constraints get ``solimp`` :func:`holding_edge_solimp` (see :data:`EDGE_SOLIMP_HOLDING`).
 * A position servo without ``kv`` gets the critical damping ``kv = 2 sqrt(kp m_a)``.
 
 Examples
@@ -89,7 +96,9 @@ from origami.tolerances import DEGENERACY_RTOL
 
 __all__ = [
     "ACCURACY_CAP",
+    "CONTACT_TIMECONST",
     "DISCRETE_CAP",
+    "EDGE_SOLIMP_HOLDING",
     "EDGE_TIMECONST",
     "FOLD_RAD_PER_STEP",
     "MAX_STEPS",
@@ -98,12 +107,15 @@ __all__ = [
     "DerivedOptions",
     "derive_options",
     "fold_omega",
+    "holding_edge_solimp",
     "resting_springs",
     "sag_timestep",
     "membrane_omega",
     "stiffness_omega",
 ]
 
+#: Contact time constant (MuJoCo's default ``solref[0]``), s.
+CONTACT_TIMECONST = 0.02
 #: Edge-constraint time constant, in timesteps, per integrator.
 EDGE_TIMECONST = {"discrete": 0.5, "euler": 2.0, "rk4": 2.0}
 #: Largest omega * dt of an undamped oscillator the explicit integrators keep stable
@@ -122,31 +134,46 @@ ACCURACY_CAP = 2e-3
 #: the stable-dt table shows the error that buys.
 FOLD_RAD_PER_STEP = {"discrete": 0.05, "euler": 0.05, "rk4": 0.05}
 #: Upper bound on the derived ``discrete`` step of an inextensible sheet whose fold springs
-#: all rest at the start shape (no free objects), s: the largest step at which the contacts
-#: keep MuJoCo's default time constant 0.02 s (``contact_solref = max(0.02, 2 dt)``).  The
-#: stable-dt table (``benchmarks/bench_timestep.py``, section ``models``: folded Miura of
-#: 100..5041 vertices, free and landing on the ground) has every size stable at 10 ms and
-#: up to 1024 vertices at 20 ms (50 ms tore the 441- and 1024-vertex sheets on the ground
-#: past 5 % edge strain, 20 ms the 2601-vertex one, see :data:`SAG_STRAIN`); up to 1024
-#: vertices at 10 ms the fold angles stay within 0.06 degree of the rigid Miura and the
-#: sheet sinks into the ground as at 1 ms (0.37 mm), at 20 ms 0.33 degree and 1.4 mm.
-DISCRETE_CAP = 1e-2
+#: all rest at the start shape (no free objects), s.  With the near-hard edges of
+#: :data:`EDGE_SOLIMP_HOLDING` and contacts at MuJoCo's default time constant
+#: (``contact_solref = (0.02, 1)`` at every step) the stable-dt table
+#: (``benchmarks/bench_timestep.py``, section ``models``) has the folded Miura of 100..2601
+#: vertices on the ground stable and steady at 50 ms, 100..1024 vertices also at 100 ms
+#: (fold angles within 0.08 degree of the rigid Miura, largest edge strain 2.1e-3, the sink
+#: into the ground 0.375 mm as at 1 ms); the cap keeps a factor 2 to that.  (With MuJoCo's
+#: default edge ``solimp`` and ``contact_solref = max(0.02, 2 dt)`` the 1024-vertex sheet
+#: tore at 20 ms within 1 s and sank 1.4 mm into the ground.)
+DISCRETE_CAP = 5e-2
 #: Edge strain the weight may put on the edge constraints at the derived step (see
-#: :func:`sag_timestep`).  The linear sag law held in the table up to a predicted 3e-3
-#: (1024 vertices at 10 ms: 1.5e-3 measured) and broke above it (2601 vertices at 10 ms:
-#: 4.9e-3 predicted, 2.0e-2 measured, fold error 0.44 degree; torn at 20 ms), so 2e-3.
+#: :func:`sag_timestep`); also the stretch over which the edges' impedance rises to its
+#: maximum (:data:`EDGE_SOLIMP_HOLDING`).  With MuJoCo's default edge ``solimp`` the linear
+#: sag law held up to a predicted 3e-3 and broke above it (2601 vertices at 10 ms: 2.0e-2,
+#: torn at 20 ms), so 2e-3.
 SAG_STRAIN = 2e-3
-#: Ratio of the edge strain under a steady load ``a`` to ``a dt^2 / l`` (constraint
-#: ``solref = [dt / 2, 1]``, ``l`` the shortest edge).  The order follows from MuJoCo's soft
-#: constraint: under a steady load the violation is ``r = a (1 - d) / (d k)`` with the
-#: reference stiffness ``k = 1 / (d_max^2 tau^2)``, ``tau = dt / 2`` and impedance ``d`` of
-#: 0.9..0.95 (default ``solimp``), i.e. ``r / (a dt^2)`` of 0.011..0.023.  Measured: 0.0099
-#: to 0.0166 on the folded Miura of 100..1024 vertices at rest on the ground at 5 and
-#: 10 ms (the table's ``max_edge_strain``); 0.02 bounds these.  Not an upper bound on the
-#: largest sheets: 0.024 at 2601 vertices and 0.043 at 5041 (5 ms; strain 7.3e-3, fold
-#: angles still within 0.11 degree of the rigid Miura, stable) -- the sag grows with the
-#: sheet's size, not only with ``dt^2 / l``.
-SAG_COEFF = 0.02
+#: Edge-constraint impedance of a sheet holding its shape: ``(d_min, d_max)`` of MuJoCo's
+#: ``solimp = (d_min, d_max, width, 0.5, 2)`` with ``width = SAG_STRAIN l_min`` (``l_min``
+#: the shortest edge), so ``d`` rises from ``d_min`` to ``d_max`` as an edge stretches by
+#: :data:`SAG_STRAIN`.  Under a steady load ``a`` MuJoCo's soft constraint settles at the
+#: violation ``r = a (1 - d) / (d k)`` with ``k = 1 / (d_max^2 tau^2)``, ``tau = dt / 2``:
+#: the default ``d`` = 0.9 leaves ``(1 - d) / d`` = 0.11, ``d_min`` 0.998 leaves 0.002, 55
+#: times less sag at the same step.  Measured (1024 vertices landing on the ground, 20 ms,
+#: 1 s, width 1 mm): the default tore the sheet (edge strain 5.6 % at 0.7 s); ``d_min`` 0.99
+#: strained 6e-4 at 3.6 CG iterations a step, 0.999 1e-4 at 7.8 iterations (1.45 x the
+#: CPU time of a step).  With width 1 mm the 2601-vertex sheet at 50 ms crept (strain x10
+#: in 0.75 s at ``d_min`` 0.995); with ``width = SAG_STRAIN l_min`` it is steady (9e-4 at
+#: 0.998), and 0.998 costs the same CPU time as 0.995 (23.9 / 23.2 ms a step at 1024
+#: vertices, 50 ms) with half the strain.  Other scenes keep MuJoCo's default.
+EDGE_SOLIMP_HOLDING = (0.998, 0.9999)
+#: Ratio of the edge strain under a steady load ``a`` to ``a dt^2 / l`` for a sheet holding
+#: its shape (edge ``solimp`` from :data:`EDGE_SOLIMP_HOLDING`, ``solref = [dt / 2, 1]``,
+#: ``l`` the shortest edge).  From MuJoCo's soft constraint (above), ``d`` = 0.998:
+#: ``r / (a dt^2)`` ~ 0.002 / 4 = 5e-4.  Measured at rest on the ground after 2 s (largest
+#: edge strain): 2.5e-4 / 1.6e-4 / 0.9e-4 at 1024 vertices and 20 / 50 / 100 ms, 2.8e-4 at
+#: 100 vertices (50 ms), 1.9e-4 / 1.5e-4 at 2601 (20 / 50 ms), 1.7e-4 at 5041 (20 ms); 3e-4
+#: bounds them (the ratio falls at large steps, where the impedance rises).  The rule sets
+#: 50 ms up to 2601 vertices and 20 ms at 5041; at 5041 vertices and 50 ms the strain crept
+#: (1.3e-3 at 0.5 s, 3.2e-3 at 2 s).
+SAG_COEFF = 3e-4
 #: omega * dt of the fastest servo (critically damped: resolving its time scale suffices).
 SERVO_RAD_PER_STEP = 0.25
 #: Most steps a derived (or given) timestep may need for ``sim.duration``.
@@ -163,6 +190,9 @@ class DerivedOptions:
         s.
     edge_solref, contact_solref : (2,) tuple
         MuJoCo ``solref`` of the edge constraints and contacts.
+    edge_solimp : (5,) tuple or None
+        MuJoCo ``solimp`` of the edge constraints (None: MuJoCo's default); a sheet
+        holding its shape gets :data:`EDGE_SOLIMP_HOLDING`.
     omega : float
         Fastest angular frequency of the servos and fold springs, rad/s (0 without
         either; a sheet holding its shape does not resolve its springs' one).
@@ -183,6 +213,7 @@ class DerivedOptions:
     reason: str
     key: str | None
     kv: dict
+    edge_solimp: tuple | None = None
 
     def __getitem__(self, name: str):
         return getattr(self, name)
@@ -385,10 +416,33 @@ def sag_timestep(scene: Scene, mesh: SheetMesh) -> float:
     g = float(np.linalg.norm(scene.gravity))
     if g <= 0:
         return math.inf
+    return math.sqrt(SAG_STRAIN * _shortest_edge(mesh) / (SAG_COEFF * g))
+
+
+def _shortest_edge(mesh: SheetMesh) -> float:
     x = mesh.pattern.vertices_coords
     ev = mesh.pattern.edges_vertices
-    length = float(np.linalg.norm(x[ev[:, 1]] - x[ev[:, 0]], axis=1).min())
-    return math.sqrt(SAG_STRAIN * length / (SAG_COEFF * g))
+    return float(np.linalg.norm(x[ev[:, 1]] - x[ev[:, 0]], axis=1).min())
+
+
+def holding_edge_solimp(mesh: SheetMesh) -> tuple:
+    """(5,) MuJoCo ``solimp`` of the edge constraints of a sheet holding its shape.
+
+    ``(d_min, d_max, SAG_STRAIN l_min, 0.5, 2)`` with ``(d_min, d_max)`` =
+    :data:`EDGE_SOLIMP_HOLDING` and ``l_min`` the shortest edge of ``mesh``: the impedance
+    rises from ``d_min`` to ``d_max`` as the shortest edge stretches by :data:`SAG_STRAIN`.
+
+    Examples
+    --------
+    >>> from origami.sim.scene import load_scene, _SQUARE_FOLD
+    >>> from origami.sim.sheet import scene_mesh
+    >>> imp = holding_edge_solimp(scene_mesh(load_scene({"version": 1,
+    ...                                                  "pattern": {"fold": _SQUARE_FOLD}})))
+    >>> imp[:2] == EDGE_SOLIMP_HOLDING, imp[3:]
+    (True, (0.5, 2.0))
+    """
+    d_min, d_max = EDGE_SOLIMP_HOLDING
+    return (d_min, d_max, SAG_STRAIN * _shortest_edge(mesh), 0.5, 2.0)
 
 
 def _actuator_key(scene: Scene, name: str) -> str:
@@ -505,6 +559,11 @@ def derive_options(scene: Scene, mesh: SheetMesh | None = None,
         raise SceneError(f"the step {dt:.3g} s (set by {reason}) needs {steps:.3g} steps for "
                          f"sim.duration {scene.sim.duration:g} s, more than {MAX_STEPS:.0e}; "
                          f"{remedy}, or set sim.timestep", key=key or "sim.duration")
+    # a sheet holding its shape: near-hard edges and contacts at MuJoCo's default time
+    # constant at every step (DISCRETE_CAP, EDGE_SOLIMP_HOLDING); otherwise the contacts'
+    # time constant is kept at least 2 dt
+    contact_tau = CONTACT_TIMECONST if holding else max(CONTACT_TIMECONST, 2 * dt)
     return DerivedOptions(timestep=dt, edge_solref=(EDGE_TIMECONST[integ] * dt, 1.0),
-                          contact_solref=(max(0.02, 2 * dt), 1.0), omega=omega, reason=reason,
-                          key=key, kv=kvs)
+                          contact_solref=(contact_tau, 1.0), omega=omega, reason=reason,
+                          key=key, kv=kvs,
+                          edge_solimp=holding_edge_solimp(mesh) if holding else None)

@@ -27,11 +27,14 @@ from origami.sim.scene import load_scene
 from origami.sim.sheet import scene_mesh
 from origami.sim.timestep import (
     ACCURACY_CAP,
+    CONTACT_TIMECONST,
     DISCRETE_CAP,
+    EDGE_SOLIMP_HOLDING,
     FOLD_RAD_PER_STEP,
     SAG_COEFF,
     SAG_STRAIN,
     derive_options,
+    holding_edge_solimp,
     resting_springs,
 )
 
@@ -58,11 +61,14 @@ def _rigid_error_deg(built, m: int, got: np.ndarray) -> float:
     return float(np.degrees(np.abs(pred(res.x) - got).max()))
 
 
-def _land(doc: dict, dt: float, m: int) -> tuple:
+def _land(doc: dict, dt: float, m: int, edge_solimp=None) -> tuple:
     """Run ``doc`` at ``dt`` from 2 mm above the ground; (fold error deg, largest edge
-    strain during the run, largest edge strain at rest at the end, sink into the ground m)."""
+    strain during the run, largest edge strain at rest at the end, sink into the ground m).
+    ``edge_solimp`` replaces the edge constraints' ``solimp`` in the compiled model."""
     d = {**doc, "sim": {**doc["sim"], "timestep": dt}}
     b = build_model(load_scene(d))
+    if edge_solimp is not None:
+        b.model.eq_solimp[:] = edge_solimp
     sim = Simulation(b)
     zmin = float(b.start[:, 2].min())
     for dofs in b.vertex_qpos:
@@ -78,13 +84,14 @@ def _land(doc: dict, dt: float, m: int) -> tuple:
     return _rigid_error_deg(b, m, sim.fold_angles()), strain, end, sink
 
 
-@pytest.mark.parametrize("m", [9, 20])
+@pytest.mark.parametrize("m", [9, 20, 31])
 def test_holding_sheet_on_the_ground_at_the_derived_step(m):
-    """100 and 441 vertices: the derived step (the 10 ms cap) is stable, keeps the fold
-    angles within 0.2 degree of the rigid Miura, the sink into the ground as at 1 ms, and
-    the strain at rest (after landing from 2 mm) below the sag rule's
+    """100, 441 and 1024 vertices, 2.5 s: the derived step (the 50 ms cap) is stable, keeps
+    the fold angles within 0.1 degree of the rigid Miura (measured 0.03-0.04), the sink
+    into the ground as at 1 ms (0.375 mm: MuJoCo's contact at its default time constant),
+    and the strain at rest (after landing from 2 mm) below the sag rule's
     ``SAG_COEFF g dt^2 / l`` and ``SAG_STRAIN``; 2 x the step is still stable."""
-    doc = _miura_doc(m)
+    doc = _miura_doc(m, duration=2.5)
     sc = load_scene(doc)
     o = derive_options(sc)
     mesh = scene_mesh(sc)
@@ -93,20 +100,35 @@ def test_holding_sheet_on_the_ground_at_the_derived_step(m):
     sag = math.sqrt(SAG_STRAIN * l_min / (SAG_COEFF * 9.81))
     assert o.timestep <= min(DISCRETE_CAP, sag) * (1 + 1e-12)
     assert o.timestep >= 0.4 * min(DISCRETE_CAP, sag)  # 1-2-5 rounding at most
-    assert o.reason in ("discrete cap 10 ms", "edge sag under the weight")
+    assert o.reason in ("discrete cap 50 ms", "edge sag under the weight")
     assert o.omega * o.timestep > 10 * FOLD_RAD_PER_STEP["discrete"]  # flap mode unresolved
+    assert o.edge_solimp == (*EDGE_SOLIMP_HOLDING, SAG_STRAIN * l_min, 0.5, 2.0)
     err, peak, end, sink = _land(doc, o.timestep, m)
-    assert err < 0.2
-    assert sink < 0.6e-3  # as at 1 ms (0.37 mm in the table; 1.4 mm at 20 ms)
+    assert err < 0.1
+    assert sink < 0.45e-3
     assert end <= min(SAG_COEFF * 9.81 * o.timestep**2 / l_min, SAG_STRAIN)
-    _land(doc, 2 * o.timestep, m)
+    _land({**doc, "sim": {**doc["sim"], "duration": 1.0}}, 2 * o.timestep, m)
+
+
+def test_mujocos_default_edge_impedance_tears_the_sheet_at_the_derived_step():
+    """The evidence for :data:`EDGE_SOLIMP_HOLDING`: the 1024-vertex sheet at the derived
+    step with MuJoCo's default edge ``solimp`` (0.9, 0.95, 1 mm) stretches past the 5 %
+    tearing check within 1 s (the near-hard edges above hold it within 2e-3)."""
+    from origami.errors import SimulationError
+
+    doc = _miura_doc(31, duration=1.0)
+    dt = derive_options(load_scene({**doc, "sim": {**doc["sim"], "duration": 2.5}})).timestep
+    with pytest.raises(SimulationError, match="edge strain"):
+        _land(doc, dt, 31, edge_solimp=[0.9, 0.95, 0.001, 0.5, 2.0])
 
 
 def test_free_holding_sheet_and_what_keeps_the_old_rules():
     m = 9
-    free = _miura_doc(m, ground=False, duration=1.0)
+    free = _miura_doc(m, ground=False, duration=2.5)
     o = derive_options(load_scene(free))
     assert o.timestep == DISCRETE_CAP
+    assert o.contact_solref == (CONTACT_TIMECONST, 1.0)
+    assert o.edge_solimp == holding_edge_solimp(scene_mesh(load_scene(free)))
     # the elastic sheet, a free object, an explicit integrator: the springs are resolved
     w = o.omega
     cases = {
@@ -119,6 +141,8 @@ def test_free_holding_sheet_and_what_keeps_the_old_rules():
         od = derive_options(load_scene(doc))
         assert od.timestep <= ACCURACY_CAP, name
         assert od.timestep <= FOLD_RAD_PER_STEP["discrete"] / w * (1 + 1e-12), name
+        assert od.edge_solimp is None, name  # MuJoCo's default impedance
+        assert od.contact_solref == (max(CONTACT_TIMECONST, 2 * od.timestep), 1.0), name
     # servos moving a sheet with resting springs (the in-plane compressed Miura of
     # barhinge_compare lost its 0.5 % Poisson-ratio accuracy at the servo rule's step)
     from origami.validate.barhinge_compare import MiuraCase
@@ -143,7 +167,7 @@ def test_prestressed_springs_and_the_validation_drives_keep_the_fold_rule():
     o = derive_options(sc)
     assert o.reason == "fold springs"
     assert o.omega * o.timestep <= FOLD_RAD_PER_STEP["discrete"] * (1 + 1e-12)
-    same = _miura_doc(9, ground=False, duration=1.0)
+    same = _miura_doc(9, ground=False, duration=2.5)
     b = build_model(load_scene(same))
     e = int(b.mesh.source_edge[b.fold_edges][0])
     same["folds"]["edges"] = {str(e): {"model": "spring", "stiffness": 1e-4,
