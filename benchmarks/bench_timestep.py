@@ -137,11 +137,13 @@ def sweep_row(built: BuiltModel, m_: int, dt: float, sim_time: float, min_steps:
         t0 = _timer_totals(sim.data)
     iters = nefc = 0
     half = None
+    sleep = bool(built.model.opt.enableflags & int(mujoco.mjtEnableBit.mjENBL_SLEEP))
+    awake_steps = 0
     try:
         while done < n:
             if half is None and done >= n // 2:
                 half = float(np.abs(sim.edge_strain()).max())
-            k = min(10, n - done)
+            k = min(1 if sleep else 10, n - done)
             c0 = time.process_time()
             try:
                 sim.step(k)
@@ -151,6 +153,7 @@ def sweep_row(built: BuiltModel, m_: int, dt: float, sim_time: float, min_steps:
                 break
             cpu += time.process_time() - c0
             done += k
+            awake_steps += k if sim.data.nv_awake > 0 else 0
             iters += int(sim.data.solver_niter[0]) * k
             nefc = max(nefc, int(sim.data.nefc))
     finally:
@@ -169,6 +172,8 @@ def sweep_row(built: BuiltModel, m_: int, dt: float, sim_time: float, min_steps:
         row["rtf_mj_step"] = dt / (ms["step"] * 1e-3) if ms["step"] > 0 else None
         row["cg_iterations"] = iters / done  # sampled at the end of each chunk of 10 steps
         row["nefc_max"] = nefc
+        if sleep:  # steps with some vertex awake (MuJoCo 4 sleeping)
+            row["awake_steps"] = awake_steps
     if ok:
         row["rigid_error_deg"] = _rigid_miura_error_deg(built, m_, sim.fold_angles())
         row["max_edge_strain"] = float(np.abs(sim.edge_strain()).max())
@@ -355,7 +360,8 @@ def option_table(m_: int = 31, duration: float = 2.5, repeats: int = 2) -> list[
                   f" rtf {row['rtf'] or float('nan'):6.3f}  mj_step "
                   f"{row.get('ms_per_step', {}).get('step', float('nan')):6.2f} ms  CG/Newton "
                   f"iterations {row.get('cg_iterations', float('nan')):4.1f}  nefc "
-                  f"{row.get('nefc_max', 0)}  ncon at end {row['ncon']}  rigid error "
+                  f"{row.get('nefc_max', 0)}  ncon at end {row['ncon']}  awake steps "
+                  f"{row.get('awake_steps', row['steps'])}/{row['steps']}  rigid error "
                   f"{row.get('rigid_error_deg', float('nan')):.3f} deg  strain "
                   f"{row.get('max_edge_strain', float('nan')):.2e}  load {row['load']:.1f} "
                   f"{row['why'][:60]}", flush=True)
@@ -383,6 +389,8 @@ def main(argv=None) -> int:
                     help="sim.duration values (s) of the defaults table (default 1,2.5)")
     ap.add_argument("--ground-only", action="store_true",
                     help="defaults table: only the sheets on the ground")
+    ap.add_argument("--in-planes", default="inextensible,elastic",
+                    help="models table: in-plane models (default inextensible,elastic)")
     ap.add_argument("--repeats", type=int, default=2,
                     help="rounds of the options table (interleaved; default 2)")
     ap.add_argument("--json", default=os.path.join(os.path.dirname(__file__), "out",
@@ -409,7 +417,8 @@ def main(argv=None) -> int:
         sizes = given or ([9, 20] if args.quick else [9, 20, 31, 50, 70])
         print("largest stable discrete step per size and model (folded Miura, springs at "
               "rest at the start):")
-        out["models"] = model_sweep(sizes, dts_for=_dts_for)
+        out["models"] = model_sweep(sizes, dts_for=_dts_for,
+                                    in_planes=tuple(args.in_planes.split(",")))
     if "elastic_e" in sections:
         print("elastic strip: largest stable discrete step as E grows (full grid):")
         out["elastic_e"] = elastic_e_table((1e6, 1e9, 1e12) if args.quick else
