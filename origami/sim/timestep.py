@@ -26,7 +26,8 @@
   dropped and ``cap`` is :data:`DISCRETE_CAP` (50 ms) or, smaller, the step at which the
   weight strains the edge constraints by :data:`SAG_STRAIN` (:func:`sag_timestep`,
   ``sqrt(SAG_STRAIN l_min / (SAG_COEFF g))``); such a sheet's edges are near-hard
-  (:data:`EDGE_SOLIMP_HOLDING`: 55 times less sag than MuJoCo's default impedance) and its
+  (:func:`holding_edge_solimp`: up to 55 times less sag than MuJoCo's default impedance,
+  ``d_min`` derived from the step) and its
   contacts keep MuJoCo's 0.02 s time constant at every step.  The evidence is the stable-dt
   table of ``benchmarks/bench_timestep.py`` (folded Miura 100..5041 vertices, free and
   landing on the ground, 2 s): 100..2601 vertices stable and steady at 50 ms, 100..1024 at
@@ -64,7 +65,7 @@
 * Contacts: ``solref = [max(0.02, 2 dt), 1]``; for a sheet holding its shape ``[0.02, 1]``
   (MuJoCo's default) at every step, so the sheet sinks into the ground as at 1 ms
   (0.375 mm; with ``2 dt`` it sank 2.3 / 3.3 / 7.4 mm at 25 / 30 / 50 ms), and its edge
-  constraints get ``solimp`` :func:`holding_edge_solimp` (see :data:`EDGE_SOLIMP_HOLDING`).
+  constraints get ``solimp`` :func:`holding_edge_solimp`.
 * A position servo without ``kv`` gets the critical damping ``kv = 2 sqrt(kp m_a)``.
 
 Examples
@@ -98,11 +99,13 @@ __all__ = [
     "ACCURACY_CAP",
     "CONTACT_TIMECONST",
     "DISCRETE_CAP",
-    "EDGE_SOLIMP_HOLDING",
+    "EDGE_DMAX",
+    "EDGE_DMIN_MAX",
     "EDGE_TIMECONST",
     "FOLD_RAD_PER_STEP",
     "MAX_STEPS",
     "SAG_COEFF",
+    "SAG_IMPEDANCE_COEFF",
     "SAG_STRAIN",
     "DerivedOptions",
     "derive_options",
@@ -135,7 +138,7 @@ ACCURACY_CAP = 2e-3
 FOLD_RAD_PER_STEP = {"discrete": 0.05, "euler": 0.05, "rk4": 0.05}
 #: Upper bound on the derived ``discrete`` step of an inextensible sheet whose fold springs
 #: all rest at the start shape (no free objects), s.  With the near-hard edges of
-#: :data:`EDGE_SOLIMP_HOLDING` and contacts at MuJoCo's default time constant
+#: :func:`holding_edge_solimp` and contacts at MuJoCo's default time constant
 #: (``contact_solref = (0.02, 1)`` at every step) the stable-dt table
 #: (``benchmarks/bench_timestep.py``, section ``models``) has the folded Miura of 100..2601
 #: vertices on the ground stable and steady at 50 ms, 100..1024 vertices also at 100 ms
@@ -146,34 +149,41 @@ FOLD_RAD_PER_STEP = {"discrete": 0.05, "euler": 0.05, "rk4": 0.05}
 DISCRETE_CAP = 5e-2
 #: Edge strain the weight may put on the edge constraints at the derived step (see
 #: :func:`sag_timestep`); also the stretch over which the edges' impedance rises to its
-#: maximum (:data:`EDGE_SOLIMP_HOLDING`).  With MuJoCo's default edge ``solimp`` the linear
+#: maximum (:func:`holding_edge_solimp`).  With MuJoCo's default edge ``solimp`` the linear
 #: sag law held up to a predicted 3e-3 and broke above it (2601 vertices at 10 ms: 2.0e-2,
 #: torn at 20 ms), so 2e-3.
 SAG_STRAIN = 2e-3
-#: Edge-constraint impedance of a sheet holding its shape: ``(d_min, d_max)`` of MuJoCo's
-#: ``solimp = (d_min, d_max, width, 0.5, 2)`` with ``width = SAG_STRAIN l_min`` (``l_min``
-#: the shortest edge), so ``d`` rises from ``d_min`` to ``d_max`` as an edge stretches by
-#: :data:`SAG_STRAIN`.  Under a steady load ``a`` MuJoCo's soft constraint settles at the
-#: violation ``r = a (1 - d) / (d k)`` with ``k = 1 / (d_max^2 tau^2)``, ``tau = dt / 2``:
-#: the default ``d`` = 0.9 leaves ``(1 - d) / d`` = 0.11, ``d_min`` 0.998 leaves 0.002, 55
-#: times less sag at the same step.  Measured (1024 vertices landing on the ground, 20 ms,
-#: 1 s, width 1 mm): the default tore the sheet (edge strain 5.6 % at 0.7 s); ``d_min`` 0.99
-#: strained 6e-4 at 3.6 CG iterations a step, 0.999 1e-4 at 7.8 iterations (1.45 x the
-#: CPU time of a step).  With width 1 mm the 2601-vertex sheet at 50 ms crept (strain x10
-#: in 0.75 s at ``d_min`` 0.995); with ``width = SAG_STRAIN l_min`` it is steady (9e-4 at
-#: 0.998), and 0.998 costs the same CPU time as 0.995 (23.9 / 23.2 ms a step at 1024
-#: vertices, 50 ms) with half the strain.  Other scenes keep MuJoCo's default.
-EDGE_SOLIMP_HOLDING = (0.998, 0.9999)
-#: Ratio of the edge strain under a steady load ``a`` to ``a dt^2 / l`` for a sheet holding
-#: its shape (edge ``solimp`` from :data:`EDGE_SOLIMP_HOLDING`, ``solref = [dt / 2, 1]``,
-#: ``l`` the shortest edge).  From MuJoCo's soft constraint (above), ``d`` = 0.998:
-#: ``r / (a dt^2)`` ~ 0.002 / 4 = 5e-4.  Measured at rest on the ground after 2 s (largest
-#: edge strain): 2.5e-4 / 1.6e-4 / 0.9e-4 at 1024 vertices and 20 / 50 / 100 ms, 2.8e-4 at
-#: 100 vertices (50 ms), 1.9e-4 / 1.5e-4 at 2601 (20 / 50 ms), 1.7e-4 at 5041 (20 ms); 3e-4
-#: bounds them (the ratio falls at large steps, where the impedance rises).  The rule sets
-#: 50 ms up to 2601 vertices and 20 ms at 5041; at 5041 vertices and 50 ms the strain crept
-#: (1.3e-3 at 0.5 s, 3.2e-3 at 2 s).
-SAG_COEFF = 3e-4
+#: Edge-constraint impedance of a sheet holding its shape: ``d_min`` of MuJoCo's
+#: ``solimp = (d_min, EDGE_DMAX, SAG_STRAIN l_min, 0.5, 2)`` (``l_min`` the shortest edge)
+#: is derived from the step (:func:`holding_edge_solimp`), so that the weight's sag
+#: ``SAG_IMPEDANCE_COEFF (1 - d_min) / d_min g dt^2 / l_min`` is :data:`SAG_STRAIN`, between
+#: MuJoCo's default 0.9 (small steps: cheapest) and :data:`EDGE_DMIN_MAX`; ``d`` rises to
+#: ``EDGE_DMAX`` as an edge stretches by :data:`SAG_STRAIN`.  The law: under a steady load
+#: ``a`` MuJoCo's soft constraint settles at the violation ``r = a (1 - d) / (d k)`` with
+#: ``k = 1 / (d_max^2 tau^2)``, ``tau = dt / 2``, i.e. ``r / (a dt^2) ~ (1 - d) / (4 d)``.
+#: Measured (1024 vertices landing on the ground, 20 ms, 1 s, width 1 mm): MuJoCo's default
+#: ``solimp`` (0.9, 0.95) tore the sheet (edge strain 5.6 % at 0.7 s); ``d_min`` 0.99
+#: strained 6e-4 at 3.6 CG iterations a step, 0.999 1e-4 at 7.8 iterations (1.45 x the CPU
+#: time of a step); with width 1 mm the 2601-vertex sheet at 50 ms crept (strain x10 in
+#: 0.75 s at ``d_min`` 0.995), with width ``SAG_STRAIN l_min`` it is steady.  A fixed
+#: ``d_min`` 0.998 made small steps 2.8 x slower (100 vertices at 1 and 5 ms: 48 CG
+#: iterations a step against 11.5), hence the derived ``d_min``.
+EDGE_DMAX = 0.9999
+#: Largest derived ``d_min`` (the hardest edges; 0.998 costs the CPU time of 0.995 at
+#: 1024 vertices and 50 ms, 23.9 / 23.2 ms a step, with half the strain).
+EDGE_DMIN_MAX = 0.998
+#: ``C`` of the sag law ``strain = C (1 - d) / d  g dt^2 / l_min`` of the edge constraints
+#: (``d`` their impedance ``d_min``).  Measured at rest on the ground after 2 s (largest
+#: edge strain) with ``d`` = 0.998: ``C`` = 0.12 / 0.08 / 0.04 at 1024 vertices and 20 / 50
+#: / 100 ms, 0.14 at 100 vertices (50 ms), 0.10 / 0.07 at 2601 (20 / 50 ms), 0.08 at 5041
+#: (20 ms); with MuJoCo's default 0.9: 0.09..0.15 on 100..1024 vertices at 5 and 10 ms.
+#: 0.15 bounds them (``C`` falls at large steps, where the impedance rises).
+SAG_IMPEDANCE_COEFF = 0.15
+#: Ratio of the edge strain under a steady load ``a`` to ``a dt^2 / l`` at the hardest
+#: edges (``SAG_IMPEDANCE_COEFF (1 - EDGE_DMIN_MAX) / EDGE_DMIN_MAX`` = 3.0e-4): the sag
+#: rule (:func:`sag_timestep`) sets 50 ms up to 2601 vertices and 20 ms at 5041; at 5041
+#: vertices and 50 ms the strain crept (1.3e-3 at 0.5 s, 3.2e-3 at 2 s).
+SAG_COEFF = SAG_IMPEDANCE_COEFF * (1.0 - EDGE_DMIN_MAX) / EDGE_DMIN_MAX
 #: omega * dt of the fastest servo (critically damped: resolving its time scale suffices).
 SERVO_RAD_PER_STEP = 0.25
 #: Most steps a derived (or given) timestep may need for ``sim.duration``.
@@ -192,7 +202,7 @@ class DerivedOptions:
         MuJoCo ``solref`` of the edge constraints and contacts.
     edge_solimp : (5,) tuple or None
         MuJoCo ``solimp`` of the edge constraints (None: MuJoCo's default); a sheet
-        holding its shape gets :data:`EDGE_SOLIMP_HOLDING`.
+        holding its shape gets :func:`holding_edge_solimp`.
     omega : float
         Fastest angular frequency of the servos and fold springs, rad/s (0 without
         either; a sheet holding its shape does not resolve its springs' one).
@@ -425,24 +435,38 @@ def _shortest_edge(mesh: SheetMesh) -> float:
     return float(np.linalg.norm(x[ev[:, 1]] - x[ev[:, 0]], axis=1).min())
 
 
-def holding_edge_solimp(mesh: SheetMesh) -> tuple:
+def holding_edge_solimp(mesh: SheetMesh, dt: float, g: float) -> tuple:
     """(5,) MuJoCo ``solimp`` of the edge constraints of a sheet holding its shape.
 
-    ``(d_min, d_max, SAG_STRAIN l_min, 0.5, 2)`` with ``(d_min, d_max)`` =
-    :data:`EDGE_SOLIMP_HOLDING` and ``l_min`` the shortest edge of ``mesh``: the impedance
-    rises from ``d_min`` to ``d_max`` as the shortest edge stretches by :data:`SAG_STRAIN`.
+    ``(d_min, EDGE_DMAX, SAG_STRAIN l_min, 0.5, 2)`` with ``l_min`` the shortest edge of
+    ``mesh``: ``d_min`` is the softest impedance whose sag under the weight at the step
+    ``dt`` is :data:`SAG_STRAIN`, ``(1 - d_min) / d_min = SAG_STRAIN l_min /
+    (SAG_IMPEDANCE_COEFF g dt^2)``, kept between MuJoCo's default 0.9 and
+    :data:`EDGE_DMIN_MAX`; the impedance rises to :data:`EDGE_DMAX` as the shortest edge
+    stretches by :data:`SAG_STRAIN`.
+
+    Parameters
+    ----------
+    mesh : SheetMesh
+    dt : float
+        The step, s.
+    g : float
+        Gravity, m/s^2 (0: ``d_min`` 0.9).
 
     Examples
     --------
     >>> from origami.sim.scene import load_scene, _SQUARE_FOLD
     >>> from origami.sim.sheet import scene_mesh
-    >>> imp = holding_edge_solimp(scene_mesh(load_scene({"version": 1,
-    ...                                                  "pattern": {"fold": _SQUARE_FOLD}})))
-    >>> imp[:2] == EDGE_SOLIMP_HOLDING, imp[3:]
-    (True, (0.5, 2.0))
+    >>> mesh = scene_mesh(load_scene({"version": 1, "pattern": {"fold": _SQUARE_FOLD}}))
+    >>> holding_edge_solimp(mesh, 1e-3, 9.81)[:2], holding_edge_solimp(mesh, 1.0, 9.81)[0]
+    ((0.9, 0.9999), 0.998)
     """
-    d_min, d_max = EDGE_SOLIMP_HOLDING
-    return (d_min, d_max, SAG_STRAIN * _shortest_edge(mesh), 0.5, 2.0)
+    l_min = _shortest_edge(mesh)
+    lo, hi = (1.0 - EDGE_DMIN_MAX) / EDGE_DMIN_MAX, (1.0 - 0.9) / 0.9
+    q = SAG_STRAIN * l_min / (SAG_IMPEDANCE_COEFF * g * dt**2) if g > 0 else hi
+    q = min(max(q, lo), hi)
+    d_min = EDGE_DMIN_MAX if q == lo else (0.9 if q == hi else 1.0 / (1.0 + q))
+    return (d_min, EDGE_DMAX, SAG_STRAIN * l_min, 0.5, 2.0)
 
 
 def _actuator_key(scene: Scene, name: str) -> str:
@@ -560,10 +584,11 @@ def derive_options(scene: Scene, mesh: SheetMesh | None = None,
                          f"sim.duration {scene.sim.duration:g} s, more than {MAX_STEPS:.0e}; "
                          f"{remedy}, or set sim.timestep", key=key or "sim.duration")
     # a sheet holding its shape: near-hard edges and contacts at MuJoCo's default time
-    # constant at every step (DISCRETE_CAP, EDGE_SOLIMP_HOLDING); otherwise the contacts'
+    # constant at every step (DISCRETE_CAP, holding_edge_solimp); otherwise the contacts'
     # time constant is kept at least 2 dt
     contact_tau = CONTACT_TIMECONST if holding else max(CONTACT_TIMECONST, 2 * dt)
     return DerivedOptions(timestep=dt, edge_solref=(EDGE_TIMECONST[integ] * dt, 1.0),
                           contact_solref=(contact_tau, 1.0), omega=omega, reason=reason,
                           key=key, kv=kvs,
-                          edge_solimp=holding_edge_solimp(mesh) if holding else None)
+                          edge_solimp=(holding_edge_solimp(mesh, dt, float(
+                              np.linalg.norm(scene.gravity))) if holding else None))

@@ -29,9 +29,11 @@ from origami.sim.timestep import (
     ACCURACY_CAP,
     CONTACT_TIMECONST,
     DISCRETE_CAP,
-    EDGE_SOLIMP_HOLDING,
+    EDGE_DMAX,
+    EDGE_DMIN_MAX,
     FOLD_RAD_PER_STEP,
     SAG_COEFF,
+    SAG_IMPEDANCE_COEFF,
     SAG_STRAIN,
     derive_options,
     holding_edge_solimp,
@@ -102,16 +104,58 @@ def test_holding_sheet_on_the_ground_at_the_derived_step(m):
     assert o.timestep >= 0.4 * min(DISCRETE_CAP, sag)  # 1-2-5 rounding at most
     assert o.reason in ("discrete cap 50 ms", "edge sag under the weight")
     assert o.omega * o.timestep > 10 * FOLD_RAD_PER_STEP["discrete"]  # flap mode unresolved
-    assert o.edge_solimp == (*EDGE_SOLIMP_HOLDING, SAG_STRAIN * l_min, 0.5, 2.0)
+    d = o.edge_solimp[0]
+    q = SAG_STRAIN * l_min / (SAG_IMPEDANCE_COEFF * 9.81 * o.timestep**2)
+    assert o.edge_solimp == pytest.approx(
+        (min(EDGE_DMIN_MAX, max(0.9, 1 / (1 + q))), EDGE_DMAX, SAG_STRAIN * l_min, 0.5, 2.0),
+        rel=1e-12)
+    if o.reason == "edge sag under the weight":
+        assert d == EDGE_DMIN_MAX  # the sag step is where the hardest edges meet the budget
     err, peak, end, sink = _land(doc, o.timestep, m)
     assert err < 0.1
     assert sink < 0.45e-3
-    assert end <= min(SAG_COEFF * 9.81 * o.timestep**2 / l_min, SAG_STRAIN)
+    # the sag law's bound at this impedance (SAG_COEFF at the hardest), and the budget
+    bound = SAG_IMPEDANCE_COEFF * (1 - d) / d * 9.81 * o.timestep**2 / l_min
+    assert end <= min(bound, SAG_STRAIN)
     _land({**doc, "sim": {**doc["sim"], "duration": 1.0}}, 2 * o.timestep, m)
 
 
+@pytest.mark.parametrize("m, duration", [(9, 0.5), (31, 1.0)])
+def test_derived_edge_impedance_holds_the_sag_budget_at_shorter_steps(m, duration):
+    """A short run is held to ``duration / 50`` (10 / 20 ms): the edges' ``d_min`` is the
+    softest meeting the sag budget, ``(1 - d) / d = SAG_STRAIN l / (C g dt^2)``; the strain
+    at rest stays below ``SAG_STRAIN`` and the fold angles on the rigid Miura."""
+    doc = _miura_doc(m, duration=duration)
+    sc = load_scene(doc)
+    o = derive_options(sc)
+    assert o.reason == "duration / 50"
+    l_min = float(o.edge_solimp[2]) / SAG_STRAIN
+    q = SAG_STRAIN * l_min / (SAG_IMPEDANCE_COEFF * 9.81 * o.timestep**2)
+    d = o.edge_solimp[0]
+    assert 0.9 <= d < EDGE_DMIN_MAX
+    assert d == pytest.approx(max(0.9, 1 / (1 + q)), rel=1e-12)
+    err, peak, end, sink = _land(doc, o.timestep, m)
+    assert err < 0.1
+    assert end <= SAG_STRAIN
+    assert sink < 0.45e-3
+
+
+def test_derived_edge_impedance_is_mujocos_default_at_small_steps():
+    """At small steps the default impedance (0.9) already meets the sag budget: ``d_min``
+    0.9, so the near-hard edges do not cost CG iterations there (a fixed 0.998 needed 48
+    a step against 11.5 at 1 ms on 100 vertices); without gravity too."""
+    doc = _miura_doc(9, duration=1.0)
+    sc = load_scene(doc)
+    mesh = scene_mesh(sc)
+    assert holding_edge_solimp(mesh, 1e-3, 9.81)[:2] == (0.9, EDGE_DMAX)
+    assert holding_edge_solimp(mesh, 1.0, 0.0)[0] == 0.9
+    assert holding_edge_solimp(mesh, 1.0, 9.81)[0] == EDGE_DMIN_MAX
+    o = derive_options(load_scene({**doc, "sim": {**doc["sim"], "timestep": 1e-3}}))
+    assert o.edge_solimp[0] == 0.9
+
+
 def test_mujocos_default_edge_impedance_tears_the_sheet_at_the_derived_step():
-    """The evidence for :data:`EDGE_SOLIMP_HOLDING`: the 1024-vertex sheet at the derived
+    """The evidence for :func:`holding_edge_solimp`: the 1024-vertex sheet at the derived
     step with MuJoCo's default edge ``solimp`` (0.9, 0.95, 1 mm) stretches past the 5 %
     tearing check within 1 s (the near-hard edges above hold it within 2e-3)."""
     from origami.errors import SimulationError
@@ -128,7 +172,8 @@ def test_free_holding_sheet_and_what_keeps_the_old_rules():
     o = derive_options(load_scene(free))
     assert o.timestep == DISCRETE_CAP
     assert o.contact_solref == (CONTACT_TIMECONST, 1.0)
-    assert o.edge_solimp == holding_edge_solimp(scene_mesh(load_scene(free)))
+    assert o.edge_solimp == holding_edge_solimp(scene_mesh(load_scene(free)), o.timestep,
+                                                9.81)
     # the elastic sheet, a free object, an explicit integrator: the springs are resolved
     w = o.omega
     cases = {
