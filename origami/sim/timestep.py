@@ -29,12 +29,14 @@
   (:func:`holding_edge_solimp`: up to 55 times less sag than MuJoCo's default impedance,
   ``d_min`` derived from the step) and its
   contacts keep MuJoCo's 0.02 s time constant at every step.  The evidence is the stable-dt
-  table of ``benchmarks/bench_timestep.py`` (folded Miura 100..5041 vertices, free and
-  landing on the ground, 2 s): 100..2601 vertices stable and steady at 50 ms, 100..1024 at
-  100 ms, fold angles within 0.08 degree of the rigid Miura, edge strain at most 2.1e-3, the
-  sink into the ground as at 1 ms, though ``omega_fold dt`` reaches 30; the sag rule sets
-  50 ms up to 2601 vertices and 20 ms at 5041 (at 50 ms that sheet's strain crept past
-  :data:`SAG_STRAIN` within 2 s).  With MuJoCo's default edge impedance and contacts at
+  table of ``benchmarks/bench_timestep.py`` (``bench_timestep_models_holding.json``: folded
+  Miura 100..5041 vertices, free and landing on the ground, 2 s, 1..100 ms): on the ground
+  100..1024 vertices stable and steady up to 100 ms, 2601 up to 50 ms (at 100 ms its
+  strain crept to 8.7e-3), 5041 at 10 and 20 ms (at 50 ms it crept to 3.2e-3, at 100 ms it
+  tore); at the derived steps (50 ms up to 2601 vertices, 20 ms at 5041) the fold angles
+  stay within 0.065 degree of the rigid Miura, the edge strain at 1.15e-3 or less and the
+  sink into the ground at 0.37-0.38 mm as at 1 ms, though ``omega_fold dt`` reaches 30;
+  free sheets are stable at every step.  With MuJoCo's default edge impedance and contacts at
   ``2 dt`` the 1024-vertex sheet tore at 20 ms and the rule had to stop at 5 ms.  The flap
   vertex's own mode is suppressed by the edge constraints and face bending and damped by
   the integrator.  Springs that do not rest at the start (self-folding, the validation
@@ -140,11 +142,12 @@ FOLD_RAD_PER_STEP = {"discrete": 0.05, "euler": 0.05, "rk4": 0.05}
 #: all rest at the start shape (no free objects), s.  With the near-hard edges of
 #: :func:`holding_edge_solimp` and contacts at MuJoCo's default time constant
 #: (``contact_solref = (0.02, 1)`` at every step) the stable-dt table
-#: (``benchmarks/bench_timestep.py``, section ``models``) has the folded Miura of 100..2601
-#: vertices on the ground stable and steady at 50 ms, 100..1024 vertices also at 100 ms
-#: (fold angles within 0.08 degree of the rigid Miura, largest edge strain 2.1e-3, the sink
-#: into the ground 0.375 mm as at 1 ms); the cap keeps a factor 2 to that.  (With MuJoCo's
-#: default edge ``solimp`` and ``contact_solref = max(0.02, 2 dt)`` the 1024-vertex sheet
+#: (``benchmarks/bench_timestep.py``, section ``models``) has the folded Miura of 100..1024
+#: vertices on the ground stable and steady up to 100 ms (fold angles within 0.07 degree of
+#: the rigid Miura, edge strain 1.3e-3 or less, the sink into the ground 0.37-0.38 mm as at
+#: 1 ms), 2601 vertices up to 50 ms; the cap keeps a factor 2 to the 100 ms of the smaller
+#: sheets (the sag rule holds 5041 vertices to 20 ms).  (With MuJoCo's default edge
+#: ``solimp`` and ``contact_solref = max(0.02, 2 dt)`` the 1024-vertex sheet
 #: tore at 20 ms within 1 s and sank 1.4 mm into the ground.)
 DISCRETE_CAP = 5e-2
 #: Edge strain the weight may put on the edge constraints at the derived step (see
@@ -177,7 +180,9 @@ EDGE_DMIN_MAX = 0.998
 #: edge strain) with ``d`` = 0.998: ``C`` = 0.12 / 0.08 / 0.04 at 1024 vertices and 20 / 50
 #: / 100 ms, 0.14 at 100 vertices (50 ms), 0.10 / 0.07 at 2601 (20 / 50 ms), 0.08 at 5041
 #: (20 ms); with MuJoCo's default 0.9: 0.09..0.15 on 100..1024 vertices at 5 and 10 ms.
-#: 0.15 bounds them (``C`` falls at large steps, where the impedance rises).
+#: 0.15 bounds them (``C`` falls at large steps, where the impedance rises).  With the
+#: derived impedance the strain at rest is 0.6e-3..1.15e-3 on 100..5041 vertices at 10 ms
+#: and above (``bench_timestep_models_holding.json``), inside the 2e-3 budget.
 SAG_IMPEDANCE_COEFF = 0.15
 #: Ratio of the edge strain under a steady load ``a`` to ``a dt^2 / l`` at the hardest
 #: edges (``SAG_IMPEDANCE_COEFF (1 - EDGE_DMIN_MAX) / EDGE_DMIN_MAX`` = 3.0e-4): the sag
