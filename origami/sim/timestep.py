@@ -23,14 +23,21 @@
   sheet rigidly; a pinned or guided sheet sags against its springs, so joints keep the
   fold-spring rule -- a cantilevered single crease at 2 ms was 0.4 degree, a factor 2, off
   its converged fold angle after 0.1 s): the fold-spring term is
-  dropped and ``cap`` is :data:`DISCRETE_CAP` (10 ms) or, smaller, the step at which the
+  dropped and ``cap`` is :data:`DISCRETE_CAP` (50 ms) or, smaller, the step at which the
   weight strains the edge constraints by :data:`SAG_STRAIN` (:func:`sag_timestep`,
-  ``sqrt(SAG_STRAIN l_min / (SAG_COEFF g))``).  The evidence is the stable-dt table of
-  ``benchmarks/bench_timestep.py`` (folded Miura 100..5041 vertices, free and on the
-  ground): every size stable at 10 and 20 ms, fold angles within 0.06 degree of the rigid
-  Miura at 10 ms up to 1024 vertices (0.33 at 20 ms) though ``omega_fold dt`` reaches 6
-  (12), but the 2601-vertex sheet on the ground strains 2 % at 10 ms and tears at 20 ms:
-  the sag rule sets 10 ms at 100 and 441 vertices, 5 ms at 1024..5041; the flap
+  ``sqrt(SAG_STRAIN l_min / (SAG_COEFF g))``); such a sheet's edges are near-hard
+  (:func:`holding_edge_solimp`: up to 55 times less sag than MuJoCo's default impedance,
+  ``d_min`` derived from the step) and its
+  contacts keep MuJoCo's 0.02 s time constant at every step.  The evidence is the stable-dt
+  table of ``benchmarks/bench_timestep.py`` (``bench_timestep_models_holding.json``: folded
+  Miura 100..5041 vertices, free and landing on the ground, 2 s, 1..100 ms): on the ground
+  100..1024 vertices stable and steady up to 100 ms, 2601 up to 50 ms (at 100 ms its
+  strain crept to 8.7e-3), 5041 at 10 and 20 ms (at 50 ms it crept to 3.2e-3, at 100 ms it
+  tore); at the derived steps (50 ms up to 2601 vertices, 20 ms at 5041) the fold angles
+  stay within 0.065 degree of the rigid Miura, the edge strain at 1.15e-3 or less and the
+  sink into the ground at 0.37-0.38 mm as at 1 ms, though ``omega_fold dt`` reaches 30;
+  free sheets are stable at every step.  With MuJoCo's default edge impedance and contacts at
+  ``2 dt`` the 1024-vertex sheet tore at 20 ms and the rule had to stop at 5 ms.  The flap
   vertex's own mode is suppressed by the edge constraints and face bending and damped by
   the integrator.  Springs that do not rest at the start (self-folding, the validation
   drives, whose rest angles the harness moves) keep the fold-spring rule: there the
@@ -57,7 +64,10 @@
   integrator (:data:`EDGE_TIMECONST`): ``dt / 2`` for ``discrete`` (the constraint force is
   implicit there; MuJoCo's ``refsafe`` clamp is disabled), ``2 dt`` for the explicit ones
   (their damper is stable only for ``tau > dt``).
-* Contacts: ``solref = [max(0.02, 2 dt), 1]``.
+* Contacts: ``solref = [max(0.02, 2 dt), 1]``; for a sheet holding its shape ``[0.02, 1]``
+  (MuJoCo's default) at every step, so the sheet sinks into the ground as at 1 ms
+  (0.375 mm; with ``2 dt`` it sank 2.3 / 3.3 / 7.4 mm at 25 / 30 / 50 ms), and its edge
+  constraints get ``solimp`` :func:`holding_edge_solimp`.
 * A position servo without ``kv`` gets the critical damping ``kv = 2 sqrt(kp m_a)``.
 
 Examples
@@ -89,21 +99,28 @@ from origami.tolerances import DEGENERACY_RTOL
 
 __all__ = [
     "ACCURACY_CAP",
+    "CONTACT_TIMECONST",
     "DISCRETE_CAP",
+    "EDGE_DMAX",
+    "EDGE_DMIN_MAX",
     "EDGE_TIMECONST",
     "FOLD_RAD_PER_STEP",
     "MAX_STEPS",
     "SAG_COEFF",
+    "SAG_IMPEDANCE_COEFF",
     "SAG_STRAIN",
     "DerivedOptions",
     "derive_options",
     "fold_omega",
+    "holding_edge_solimp",
     "resting_springs",
     "sag_timestep",
     "membrane_omega",
     "stiffness_omega",
 ]
 
+#: Contact time constant (MuJoCo's default ``solref[0]``), s.
+CONTACT_TIMECONST = 0.02
 #: Edge-constraint time constant, in timesteps, per integrator.
 EDGE_TIMECONST = {"discrete": 0.5, "euler": 2.0, "rk4": 2.0}
 #: Largest omega * dt of an undamped oscillator the explicit integrators keep stable
@@ -122,31 +139,56 @@ ACCURACY_CAP = 2e-3
 #: the stable-dt table shows the error that buys.
 FOLD_RAD_PER_STEP = {"discrete": 0.05, "euler": 0.05, "rk4": 0.05}
 #: Upper bound on the derived ``discrete`` step of an inextensible sheet whose fold springs
-#: all rest at the start shape (no free objects), s: the largest step at which the contacts
-#: keep MuJoCo's default time constant 0.02 s (``contact_solref = max(0.02, 2 dt)``).  The
-#: stable-dt table (``benchmarks/bench_timestep.py``, section ``models``: folded Miura of
-#: 100..5041 vertices, free and landing on the ground) has every size stable at 10 ms and
-#: up to 1024 vertices at 20 ms (50 ms tore the 441- and 1024-vertex sheets on the ground
-#: past 5 % edge strain, 20 ms the 2601-vertex one, see :data:`SAG_STRAIN`); up to 1024
-#: vertices at 10 ms the fold angles stay within 0.06 degree of the rigid Miura and the
-#: sheet sinks into the ground as at 1 ms (0.37 mm), at 20 ms 0.33 degree and 1.4 mm.
-DISCRETE_CAP = 1e-2
+#: all rest at the start shape (no free objects), s.  With the near-hard edges of
+#: :func:`holding_edge_solimp` and contacts at MuJoCo's default time constant
+#: (``contact_solref = (0.02, 1)`` at every step) the stable-dt table
+#: (``benchmarks/bench_timestep.py``, section ``models``) has the folded Miura of 100..1024
+#: vertices on the ground stable and steady up to 100 ms (fold angles within 0.07 degree of
+#: the rigid Miura, edge strain 1.3e-3 or less, the sink into the ground 0.37-0.38 mm as at
+#: 1 ms), 2601 vertices up to 50 ms; the cap keeps a factor 2 to the 100 ms of the smaller
+#: sheets (the sag rule holds 5041 vertices to 20 ms).  (With MuJoCo's default edge
+#: ``solimp`` and ``contact_solref = max(0.02, 2 dt)`` the 1024-vertex sheet
+#: tore at 20 ms within 1 s and sank 1.4 mm into the ground.)
+DISCRETE_CAP = 5e-2
 #: Edge strain the weight may put on the edge constraints at the derived step (see
-#: :func:`sag_timestep`).  The linear sag law held in the table up to a predicted 3e-3
-#: (1024 vertices at 10 ms: 1.5e-3 measured) and broke above it (2601 vertices at 10 ms:
-#: 4.9e-3 predicted, 2.0e-2 measured, fold error 0.44 degree; torn at 20 ms), so 2e-3.
+#: :func:`sag_timestep`); also the stretch over which the edges' impedance rises to its
+#: maximum (:func:`holding_edge_solimp`).  With MuJoCo's default edge ``solimp`` the linear
+#: sag law held up to a predicted 3e-3 and broke above it (2601 vertices at 10 ms: 2.0e-2,
+#: torn at 20 ms), so 2e-3.
 SAG_STRAIN = 2e-3
-#: Ratio of the edge strain under a steady load ``a`` to ``a dt^2 / l`` (constraint
-#: ``solref = [dt / 2, 1]``, ``l`` the shortest edge).  The order follows from MuJoCo's soft
-#: constraint: under a steady load the violation is ``r = a (1 - d) / (d k)`` with the
-#: reference stiffness ``k = 1 / (d_max^2 tau^2)``, ``tau = dt / 2`` and impedance ``d`` of
-#: 0.9..0.95 (default ``solimp``), i.e. ``r / (a dt^2)`` of 0.011..0.023.  Measured: 0.0099
-#: to 0.0166 on the folded Miura of 100..1024 vertices at rest on the ground at 5 and
-#: 10 ms (the table's ``max_edge_strain``); 0.02 bounds these.  Not an upper bound on the
-#: largest sheets: 0.024 at 2601 vertices and 0.043 at 5041 (5 ms; strain 7.3e-3, fold
-#: angles still within 0.11 degree of the rigid Miura, stable) -- the sag grows with the
-#: sheet's size, not only with ``dt^2 / l``.
-SAG_COEFF = 0.02
+#: Edge-constraint impedance of a sheet holding its shape: ``d_min`` of MuJoCo's
+#: ``solimp = (d_min, EDGE_DMAX, SAG_STRAIN l_min, 0.5, 2)`` (``l_min`` the shortest edge)
+#: is derived from the step (:func:`holding_edge_solimp`), so that the weight's sag
+#: ``SAG_IMPEDANCE_COEFF (1 - d_min) / d_min g dt^2 / l_min`` is :data:`SAG_STRAIN`, between
+#: MuJoCo's default 0.9 (small steps: cheapest) and :data:`EDGE_DMIN_MAX`; ``d`` rises to
+#: ``EDGE_DMAX`` as an edge stretches by :data:`SAG_STRAIN`.  The law: under a steady load
+#: ``a`` MuJoCo's soft constraint settles at the violation ``r = a (1 - d) / (d k)`` with
+#: ``k = 1 / (d_max^2 tau^2)``, ``tau = dt / 2``, i.e. ``r / (a dt^2) ~ (1 - d) / (4 d)``.
+#: Measured (1024 vertices landing on the ground, 20 ms, 1 s, width 1 mm): MuJoCo's default
+#: ``solimp`` (0.9, 0.95) tore the sheet (edge strain 5.6 % at 0.7 s); ``d_min`` 0.99
+#: strained 6e-4 at 3.6 CG iterations a step, 0.999 1e-4 at 7.8 iterations (1.45 x the CPU
+#: time of a step); with width 1 mm the 2601-vertex sheet at 50 ms crept (strain x10 in
+#: 0.75 s at ``d_min`` 0.995), with width ``SAG_STRAIN l_min`` it is steady.  A fixed
+#: ``d_min`` 0.998 made small steps 2.8 x slower (100 vertices at 1 and 5 ms: 48 CG
+#: iterations a step against 11.5), hence the derived ``d_min``.
+EDGE_DMAX = 0.9999
+#: Largest derived ``d_min`` (the hardest edges; 0.998 costs the CPU time of 0.995 at
+#: 1024 vertices and 50 ms, 23.9 / 23.2 ms a step, with half the strain).
+EDGE_DMIN_MAX = 0.998
+#: ``C`` of the sag law ``strain = C (1 - d) / d  g dt^2 / l_min`` of the edge constraints
+#: (``d`` their impedance ``d_min``).  Measured at rest on the ground after 2 s (largest
+#: edge strain) with ``d`` = 0.998: ``C`` = 0.12 / 0.08 / 0.04 at 1024 vertices and 20 / 50
+#: / 100 ms, 0.14 at 100 vertices (50 ms), 0.10 / 0.07 at 2601 (20 / 50 ms), 0.08 at 5041
+#: (20 ms); with MuJoCo's default 0.9: 0.09..0.15 on 100..1024 vertices at 5 and 10 ms.
+#: 0.15 bounds them (``C`` falls at large steps, where the impedance rises).  With the
+#: derived impedance the strain at rest is 0.6e-3..1.15e-3 on 100..5041 vertices at 10 ms
+#: and above (``bench_timestep_models_holding.json``), inside the 2e-3 budget.
+SAG_IMPEDANCE_COEFF = 0.15
+#: Ratio of the edge strain under a steady load ``a`` to ``a dt^2 / l`` at the hardest
+#: edges (``SAG_IMPEDANCE_COEFF (1 - EDGE_DMIN_MAX) / EDGE_DMIN_MAX`` = 3.0e-4): the sag
+#: rule (:func:`sag_timestep`) sets 50 ms up to 2601 vertices and 20 ms at 5041; at 5041
+#: vertices and 50 ms the strain crept (1.3e-3 at 0.5 s, 3.2e-3 at 2 s).
+SAG_COEFF = SAG_IMPEDANCE_COEFF * (1.0 - EDGE_DMIN_MAX) / EDGE_DMIN_MAX
 #: omega * dt of the fastest servo (critically damped: resolving its time scale suffices).
 SERVO_RAD_PER_STEP = 0.25
 #: Most steps a derived (or given) timestep may need for ``sim.duration``.
@@ -163,6 +205,9 @@ class DerivedOptions:
         s.
     edge_solref, contact_solref : (2,) tuple
         MuJoCo ``solref`` of the edge constraints and contacts.
+    edge_solimp : (5,) tuple or None
+        MuJoCo ``solimp`` of the edge constraints (None: MuJoCo's default); a sheet
+        holding its shape gets :func:`holding_edge_solimp`.
     omega : float
         Fastest angular frequency of the servos and fold springs, rad/s (0 without
         either; a sheet holding its shape does not resolve its springs' one).
@@ -183,6 +228,7 @@ class DerivedOptions:
     reason: str
     key: str | None
     kv: dict
+    edge_solimp: tuple | None = None
 
     def __getitem__(self, name: str):
         return getattr(self, name)
@@ -385,10 +431,47 @@ def sag_timestep(scene: Scene, mesh: SheetMesh) -> float:
     g = float(np.linalg.norm(scene.gravity))
     if g <= 0:
         return math.inf
+    return math.sqrt(SAG_STRAIN * _shortest_edge(mesh) / (SAG_COEFF * g))
+
+
+def _shortest_edge(mesh: SheetMesh) -> float:
     x = mesh.pattern.vertices_coords
     ev = mesh.pattern.edges_vertices
-    length = float(np.linalg.norm(x[ev[:, 1]] - x[ev[:, 0]], axis=1).min())
-    return math.sqrt(SAG_STRAIN * length / (SAG_COEFF * g))
+    return float(np.linalg.norm(x[ev[:, 1]] - x[ev[:, 0]], axis=1).min())
+
+
+def holding_edge_solimp(mesh: SheetMesh, dt: float, g: float) -> tuple:
+    """(5,) MuJoCo ``solimp`` of the edge constraints of a sheet holding its shape.
+
+    ``(d_min, EDGE_DMAX, SAG_STRAIN l_min, 0.5, 2)`` with ``l_min`` the shortest edge of
+    ``mesh``: ``d_min`` is the softest impedance whose sag under the weight at the step
+    ``dt`` is :data:`SAG_STRAIN`, ``(1 - d_min) / d_min = SAG_STRAIN l_min /
+    (SAG_IMPEDANCE_COEFF g dt^2)``, kept between MuJoCo's default 0.9 and
+    :data:`EDGE_DMIN_MAX`; the impedance rises to :data:`EDGE_DMAX` as the shortest edge
+    stretches by :data:`SAG_STRAIN`.
+
+    Parameters
+    ----------
+    mesh : SheetMesh
+    dt : float
+        The step, s.
+    g : float
+        Gravity, m/s^2 (0: ``d_min`` 0.9).
+
+    Examples
+    --------
+    >>> from origami.sim.scene import load_scene, _SQUARE_FOLD
+    >>> from origami.sim.sheet import scene_mesh
+    >>> mesh = scene_mesh(load_scene({"version": 1, "pattern": {"fold": _SQUARE_FOLD}}))
+    >>> holding_edge_solimp(mesh, 1e-3, 9.81)[:2], holding_edge_solimp(mesh, 1.0, 9.81)[0]
+    ((0.9, 0.9999), 0.998)
+    """
+    l_min = _shortest_edge(mesh)
+    lo, hi = (1.0 - EDGE_DMIN_MAX) / EDGE_DMIN_MAX, (1.0 - 0.9) / 0.9
+    q = SAG_STRAIN * l_min / (SAG_IMPEDANCE_COEFF * g * dt**2) if g > 0 else hi
+    q = min(max(q, lo), hi)
+    d_min = EDGE_DMIN_MAX if q == lo else (0.9 if q == hi else 1.0 / (1.0 + q))
+    return (d_min, EDGE_DMAX, SAG_STRAIN * l_min, 0.5, 2.0)
 
 
 def _actuator_key(scene: Scene, name: str) -> str:
@@ -505,6 +588,12 @@ def derive_options(scene: Scene, mesh: SheetMesh | None = None,
         raise SceneError(f"the step {dt:.3g} s (set by {reason}) needs {steps:.3g} steps for "
                          f"sim.duration {scene.sim.duration:g} s, more than {MAX_STEPS:.0e}; "
                          f"{remedy}, or set sim.timestep", key=key or "sim.duration")
+    # a sheet holding its shape: near-hard edges and contacts at MuJoCo's default time
+    # constant at every step (DISCRETE_CAP, holding_edge_solimp); otherwise the contacts'
+    # time constant is kept at least 2 dt
+    contact_tau = CONTACT_TIMECONST if holding else max(CONTACT_TIMECONST, 2 * dt)
     return DerivedOptions(timestep=dt, edge_solref=(EDGE_TIMECONST[integ] * dt, 1.0),
-                          contact_solref=(max(0.02, 2 * dt), 1.0), omega=omega, reason=reason,
-                          key=key, kv=kvs)
+                          contact_solref=(contact_tau, 1.0), omega=omega, reason=reason,
+                          key=key, kv=kvs,
+                          edge_solimp=(holding_edge_solimp(mesh, dt, float(
+                              np.linalg.norm(scene.gravity))) if holding else None))

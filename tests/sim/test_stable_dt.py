@@ -27,11 +27,16 @@ from origami.sim.scene import load_scene
 from origami.sim.sheet import scene_mesh
 from origami.sim.timestep import (
     ACCURACY_CAP,
+    CONTACT_TIMECONST,
     DISCRETE_CAP,
+    EDGE_DMAX,
+    EDGE_DMIN_MAX,
     FOLD_RAD_PER_STEP,
     SAG_COEFF,
+    SAG_IMPEDANCE_COEFF,
     SAG_STRAIN,
     derive_options,
+    holding_edge_solimp,
     resting_springs,
 )
 
@@ -58,11 +63,14 @@ def _rigid_error_deg(built, m: int, got: np.ndarray) -> float:
     return float(np.degrees(np.abs(pred(res.x) - got).max()))
 
 
-def _land(doc: dict, dt: float, m: int) -> tuple:
+def _land(doc: dict, dt: float, m: int, edge_solimp=None) -> tuple:
     """Run ``doc`` at ``dt`` from 2 mm above the ground; (fold error deg, largest edge
-    strain during the run, largest edge strain at rest at the end, sink into the ground m)."""
+    strain during the run, largest edge strain at rest at the end, sink into the ground m).
+    ``edge_solimp`` replaces the edge constraints' ``solimp`` in the compiled model."""
     d = {**doc, "sim": {**doc["sim"], "timestep": dt}}
     b = build_model(load_scene(d))
+    if edge_solimp is not None:
+        b.model.eq_solimp[:] = edge_solimp
     sim = Simulation(b)
     zmin = float(b.start[:, 2].min())
     for dofs in b.vertex_qpos:
@@ -78,13 +86,14 @@ def _land(doc: dict, dt: float, m: int) -> tuple:
     return _rigid_error_deg(b, m, sim.fold_angles()), strain, end, sink
 
 
-@pytest.mark.parametrize("m", [9, 20])
+@pytest.mark.parametrize("m", [9, 20, 31])
 def test_holding_sheet_on_the_ground_at_the_derived_step(m):
-    """100 and 441 vertices: the derived step (the 10 ms cap) is stable, keeps the fold
-    angles within 0.2 degree of the rigid Miura, the sink into the ground as at 1 ms, and
-    the strain at rest (after landing from 2 mm) below the sag rule's
+    """100, 441 and 1024 vertices, 2.5 s: the derived step (the 50 ms cap) is stable, keeps
+    the fold angles within 0.1 degree of the rigid Miura (measured 0.03-0.04), the sink
+    into the ground as at 1 ms (0.375 mm: MuJoCo's contact at its default time constant),
+    and the strain at rest (after landing from 2 mm) below the sag rule's
     ``SAG_COEFF g dt^2 / l`` and ``SAG_STRAIN``; 2 x the step is still stable."""
-    doc = _miura_doc(m)
+    doc = _miura_doc(m, duration=2.5)
     sc = load_scene(doc)
     o = derive_options(sc)
     mesh = scene_mesh(sc)
@@ -93,20 +102,78 @@ def test_holding_sheet_on_the_ground_at_the_derived_step(m):
     sag = math.sqrt(SAG_STRAIN * l_min / (SAG_COEFF * 9.81))
     assert o.timestep <= min(DISCRETE_CAP, sag) * (1 + 1e-12)
     assert o.timestep >= 0.4 * min(DISCRETE_CAP, sag)  # 1-2-5 rounding at most
-    assert o.reason in ("discrete cap 10 ms", "edge sag under the weight")
+    assert o.reason in ("discrete cap 50 ms", "edge sag under the weight")
     assert o.omega * o.timestep > 10 * FOLD_RAD_PER_STEP["discrete"]  # flap mode unresolved
+    d = o.edge_solimp[0]
+    q = SAG_STRAIN * l_min / (SAG_IMPEDANCE_COEFF * 9.81 * o.timestep**2)
+    assert o.edge_solimp == pytest.approx(
+        (min(EDGE_DMIN_MAX, max(0.9, 1 / (1 + q))), EDGE_DMAX, SAG_STRAIN * l_min, 0.5, 2.0),
+        rel=1e-12)
+    if o.reason == "edge sag under the weight":
+        assert d == EDGE_DMIN_MAX  # the sag step is where the hardest edges meet the budget
     err, peak, end, sink = _land(doc, o.timestep, m)
-    assert err < 0.2
-    assert sink < 0.6e-3  # as at 1 ms (0.37 mm in the table; 1.4 mm at 20 ms)
-    assert end <= min(SAG_COEFF * 9.81 * o.timestep**2 / l_min, SAG_STRAIN)
-    _land(doc, 2 * o.timestep, m)
+    assert err < 0.1
+    assert sink < 0.45e-3
+    # the sag law's bound at this impedance (SAG_COEFF at the hardest), and the budget
+    bound = SAG_IMPEDANCE_COEFF * (1 - d) / d * 9.81 * o.timestep**2 / l_min
+    assert end <= min(bound, SAG_STRAIN)
+    _land({**doc, "sim": {**doc["sim"], "duration": 1.0}}, 2 * o.timestep, m)
+
+
+@pytest.mark.parametrize("m, duration", [(9, 0.5), (31, 1.0)])
+def test_derived_edge_impedance_holds_the_sag_budget_at_shorter_steps(m, duration):
+    """A short run is held to ``duration / 50`` (10 / 20 ms): the edges' ``d_min`` is the
+    softest meeting the sag budget, ``(1 - d) / d = SAG_STRAIN l / (C g dt^2)``; the strain
+    at rest stays below ``SAG_STRAIN`` and the fold angles on the rigid Miura."""
+    doc = _miura_doc(m, duration=duration)
+    sc = load_scene(doc)
+    o = derive_options(sc)
+    assert o.reason == "duration / 50"
+    l_min = float(o.edge_solimp[2]) / SAG_STRAIN
+    q = SAG_STRAIN * l_min / (SAG_IMPEDANCE_COEFF * 9.81 * o.timestep**2)
+    d = o.edge_solimp[0]
+    assert 0.9 <= d < EDGE_DMIN_MAX
+    assert d == pytest.approx(max(0.9, 1 / (1 + q)), rel=1e-12)
+    err, peak, end, sink = _land(doc, o.timestep, m)
+    assert err < 0.1
+    assert end <= SAG_STRAIN
+    assert sink < 0.45e-3
+
+
+def test_derived_edge_impedance_is_mujocos_default_at_small_steps():
+    """At small steps the default impedance (0.9) already meets the sag budget: ``d_min``
+    0.9, so the near-hard edges do not cost CG iterations there (a fixed 0.998 needed 48
+    a step against 11.5 at 1 ms on 100 vertices); without gravity too."""
+    doc = _miura_doc(9, duration=1.0)
+    sc = load_scene(doc)
+    mesh = scene_mesh(sc)
+    assert holding_edge_solimp(mesh, 1e-3, 9.81)[:2] == (0.9, EDGE_DMAX)
+    assert holding_edge_solimp(mesh, 1.0, 0.0)[0] == 0.9
+    assert holding_edge_solimp(mesh, 1.0, 9.81)[0] == EDGE_DMIN_MAX
+    o = derive_options(load_scene({**doc, "sim": {**doc["sim"], "timestep": 1e-3}}))
+    assert o.edge_solimp[0] == 0.9
+
+
+def test_mujocos_default_edge_impedance_tears_the_sheet_at_the_derived_step():
+    """The evidence for :func:`holding_edge_solimp`: the 1024-vertex sheet at the derived
+    step with MuJoCo's default edge ``solimp`` (0.9, 0.95, 1 mm) stretches past the 5 %
+    tearing check within 1 s (the near-hard edges above hold it within 2e-3)."""
+    from origami.errors import SimulationError
+
+    doc = _miura_doc(31, duration=1.0)
+    dt = derive_options(load_scene({**doc, "sim": {**doc["sim"], "duration": 2.5}})).timestep
+    with pytest.raises(SimulationError, match="edge strain"):
+        _land(doc, dt, 31, edge_solimp=[0.9, 0.95, 0.001, 0.5, 2.0])
 
 
 def test_free_holding_sheet_and_what_keeps_the_old_rules():
     m = 9
-    free = _miura_doc(m, ground=False, duration=1.0)
+    free = _miura_doc(m, ground=False, duration=2.5)
     o = derive_options(load_scene(free))
     assert o.timestep == DISCRETE_CAP
+    assert o.contact_solref == (CONTACT_TIMECONST, 1.0)
+    assert o.edge_solimp == holding_edge_solimp(scene_mesh(load_scene(free)), o.timestep,
+                                                9.81)
     # the elastic sheet, a free object, an explicit integrator: the springs are resolved
     w = o.omega
     cases = {
@@ -119,6 +186,8 @@ def test_free_holding_sheet_and_what_keeps_the_old_rules():
         od = derive_options(load_scene(doc))
         assert od.timestep <= ACCURACY_CAP, name
         assert od.timestep <= FOLD_RAD_PER_STEP["discrete"] / w * (1 + 1e-12), name
+        assert od.edge_solimp is None, name  # MuJoCo's default impedance
+        assert od.contact_solref == (max(CONTACT_TIMECONST, 2 * od.timestep), 1.0), name
     # servos moving a sheet with resting springs (the in-plane compressed Miura of
     # barhinge_compare lost its 0.5 % Poisson-ratio accuracy at the servo rule's step)
     from origami.validate.barhinge_compare import MiuraCase
@@ -143,7 +212,7 @@ def test_prestressed_springs_and_the_validation_drives_keep_the_fold_rule():
     o = derive_options(sc)
     assert o.reason == "fold springs"
     assert o.omega * o.timestep <= FOLD_RAD_PER_STEP["discrete"] * (1 + 1e-12)
-    same = _miura_doc(9, ground=False, duration=1.0)
+    same = _miura_doc(9, ground=False, duration=2.5)
     b = build_model(load_scene(same))
     e = int(b.mesh.source_edge[b.fold_edges][0])
     same["folds"]["edges"] = {str(e): {"model": "spring", "stiffness": 1e-4,
