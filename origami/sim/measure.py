@@ -33,6 +33,8 @@ __all__ = [
     "face_flatness",
     "fold_spring_energy",
     "sheet_fold_angles",
+    "stencil_fold_angles",
+    "fold_angle_stencil",
 ]
 
 
@@ -71,12 +73,86 @@ def sheet_fold_angles(positions: np.ndarray, triangles: np.ndarray, edges: np.nd
     return np.arctan2(s, c)
 
 
+def fold_angle_stencil(triangles: np.ndarray, edges: np.ndarray,
+                       pairs: np.ndarray) -> np.ndarray | None:
+    """The vertex indices :func:`stencil_fold_angles` reads, gathered once per sheet.
+
+    Parameters
+    ----------
+    triangles : (T, 3) int
+    edges : (N, 2) int
+    pairs : (N, 2) int
+        The two triangles of each edge (a negative entry: no second triangle).
+
+    Returns
+    -------
+    (8, N) int or None
+        Rows: the corners 0, 1, 2 of the left triangle, of the right triangle, then the
+        edge's two ends; None when an edge lacks a second triangle (use
+        :func:`sheet_fold_angles`, which falls back to the reference there).
+
+    Examples
+    --------
+    >>> fold_angle_stencil(np.array([[0, 1, 2], [1, 0, 3]]), np.array([[0, 1]]),
+    ...                    np.array([[0, 1]])).ravel().tolist()
+    [0, 1, 2, 1, 0, 3, 0, 1]
+    """
+    p = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    if (p < 0).any():
+        return None
+    t = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
+    e = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
+    return np.ascontiguousarray(np.vstack([t[p[:, 0]].T, t[p[:, 1]].T, e.T]))
+
+
+def stencil_fold_angles(positions: np.ndarray, stencil: np.ndarray) -> np.ndarray:
+    """:func:`sheet_fold_angles` on a precomputed :func:`fold_angle_stencil`.
+
+    The same arithmetic, operation for operation (so the same values to the last bit; a
+    test compares them), with the index look-ups done once per sheet instead of per call
+    and the two triangles' normals computed together: a simulation evaluates it at every
+    record and check.
+
+    Parameters
+    ----------
+    positions : (V, 3) float
+    stencil : (8, N) int
+
+    Returns
+    -------
+    (N,) float
+        Signed fold angles, rad, valley +.
+
+    Examples
+    --------
+    >>> x = np.array([[0., 0, 0], [1, 0, 0], [0.5, 0, 1], [0.5, -1, 0]])
+    >>> st = fold_angle_stencil(np.array([[0, 1, 2], [1, 0, 3]]), np.array([[0, 1]]),
+    ...                         np.array([[0, 1]]))
+    >>> np.degrees(stencil_fold_angles(x, st))
+    array([90.])
+    """
+    g = np.asarray(positions, dtype=float)[stencil]  # (8, N, 3)
+    d = g[_HEADS] - g[_TAILS]  # (5, N, 3): l1-l0, r1-r0, l2-l0, r2-r0, b-a
+    v = np.empty((3,) + d.shape[1:])
+    v[:2] = _cross(d[0:2], d[2:4])  # both triangles' normals at once
+    v[2] = d[4]
+    v /= np.sqrt((v * v).sum(axis=2))[..., None]
+    nl, nr, ev = v
+    s = -(_cross(nl, nr) * ev).sum(axis=1)
+    return np.arctan2(s, (nl * nr).sum(axis=1))
+
+
+#: Rows of a stencil subtracted by :func:`stencil_fold_angles` (heads minus tails).
+_HEADS = np.array([1, 4, 2, 5, 7])
+_TAILS = np.array([0, 3, 0, 3, 6])
+
+
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross product of (n, 3) arrays."""
+    """Row-wise cross product of (..., 3) arrays."""
     out = np.empty_like(a)
-    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
-    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
-    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
     return out
 
 

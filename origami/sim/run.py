@@ -33,7 +33,7 @@ import numpy as np
 from origami.errors import SimulationError
 from origami.sim.build import BuiltModel
 from origami.sim.controls import signal_values
-from origami.sim.measure import contact_forces
+from origami.sim.measure import contact_forces, edge_strain
 from origami.sim.results import SimResult, read_results
 from origami.sim.scene import Scene
 from origami.sim.simulation import CHECK_WALL_S, Simulation
@@ -112,18 +112,20 @@ def simulate(scene: Scene | BuiltModel | Mapping | str | os.PathLike, *,
     def record():
         nonlocal max_strain
         series["time"].append(sim.time)
+        # one read of the positions and one evaluation of every dihedral per record
         x = finite("vertex positions", sim.vertex_positions())
         if "positions" in rec:
             series["positions"].append(x)
-        fa = finite("fold angles", sim.fold_angles())
+        raw, panel = sim._sheet_angles(x)
+        fa = finite("fold angles", sim._unwrap(raw))
         if "fold_angles" in rec:
             series["fold_angles"].append(fa)
-        s = finite("edge strain", sim.edge_strain())
+        s = finite("edge strain", edge_strain(x, sim._edges, sim.built.rest_lengths))
         max_strain = max(max_strain, float(np.abs(s).max(initial=0.0)))
         if "strain" in rec:
             series["strain"].append(s)
         if "flatness" in rec:
-            series["flatness"].append(sim.face_flatness())
+            series["flatness"].append(sim._flatness(panel))
         if "contacts" in rec:
             # mech (issue 15): the object's contact force split by partner (sheet / ground)
             obj, ground, ncon, parts = contact_forces(
@@ -135,7 +137,7 @@ def simulate(scene: Scene | BuiltModel | Mapping | str | os.PathLike, *,
             series["contact_ground"].append(ground)
             series["ncon"].append(ncon)
         if "energy" in rec:
-            en = sim.energies()
+            en = sim._energies(raw)
             finite("kinetic energy", en["kinetic"])
             finite("fold energy", en["fold"])
             series["kinetic"].append(en["kinetic"])

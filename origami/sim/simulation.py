@@ -59,8 +59,10 @@ from origami.sim.measure import (
     contact_forces,
     edge_strain,
     face_flatness,
+    fold_angle_stencil,
     fold_spring_energy,
     sheet_fold_angles,
+    stencil_fold_angles,
 )
 from origami.sim.scene import Scene, load_scene
 
@@ -137,6 +139,11 @@ class Simulation:
         self._nfaces = int(mesh.triangle_face.max()) + 1 if len(mesh.triangle_face) else 0
         self._panel_rest = sheet_fold_angles(built.start, mesh.triangles, self._panel_e,
                                              self._panel_p)
+        # fold and panel edges in one precomputed stencil: one evaluation per record
+        self._nfold = len(self._fold_e)
+        self._stencil = fold_angle_stencil(mesh.triangles,
+                                           np.vstack([self._fold_e, self._panel_e]),
+                                           np.vstack([self._fold_p, self._panel_p]))
         self._moving = np.flatnonzero(built.vertex_body >= 0)
         self._bodies = built.vertex_body[self._moving]
         self._signals = [a.signal for a in self.scene.actuators]
@@ -308,9 +315,17 @@ class Simulation:
         x[self._moving] = self.data.xpos[self._bodies]
         return x
 
+    def _sheet_angles(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(raw fold angles (N,), panel-edge dihedrals (P,)) of positions ``x``, rad."""
+        if self._stencil is not None:
+            a = stencil_fold_angles(x, self._stencil)
+            return a[: self._nfold], a[self._nfold:]
+        tri = self.built.mesh.triangles
+        return (sheet_fold_angles(x, tri, self._fold_e, self._fold_p),
+                sheet_fold_angles(x, tri, self._panel_e, self._panel_p))
+
     def _raw_fold_angles(self) -> np.ndarray:
-        return sheet_fold_angles(self.vertex_positions(), self.built.mesh.triangles, self._fold_e,
-                                 self._fold_p)
+        return self._sheet_angles(self.vertex_positions())[0]
 
     def fold_angles(self) -> np.ndarray:
         """(N,) fold angles (rad, valley +) of ``built.fold_edges``, unwrapped through +-pi
@@ -321,11 +336,12 @@ class Simulation:
         """(E,) strain of every triangulated edge relative to the start shape."""
         return edge_strain(self.vertex_positions(), self._edges, self.built.rest_lengths)
 
+    def _flatness(self, panel_angles: np.ndarray) -> np.ndarray:
+        return face_flatness(panel_angles, self._panel_rest, self._panel_face, self._nfaces)
+
     def face_flatness(self) -> np.ndarray:
         """(F,) largest change (rad) of a panel-edge dihedral within each face."""
-        a = sheet_fold_angles(self.vertex_positions(), self.built.mesh.triangles, self._panel_e,
-                              self._panel_p)
-        return face_flatness(a, self._panel_rest, self._panel_face, self._nfaces)
+        return self._flatness(self._sheet_angles(self.vertex_positions())[1])
 
     def object_poses(self) -> dict:
         """``{name: (pos (3,), quat (4,))}`` of the rigid objects."""
@@ -340,6 +356,9 @@ class Simulation:
     def energies(self) -> dict:
         """Kinetic, gravitational+spring potential (MuJoCo, when the energy flag is on) and
         fold-spring energies, J."""
+        return self._energies(self._raw_fold_angles())
+
+    def _energies(self, raw_fold_angles: np.ndarray) -> dict:
         out = {}
         m, d = self.model, self.data
         if m.opt.enableflags & mujoco.mjtEnableBit.mjENBL_ENERGY:
@@ -349,7 +368,7 @@ class Simulation:
             v = np.zeros(m.nv)
             mujoco.mj_mulM(m, d, v, d.qvel)
             out["kinetic"] = 0.5 * float(d.qvel @ v)
-        out["fold"] = fold_spring_energy(self._raw_fold_angles(), self.built.fold_rest,
+        out["fold"] = fold_spring_energy(raw_fold_angles, self.built.fold_rest,
                                          self.built.fold_k)
         return out
 

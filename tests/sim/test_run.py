@@ -193,7 +193,9 @@ def test_check_is_nan_safe(monkeypatch):
 
 
 def test_nan_in_a_recorded_quantity_stops_the_run(monkeypatch):
-    monkeypatch.setattr(Simulation, "fold_angles", lambda self: np.array([np.nan]))
+    # (a record evaluates every dihedral in one call: NaN fold angles come from there)
+    monkeypatch.setattr(Simulation, "_sheet_angles",
+                        lambda self, x: (np.array([np.nan]), np.zeros(0)))
     with pytest.raises(SimulationError, match="fold angles became NaN"):
         simulate(flap_scene("single", sim={"duration": 0.01}))
 

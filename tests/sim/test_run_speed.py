@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from origami.pattern.geometry import fold_angles as geometry_fold_angles
-from origami.sim.measure import sheet_fold_angles
-from origami.sim.run import Simulation, signal_values
+from origami.sim.measure import fold_angle_stencil, sheet_fold_angles, stencil_fold_angles
+from origami.sim.run import Simulation, signal_values, simulate
 from origami.sim.scene import builtin_scene_path, load_scene
 from origami.sim.scene.signals import Signal
 
@@ -71,6 +71,41 @@ def test_sheet_fold_angles_match_geometry_on_random_shapes():
     pairs[3, 1] = -1
     got = sheet_fold_angles(x, tri, edges, pairs)
     assert np.isnan(got[3]) and np.isfinite(np.delete(got, 3)).all()
+
+
+def test_stencil_fold_angles_equal_sheet_fold_angles_bit_for_bit():
+    """The precomputed-stencil path a simulation records with gives the values of
+    :func:`sheet_fold_angles` exactly (same operations), on random shapes and sizes."""
+    rng = np.random.default_rng(11)
+    for n in (1, 3, 200):
+        x = rng.normal(size=(40, 3))
+        tri = rng.permuted(np.tile(np.arange(40), (90, 1)), axis=1)[:, :3]
+        pairs = rng.integers(0, len(tri), size=(n, 2))
+        edges = tri[pairs[:, 0], :2]
+        st = fold_angle_stencil(tri, edges, pairs)
+        np.testing.assert_array_equal(stencil_fold_angles(x, st),
+                                      sheet_fold_angles(x, tri, edges, pairs))
+    pairs[0, 1] = -1  # no second triangle: no stencil (the caller falls back)
+    assert fold_angle_stencil(tri, edges, pairs) is None
+
+
+def test_records_equal_the_public_readers():
+    """A record reads the positions once and evaluates every dihedral once; its fold
+    angles, flatness, strain and fold energy equal the public readers' in the same state."""
+    scene = load_scene(builtin_scene_path("main_scene")).replace(
+        sim={"duration": 0.1, "record": ["positions", "fold_angles", "strain", "flatness",
+                                         "energy", "objects"]})
+    res = simulate(scene)
+    sim = res.simulation
+    tri = sim.built.mesh.triangles
+    np.testing.assert_array_equal(res["fold_angles"][-1], sim.fold_angles())
+    # (recorded angles are unwrapped: prev + wrapped difference, equal to rounding)
+    np.testing.assert_allclose(res["fold_angles"][-1], sheet_fold_angles(
+        sim.vertex_positions(), tri, sim._fold_e, sim._fold_p), rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(res["flatness"][-1], sim.face_flatness())
+    np.testing.assert_array_equal(res["strain"][-1], sim.edge_strain())
+    assert res["fold_energy"][-1] == sim.energies()["fold"]
+    assert len(sim._panel_e) > 0 and sim._stencil is not None
 
 
 def test_importing_scenes_does_not_import_mujoco_or_scipy():
