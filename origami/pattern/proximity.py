@@ -174,6 +174,11 @@ def _tolerance_components(u: np.ndarray, tol: float) -> np.ndarray:
     return connected_components(g, directed=False)[1][cell_of]
 
 
+#: Up to this many edges :func:`candidate_pairs` compares all pairs directly (at most
+#: ~45,000 box tests) instead of building a shapely tree.
+_ALL_PAIRS_MAX_EDGES = 300
+
+
 def candidate_pairs(
     v: np.ndarray, e: np.ndarray, tol: float, only: np.ndarray | None = None
 ) -> np.ndarray:
@@ -187,10 +192,17 @@ def candidate_pairs(
     """
     if len(e) < 2 or (only is not None and not only.any()):
         return np.zeros((0, 2), dtype=np.int64)
-    import shapely
-
     p, q = v[e[:, 0]], v[e[:, 1]]
     lo, hi = np.minimum(p, q), np.maximum(p, q)
+    if only is None and len(e) <= _ALL_PAIRS_MAX_EDGES:
+        # a small pattern: every pair's boxes at once (the tree's own test), no tree to build
+        # and no shapely import (``origami simulate`` of the Fig. 1 scene checks 13 edges)
+        a, b = np.triu_indices(len(e), 1)
+        hit = ((lo[b, 0] <= hi[a, 0] + tol) & (hi[b, 0] >= lo[a, 0] - tol)
+               & (lo[b, 1] <= hi[a, 1] + tol) & (hi[b, 1] >= lo[a, 1] - tol))
+        return np.column_stack([a[hit], b[hit]]).astype(np.int64)
+    import shapely
+
     if only is not None and int(only.sum()) <= 256:
         # few changed edges: a direct box test against all edges beats building a tree
         sel = np.flatnonzero(only)

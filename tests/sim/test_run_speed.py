@@ -115,3 +115,39 @@ def test_importing_scenes_does_not_import_mujoco_or_scipy():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout.split()
     assert out == ["False", "False"]
+
+
+def test_small_pattern_candidate_pairs_equal_the_tree():
+    """Up to ``_ALL_PAIRS_MAX_EDGES`` edges the crossing check compares every pair of boxes
+    directly (no shapely tree): the same candidate pairs and the same crossings as the
+    tree, on random segment sets with shared, repeated and grid-aligned vertices."""
+    from origami.pattern import proximity
+    from origami.pattern.planarize import find_crossings
+
+    rng = np.random.default_rng(3)
+    found = 0
+    for k in range(30):
+        n = int(rng.integers(3, 80))
+        v = rng.random((n, 2))
+        v[rng.integers(0, n, 5)] = v[rng.integers(0, n, 5)]
+        if k % 3 == 0:
+            v = np.round(v * 4) / 4  # touching, collinear and overlapping segments
+        e = rng.integers(0, n, size=(int(rng.integers(2, 200)), 2))
+        e = e[e[:, 0] != e[:, 1]]
+        direct = proximity.candidate_pairs(v, e, 1e-9)
+        crossings = find_crossings(v, e)
+        with pytest.MonkeyPatch.context() as mp:
+            mp.setattr(proximity, "_ALL_PAIRS_MAX_EDGES", -1)
+            tree = proximity.candidate_pairs(v, e, 1e-9)
+            np.testing.assert_array_equal(find_crossings(v, e), crossings)
+        assert sorted(map(tuple, direct.tolist())) == sorted(map(tuple, tree.tolist()))
+        found += len(crossings) > 0
+    assert found > 10  # the cases do cross
+
+
+def test_loading_the_main_scene_does_not_import_shapely():
+    code = ("import sys; from origami.sim.cli import resolve_scene; resolve_scene(None); "
+            "print('shapely' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.split()
+    assert out == ["False"]
