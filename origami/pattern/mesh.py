@@ -39,7 +39,6 @@ from origami.pattern.face_triangulation import (
     cross2 as _cross2,  # noqa: F401  (old private path, used by tests)
 )
 from origami.pattern.int_arrays import isin_ints, unique_ints
-from origami.pattern.mesh_refinement import refine_faces, triangle_stats
 from origami.pattern.model import CreasePattern
 from origami.tolerances import GEOMETRY_RTOL
 
@@ -127,6 +126,8 @@ def triangulate(
         meta["origami:faces_parent"] = []
         return dataclasses.replace(cp, faces_vertices=[], metadata=meta, validate=False)
     if refine:
+        from origami.pattern.mesh_refinement import refine_faces  # (only to refine)
+
         normals = checked_normals(x, faces, scale, cp.source)
         return _assemble(cp, *refine_faces(cp, normals, max_area, min_angle, split_edges, tol,
                                            max_points))
@@ -191,6 +192,8 @@ def triangle_quality(cp: CreasePattern) -> dict:
                            source=cp.source)
     t = np.array(cp.faces_vertices, dtype=np.int64).reshape(-1, 3)
     x = cp.vertices_coords
+    from origami.pattern.mesh_refinement import triangle_stats
+
     area, min_ang, ls = triangle_stats(x, t)
     a, b, c = x[t[:, 0]], x[t[:, 1]], x[t[:, 2]]
     angles = []

@@ -44,7 +44,6 @@ import dataclasses
 import numpy as np
 
 from origami.errors import PatternError
-from origami.pattern.cuts import open_cuts  # noqa: F401  (old import path)
 from origami.pattern.model import as_xy, refuse_first
 from origami.pattern.proximity import (
     candidate_pairs,
@@ -494,3 +493,13 @@ def planarize(
     if return_report:
         return v, e, a, f, rep
     return v, e, a, f
+
+
+def __getattr__(name: str):
+    """``open_cuts`` at its old import path, imported on first use (loading a pattern checks
+    crossings with this module and does not need :mod:`origami.pattern.cuts`)."""
+    if name == "open_cuts":
+        from origami.pattern.cuts import open_cuts
+
+        return open_cuts
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -71,7 +71,8 @@ __all__ = ["CHECK_WALL_S", "Simulation"]
 #: Longest stretch of wall time (s) stepped between two stability checks.
 CHECK_WALL_S = 0.2
 _MAX_CHUNK = 1 << 20
-_CTRL_BLOCK = 4096  # steps whose controls are evaluated at once
+_CTRL_BLOCK = 4096  # steps whose controls are evaluated at once, at most
+_CTRL_MIN_BLOCK = 512  # ... and at least (kept across step calls, see _controls)
 _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 _MAX_MESSAGE = 300
 
@@ -148,6 +149,8 @@ class Simulation:
         self._bodies = built.vertex_body[self._moving]
         self._signals = [a.signal for a in self.scene.actuators]
         self._held: dict[int, float] = {}
+        self._ctrl_block: tuple | None = None  # (times, controls, dt): see _controls
+        self._ctrl_next = 0
         self._unwrap = Unwrapper()
         scale = max(mesh.pattern.scale, 1e-9)
         g = float(np.linalg.norm(self.scene.gravity))
@@ -192,6 +195,7 @@ class Simulation:
     def set_ctrl(self, name: str, value: float) -> None:
         """Hold actuator ``name`` at ``value`` (overrides its signal until clear_ctrl)."""
         self._held[self._actuator(name)] = float(value)
+        self._ctrl_block = None
         self._apply_ctrl()
 
     def clear_ctrl(self, name: str | None = None) -> None:
@@ -200,6 +204,7 @@ class Simulation:
             self._held.clear()
         else:
             self._held.pop(self._actuator(name), None)
+        self._ctrl_block = None
 
     def _apply_ctrl(self) -> None:
         if not self._signals:
@@ -216,20 +221,40 @@ class Simulation:
             return
         # the controls of a block of steps are evaluated at once (signal_values), then
         # applied before each step: the same values as calling _apply_ctrl every step
-        dt = float(m.opt.timestep)
         ctrl = d.ctrl
         while n > 0:
-            k = min(n, _CTRL_BLOCK)
-            steps = np.full(k, dt)
-            steps[0] = d.time
-            times = np.cumsum(steps)  # sequential sums: MuJoCo's own time += timestep
-            u = np.empty((k, len(self._signals)))
-            for i, s in enumerate(self._signals):
-                u[:, i] = self._held[i] if i in self._held else signal_values(s, times)
+            u = self._controls(n)
             for row in u:
                 ctrl[:] = row
                 mujoco.mj_step(m, d)
-            n -= k
+            n -= len(u)
+
+    def _controls(self, n: int) -> np.ndarray:
+        """(k, nu) controls of the next k <= n steps, from a block of
+        :data:`_CTRL_MIN_BLOCK` to :data:`_CTRL_BLOCK` steps evaluated at once and kept
+        across calls (a batch run advances ~20-40 steps between records).  The block is
+        used only while the data's time equals its next step time exactly (its times are
+        MuJoCo's own sequential sums) and the timestep is the block's, so a reset, a
+        restored state or a new timestep starts a new one; so does a changed held value
+        (set_ctrl, clear_ctrl)."""
+        d = self.data
+        dt = float(self.model.opt.timestep)
+        block = self._ctrl_block
+        if (block is None or self._ctrl_next >= len(block[0]) or block[2] != dt
+                or block[0][self._ctrl_next] != d.time):
+            size = min(_CTRL_BLOCK, max(int(n), _CTRL_MIN_BLOCK))
+            steps = np.full(size, dt)
+            steps[0] = d.time
+            times = np.cumsum(steps)  # sequential sums: MuJoCo's own time += timestep
+            u = np.empty((size, len(self._signals)))
+            for i, s in enumerate(self._signals):
+                u[:, i] = self._held[i] if i in self._held else signal_values(s, times)
+            block = self._ctrl_block = (times, u, dt)
+            self._ctrl_next = 0
+        j = self._ctrl_next
+        k = min(n, len(block[0]) - j)
+        self._ctrl_next = j + k
+        return block[1][j: j + k]
 
     def _warning_counts(self) -> np.ndarray:
         return self.data.warning.number.copy()

@@ -57,6 +57,50 @@ def test_block_controls_step_exactly_like_per_step_controls():
     assert sim.time == d.time
 
 
+def test_controls_kept_across_step_calls_equal_per_step_controls():
+    """The control block kept between ``step`` calls (a batch run steps ~20 at a time) gives
+    the reference loop's trajectory bit for bit, also across a held value, its release, a
+    reset and block ends (700 steps: more than one 512-step block)."""
+    scene = load_scene(builtin_scene_path("main_scene")).replace(sim={"duration": 1.0})
+    sim = Simulation(scene)
+    ref = Simulation(sim.built)
+    m, d = ref.model, ref.data
+    held = {}
+
+    def ref_steps(k):
+        for _ in range(k):
+            for i, s in enumerate(ref._signals):
+                d.ctrl[i] = held[i] if i in held else s(float(d.time))
+            mujoco.mj_step(m, d)
+
+    for _ in range(20):
+        sim.step(17)
+        ref_steps(17)
+    sim.set_ctrl("left_front", 0.003)
+    held[0] = 0.003
+    for _ in range(10):
+        sim.step(23)
+        ref_steps(23)
+    sim.clear_ctrl("left_front")
+    held.clear()
+    sim.step(20)
+    ref_steps(20)
+    np.testing.assert_array_equal(sim.data.qpos, d.qpos)
+    assert sim.time == d.time
+    m.opt.timestep = sim.model.opt.timestep = 0.5e-3  # (a GUI may change it mid-run)
+    for _ in range(3):
+        sim.step(20)
+        ref_steps(20)
+    np.testing.assert_array_equal(sim.data.qpos, d.qpos)
+    sim.reset()
+    mujoco.mj_resetData(m, d)
+    for _ in range(5):
+        sim.step(20)
+    ref_steps(100)
+    np.testing.assert_array_equal(sim.data.qpos, d.qpos)
+    np.testing.assert_array_equal(sim.data.ctrl, d.ctrl)
+
+
 def test_sheet_fold_angles_match_geometry_on_random_shapes():
     rng = np.random.default_rng(7)
     x = rng.normal(size=(40, 3))
