@@ -38,6 +38,7 @@ __all__ = [
     "render_animation",
     "render_image",
     "rendering_available",
+    "scene_capacity",
     "set_sample_state",
     "write_png",
 ]
@@ -75,12 +76,14 @@ def _casts_shadows(m: mujoco.MjModel) -> bool:
     return bool(m.nlight and np.any(m.light_castshadow))
 
 
-def open_renderer(m: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer:
+def open_renderer(m: mujoco.MjModel, height: int, width: int, *,
+                  max_geom: int = 10000) -> mujoco.Renderer:
     """A :class:`mujoco.Renderer` for ``m`` (close it, or use it in a ``with`` block).
 
     Without shadow-casting lights the shadow map is not allocated (``shadowsize`` 0 while
-    the context is made; ``m`` is left as it was).  Records the answer of
-    :func:`rendering_available`.
+    the context is made; ``m`` is left as it was).  ``max_geom`` is the visual scene's
+    geom capacity (:func:`scene_capacity` gives what a state needs).  Records the answer
+    of :func:`rendering_available`.
 
     Raises
     ------
@@ -95,7 +98,7 @@ def open_renderer(m: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer
     if not _casts_shadows(m):
         q.shadowsize = 0
     try:
-        r = mujoco.Renderer(m, height, width)
+        r = mujoco.Renderer(m, height, width, max_geom=max_geom)
     except Exception as exc:  # any GL failure means: no rendering here
         _STATUS = _unavailable(exc)
         raise SimulationError(_STATUS[1]) from None
@@ -103,6 +106,32 @@ def open_renderer(m: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer
         q.shadowsize = shadow
     _STATUS = (True, os.environ.get("MUJOCO_GL", "") or "default")
     return r
+
+
+def scene_capacity(m: mujoco.MjModel, d: mujoco.MjData, camera: mujoco.MjvCamera, *,
+                   start: int | None = None) -> int:
+    """A visual-scene geom capacity that holds state ``d`` seen from ``camera``.
+
+    :class:`mujoco.Renderer` allocates 10,000 geoms by default, which takes ~0.1 s here; the
+    Fig. 1 scene draws 3.  A dry :func:`mujoco.mjv_updateScene` (no OpenGL) with the
+    renderer's default options counts them; the capacity is grown until the scene is not
+    full, so every geom is drawn as with the default (the same pixels; a test compares
+    them).  ``start`` is the first capacity tried (default ``2 (ngeom + nsite) + 64``).
+    """
+    cap = max(1, int(start)) if start is not None else 2 * (int(m.ngeom) + int(m.nsite)) + 64
+    said: list[str] = []  # a full scene makes MuJoCo warn ("... buffer is full"): hold it
+    prev = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(said.append)
+    try:
+        while True:
+            scn = mujoco.MjvScene(m, maxgeom=cap)
+            mujoco.mjv_updateScene(m, d, mujoco.MjvOption(), None, camera,
+                                   mujoco.mjtCatBit.mjCAT_ALL, scn)
+            if scn.ngeom < cap:
+                return cap
+            cap *= 4
+    finally:
+        mujoco.set_mju_user_warning(prev)
 
 
 def write_png(path: str | os.PathLike, rgb: np.ndarray) -> None:
@@ -173,8 +202,9 @@ def render_image(sim, path: str | os.PathLike | None = None, *, width: int = 640
     w = min(width, int(m.vis.global_.offwidth))
     h = min(height, int(m.vis.global_.offheight))
     objs = np.array([p for p, _ in sim.object_poses().values()]) if sim.built.object_body else None
-    with open_renderer(m, h, w) as r:
-        r.update_scene(sim.data, camera=_camera(sim.vertex_positions(), objs))
+    cam = _camera(sim.vertex_positions(), objs)
+    with open_renderer(m, h, w, max_geom=scene_capacity(m, sim.data, cam)) as r:
+        r.update_scene(sim.data, camera=cam)
         img = r.render().copy()
     if path is not None:
         write_png(path, img)

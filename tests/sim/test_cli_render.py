@@ -127,6 +127,35 @@ def test_renderer_without_shadow_map_draws_the_same_pixels():
     np.testing.assert_array_equal(imgs[1], imgs[0])
 
 
+def test_small_scene_capacity_draws_the_same_pixels(capfd):
+    """A visual scene sized by ``scene_capacity`` (68 geoms for the Fig. 1 scene instead of
+    MuJoCo's 10,000) draws the same pixels; the capacity grows past a full scene silently."""
+    ok, why = rendering_available()
+    if not ok:
+        pytest.skip(why)
+    from origami.sim.render import _camera, open_renderer, scene_capacity
+    from origami.sim.scene import builtin_scene_path
+
+    sim = Simulation(builtin_scene_path())
+    sim.step(50)
+    m, d = sim.model, sim.data
+    cam = _camera(sim.vertex_positions(), None)
+    cap = scene_capacity(m, d, cam)
+    assert cap < 1000
+    imgs = []
+    for g in (10000, cap):
+        with open_renderer(m, 120, 160, max_geom=g) as r:
+            r.update_scene(d, camera=cam)
+            assert r.scene.ngeom < g
+            imgs.append(r.render().copy())
+    assert imgs[0].std() > 5
+    np.testing.assert_array_equal(imgs[1], imgs[0])
+    # from a capacity of 1 it grows (1, 4) until the scene's 3 geoms fit, printing nothing
+    capfd.readouterr()
+    assert scene_capacity(m, d, cam, start=1) == 4
+    assert "WARNING" not in "".join(capfd.readouterr())
+
+
 def test_simulate_cli_image_is_the_last_sample(tmp_path, capsys):
     """final.png (rendered with the run's own simulation) has the pixels of a freshly
     built Simulation put into the last recorded sample."""
