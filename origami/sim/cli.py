@@ -111,13 +111,25 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
         raise SceneError("--fields needs the recorded positions; add \"positions\" to "
                          "sim.record", key="sim.record")
-    res = simulate(scene, progress=not args.json and sys.stderr.isatty())
-    out = Path(args.output)
-    paths = res.save(out)
-    image = None
+    worker = built = None
     if not args.no_render:
-        from origami.errors import SimulationError
-        from origami.sim.render import render_image, set_sample_state
+        from origami.sim.build import build_model
+        from origami.sim.render import ImageWorker
+
+        # the final image's OpenGL context and first frame are made in a worker thread
+        # while the scene runs (on the run's own model: no second build)
+        built = build_model(scene)
+        worker = ImageWorker(built.model, built.start)
+    try:
+        res = simulate(built or scene, progress=not args.json and sys.stderr.isatty())
+    except BaseException:
+        if worker is not None:
+            worker.cancel()
+        raise
+    out = Path(args.output)
+    image = str(out / "final.png")
+    if worker is not None:
+        from origami.sim.render import set_sample_state
 
         # the run's own simulation, back at the start and then put into the last sample:
         # the same state as a freshly built Simulation(scene), without building it again
@@ -126,19 +138,33 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         d = res.data
         set_sample_state(sim, d["positions"][-1], d["object_pos"][-1] if "object_pos" in d
                          else None, d["object_quat"][-1] if "object_quat" in d else None)
-        try:
-            image = str(out / "final.png")
-            render_image(sim, image)
-            paths["final.png"] = image
-            if args.animate:
-                from origami.sim.render import render_animation
+        out.mkdir(parents=True, exist_ok=True)
+        worker.start(sim, image)  # rendered while the results are written
+    no_image = None
+    try:
+        paths = res.save(out)
+    finally:
+        if worker is not None:
+            from origami.errors import SimulationError
 
-                paths["animation"] = render_animation(sim, res, out / "animation.gif",
-                                                      **anim)
-        except SimulationError as exc:  # no offscreen OpenGL here: say why, skip images
-            print(f"origami simulate: no image: {exc}", file=sys.stderr)
+            try:
+                worker.result()
+            except SimulationError as exc:  # no offscreen OpenGL here: say why, skip images
+                no_image = exc
+    if worker is not None and no_image is None:
+        paths["final.png"] = image
+        if args.animate:
+            from origami.sim.render import render_animation
+
+            try:
+                paths["animation"] = render_animation(res.simulation, res,
+                                                      out / "animation.gif", **anim)
+            except SimulationError as exc:
+                no_image = exc
+    if no_image is not None:
+        print(f"origami simulate: no image: {no_image}", file=sys.stderr)
     if args.fields:
-        paths.update(_write_fields(out, res["positions"], res["time"], scene))
+        paths.update(_write_fields(out, res["positions"], res["time"], scene, built))
     s = res.summary
     if args.json:
         print(json.dumps({**s, "files": paths}, indent=2))

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import os
 import struct
+import threading
 import zlib
 from pathlib import Path
 
@@ -34,6 +35,7 @@ from origami.atomic import atomic_output, atomic_write_bytes
 from origami.errors import SimulationError
 
 __all__ = [
+    "ImageWorker",
     "open_renderer",
     "render_animation",
     "render_image",
@@ -209,6 +211,98 @@ def render_image(sim, path: str | os.PathLike | None = None, *, width: int = 640
     if path is not None:
         write_png(path, img)
     return img
+
+
+class ImageWorker:
+    """One image of a simulation rendered in a worker thread, its OpenGL context and first
+    frame made while the caller simulates (``origami simulate``).
+
+    On Mesa's llvmpipe the context, MuJoCo's render context and the first frame (shader
+    compilation) cost ~0.3 s; the worker makes them from the model's start state (a private
+    :class:`mujoco.MjData`) as soon as it is created, while ``mj_step`` (which releases the
+    GIL) runs in the caller's thread.  Every OpenGL call happens in the worker's own thread.
+    :meth:`start` hands it the final state; :meth:`result` waits for the image, written to
+    ``path``, with the pixels :func:`render_image` gives for that state (a test compares
+    them).  Always end with :meth:`result` or :meth:`cancel`.
+
+    Parameters
+    ----------
+    model : mujoco.MjModel
+    start_positions : (V, 3) float
+        The sheet's start shape (frames the warm-up picture, like :func:`render_image`).
+    width, height : int
+        Clipped to the model's offscreen buffer.
+    """
+
+    def __init__(self, model: mujoco.MjModel, start_positions: np.ndarray, *,
+                 width: int = 640, height: int = 480):
+        self._m = model
+        self._w = min(width, int(model.vis.global_.offwidth))
+        self._h = min(height, int(model.vis.global_.offheight))
+        d0 = mujoco.MjData(model)
+        mujoco.mj_forward(model, d0)
+        cam0 = _camera(np.asarray(start_positions, dtype=float), None)
+        # sized here, in the caller's thread: the dry run swaps MuJoCo's warning callback,
+        # which the caller's stepping uses
+        self._cap = scene_capacity(model, d0, cam0)
+        self._warm = (d0, cam0)
+        self._go = threading.Event()
+        self._job: tuple | None = None
+        self._image: np.ndarray | None = None
+        self._error: BaseException | None = None
+        self._thread = threading.Thread(target=self._work, name="origami-image", daemon=True)
+        self._thread.start()
+
+    def _work(self) -> None:
+        r = None
+        try:
+            r = open_renderer(self._m, self._h, self._w, max_geom=self._cap)
+            d0, cam0 = self._warm
+            r.update_scene(d0, camera=cam0)
+            r.render()  # the first frame compiles the shaders; its pixels are not used
+            self._go.wait()
+            if self._job is None:
+                return
+            d, cam, path, cap = self._job
+            if cap > self._cap:  # (the final state draws more geoms than the start)
+                r.close()
+                r = open_renderer(self._m, self._h, self._w, max_geom=cap)
+            r.update_scene(d, camera=cam)
+            self._image = r.render().copy()
+            write_png(path, self._image)
+        except BaseException as exc:  # handed to the caller by result()
+            self._error = exc
+        finally:
+            if r is not None:
+                r.close()
+
+    def start(self, sim, path: str | os.PathLike) -> None:
+        """Render ``sim``'s current state (as :func:`render_image` frames it) into ``path``;
+        ``sim.data`` must not change until :meth:`result` returns."""
+        objs = (np.array([p for p, _ in sim.object_poses().values()])
+                if sim.built.object_body else None)
+        cam = _camera(sim.vertex_positions(), objs)
+        self._job = (sim.data, cam, path, scene_capacity(self._m, sim.data, cam))
+        self._go.set()
+
+    def result(self) -> np.ndarray:
+        """The image (H, W, 3) uint8, once written.
+
+        Raises
+        ------
+        SimulationError
+            When offscreen rendering is unavailable (the message says what to install).
+        """
+        self._thread.join()
+        if self._error is not None:
+            raise self._error
+        return self._image
+
+    def cancel(self) -> None:
+        """Stop the worker without rendering (its context is freed in its thread)."""
+        self._job = None
+        self._go.set()
+        self._thread.join()
 
 
 def render_animation(sim, result, path: str | os.PathLike, *, max_frames: int = 60,

@@ -156,6 +156,46 @@ def test_small_scene_capacity_draws_the_same_pixels(capfd):
     assert "WARNING" not in "".join(capfd.readouterr())
 
 
+def test_image_worker_draws_what_render_image_draws(tmp_path):
+    """The worker thread (context and first frame made while the caller steps) writes the
+    pixels render_image gives for the same state; cancel() frees an unused worker."""
+    ok, why = rendering_available()
+    if not ok:
+        pytest.skip(why)
+    from origami.sim.render import ImageWorker, render_image
+    from origami.sim.scene import builtin_scene_path
+
+    sim = Simulation(builtin_scene_path())
+    worker = ImageWorker(sim.model, sim.built.start, width=200, height=150)
+    sim.step(300)  # (mj_step releases the GIL: the worker makes its context meanwhile)
+    worker.start(sim, tmp_path / "w.png")
+    got = worker.result()
+    want = render_image(sim, width=200, height=150)
+    assert got.shape == (150, 200, 3) and want.std() > 5
+    np.testing.assert_array_equal(got, want)
+    np.testing.assert_array_equal(_png_pixels(tmp_path / "w.png"), want)
+    idle = ImageWorker(sim.model, sim.built.start)
+    idle.cancel()
+    assert not idle._thread.is_alive()
+
+
+def test_simulate_without_opengl_says_so_and_writes_the_results(tmp_path, capsys,
+                                                                monkeypatch):
+    """No offscreen context: one line on stderr, exit 0, the results written, no image."""
+    from origami.errors import SimulationError
+    from origami.sim import render
+
+    def no_gl(*a, **k):
+        raise SimulationError("offscreen rendering unavailable (test)")
+
+    monkeypatch.setattr(render, "open_renderer", no_gl)
+    assert main(["simulate", "--duration", "0.05", "-o", str(tmp_path)]) == 0
+    captured = capsys.readouterr()
+    assert "origami simulate: no image: offscreen rendering unavailable (test)" in captured.err
+    assert (tmp_path / "summary.json").exists() and not (tmp_path / "final.png").exists()
+    assert "final.png" not in captured.out
+
+
 def test_simulate_cli_image_is_the_last_sample(tmp_path, capsys):
     """final.png (rendered with the run's own simulation) has the pixels of a freshly
     built Simulation put into the last recorded sample."""
