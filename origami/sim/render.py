@@ -42,6 +42,7 @@ __all__ = [
     "rendering_available",
     "scene_capacity",
     "set_sample_state",
+    "spare_core",
     "write_png",
 ]
 
@@ -232,10 +233,15 @@ class ImageWorker:
         The sheet's start shape (frames the warm-up picture, like :func:`render_image`).
     width, height : int
         Clipped to the model's offscreen buffer.
+    threaded : bool or None
+        Work in a thread (True), or render in :meth:`result` in the caller's thread with
+        no warm-up frame (False).  None (default): a thread when a CPU core is idle by the
+        one-minute load average (:func:`spare_core`); on a busy machine the thread only
+        competes with the stepping (and ``MjrContext`` creation holds the GIL).
     """
 
     def __init__(self, model: mujoco.MjModel, start_positions: np.ndarray, *,
-                 width: int = 640, height: int = 480):
+                 width: int = 640, height: int = 480, threaded: bool | None = None):
         self._m = model
         self._w = min(width, int(model.vis.global_.offwidth))
         self._h = min(height, int(model.vis.global_.offheight))
@@ -250,16 +256,21 @@ class ImageWorker:
         self._job: tuple | None = None
         self._image: np.ndarray | None = None
         self._error: BaseException | None = None
-        self._thread = threading.Thread(target=self._work, name="origami-image", daemon=True)
-        self._thread.start()
+        self.threaded = spare_core() if threaded is None else bool(threaded)
+        self._thread = None
+        if self.threaded:
+            self._thread = threading.Thread(target=self._work, name="origami-image",
+                                            daemon=True)
+            self._thread.start()
 
     def _work(self) -> None:
         r = None
         try:
             r = open_renderer(self._m, self._h, self._w, max_geom=self._cap)
-            d0, cam0 = self._warm
-            r.update_scene(d0, camera=cam0)
-            r.render()  # the first frame compiles the shaders; its pixels are not used
+            if self.threaded:
+                d0, cam0 = self._warm
+                r.update_scene(d0, camera=cam0)
+                r.render()  # the first frame compiles the shaders; its pixels are not used
             self._go.wait()
             if self._job is None:
                 return
@@ -293,7 +304,11 @@ class ImageWorker:
         SimulationError
             When offscreen rendering is unavailable (the message says what to install).
         """
-        self._thread.join()
+        if self._thread is None:
+            if self._job is not None and self._image is None and self._error is None:
+                self._work()
+        else:
+            self._thread.join()
         if self._error is not None:
             raise self._error
         return self._image
@@ -302,7 +317,21 @@ class ImageWorker:
         """Stop the worker without rendering (its context is freed in its thread)."""
         self._job = None
         self._go.set()
-        self._thread.join()
+        if self._thread is not None:
+            self._thread.join()
+
+
+def spare_core() -> bool:
+    """Whether a CPU core is idle: the one-minute load average is at most the cores - 1.
+
+    >>> isinstance(spare_core(), bool)
+    True
+    """
+    try:
+        load = os.getloadavg()[0]
+    except OSError:  # (no load average on this platform)
+        return False
+    return load <= (os.cpu_count() or 1) - 1
 
 
 def render_animation(sim, result, path: str | os.PathLike, *, max_frames: int = 60,

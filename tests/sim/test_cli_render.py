@@ -166,17 +166,23 @@ def test_image_worker_draws_what_render_image_draws(tmp_path):
     from origami.sim.scene import builtin_scene_path
 
     sim = Simulation(builtin_scene_path())
-    worker = ImageWorker(sim.model, sim.built.start, width=200, height=150)
+    worker = ImageWorker(sim.model, sim.built.start, width=200, height=150, threaded=True)
+    serial = ImageWorker(sim.model, sim.built.start, width=200, height=150, threaded=False)
     sim.step(300)  # (mj_step releases the GIL: the worker makes its context meanwhile)
     worker.start(sim, tmp_path / "w.png")
     got = worker.result()
+    serial.start(sim, tmp_path / "s.png")
+    got_serial = serial.result()
     want = render_image(sim, width=200, height=150)
     assert got.shape == (150, 200, 3) and want.std() > 5
     np.testing.assert_array_equal(got, want)
+    np.testing.assert_array_equal(got_serial, want)
     np.testing.assert_array_equal(_png_pixels(tmp_path / "w.png"), want)
-    idle = ImageWorker(sim.model, sim.built.start)
+    np.testing.assert_array_equal(_png_pixels(tmp_path / "s.png"), want)
+    idle = ImageWorker(sim.model, sim.built.start, threaded=True)
     idle.cancel()
     assert not idle._thread.is_alive()
+    ImageWorker(sim.model, sim.built.start, threaded=False).cancel()
 
 
 def test_simulate_without_opengl_says_so_and_writes_the_results(tmp_path, capsys,
@@ -189,20 +195,29 @@ def test_simulate_without_opengl_says_so_and_writes_the_results(tmp_path, capsys
         raise SimulationError("offscreen rendering unavailable (test)")
 
     monkeypatch.setattr(render, "open_renderer", no_gl)
-    assert main(["simulate", "--duration", "0.05", "-o", str(tmp_path)]) == 0
-    captured = capsys.readouterr()
-    assert "origami simulate: no image: offscreen rendering unavailable (test)" in captured.err
-    assert (tmp_path / "summary.json").exists() and not (tmp_path / "final.png").exists()
-    assert "final.png" not in captured.out
+    for spare in (True, False):  # the image worker in a thread, or after the run
+        monkeypatch.setattr(render, "spare_core", lambda spare=spare: spare)
+        out = tmp_path / str(spare)
+        assert main(["simulate", "--duration", "0.05", "-o", str(out)]) == 0
+        captured = capsys.readouterr()
+        assert "origami simulate: no image: offscreen rendering unavailable (test)" in (
+            captured.err)
+        assert (out / "summary.json").exists() and not (out / "final.png").exists()
+        assert "final.png" not in captured.out
 
 
-def test_simulate_cli_image_is_the_last_sample(tmp_path, capsys):
-    """final.png (rendered with the run's own simulation) has the pixels of a freshly
-    built Simulation put into the last recorded sample."""
+@pytest.mark.parametrize("spare", [True, False], ids=["worker_thread", "after_the_run"])
+def test_simulate_cli_image_is_the_last_sample(tmp_path, capsys, monkeypatch, spare):
+    """final.png (rendered with the run's own simulation, by the image worker's thread or
+    after the run) has the pixels of a freshly built Simulation put into the last recorded
+    sample."""
     ok, why = rendering_available()
     if not ok:
         pytest.skip(why)
+    from origami.sim import render
     from origami.sim.render import render_image, set_sample_state
+
+    monkeypatch.setattr(render, "spare_core", lambda: spare)
     from origami.sim.results import read_results
     from origami.sim.scene import builtin_scene_path, load_scene
 
