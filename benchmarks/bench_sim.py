@@ -522,9 +522,11 @@ def build_time_table(sizes, before: str | None = None, rounds: int = 1) -> dict:
     return out
 
 
-def _run_command(python: str, cwd: str, extra: list) -> tuple[float, float, float]:
+def _run_command(python: str, cwd: str, extra: list,
+                 env: dict | None = None) -> tuple[float, float, float]:
     """One ``python -m origami simulate`` in a child process: (wall s, CPU s, the summary's
-    real-time factor).  ``cwd`` is the tree whose package the child imports."""
+    real-time factor).  ``cwd`` is the tree whose package the child imports; ``env`` the
+    child's environment (default: this one)."""
     import resource
     import subprocess
     import tempfile
@@ -533,7 +535,7 @@ def _run_command(python: str, cwd: str, extra: list) -> tuple[float, float, floa
         r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         w0 = time.perf_counter()
         subprocess.run([python, "-m", "origami", "simulate", "-o", tmp, *extra], check=True,
-                       capture_output=True, cwd=cwd)
+                       capture_output=True, cwd=cwd, env=env)
         wall = time.perf_counter() - w0
         r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
         cpu = r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime
@@ -542,38 +544,30 @@ def _run_command(python: str, cwd: str, extra: list) -> tuple[float, float, floa
     return wall, cpu, rtf
 
 
-def command_timing(repeats: int = 3, before: str | None = None) -> dict:
-    """The default ``origami simulate`` (the seed-paper main scene): the whole command's wall
-    and CPU time (a child process, ``--no-render`` and with the final image), and the
-    real-time factor of the run itself from CPU time (``simulate`` in this process) next to
-    the command's own wall-clock figure (its ``summary.json``).  The README's real-time
-    factor comes from this file.
+def _cached_bytecode_env(prefix: str) -> dict:
+    """This environment with bytecode written to and read from ``prefix``
+    (``PYTHONPYCACHEPREFIX``; ``PYTHONDONTWRITEBYTECODE`` removed): what a user's install
+    does after its first run, without writing ``__pycache__`` into the tree."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env["PYTHONPYCACHEPREFIX"] = prefix
+    return env
 
-    ``before`` is another checkout of the package with its own ``.venv`` (e.g. the tree this
-    branch started from): its command runs interleaved with this tree's, round by round
-    (the order alternating), and the rows give both and their ratio.  The children inherit
-    this environment as it is (with ``PYTHONDONTWRITEBYTECODE=1`` and no ``__pycache__`` the
-    package's own modules are compiled from source in every run; ``bytecode_cached`` says
-    which)."""
+
+def _command_rows(out: dict, trees: dict, envs: dict, repeats: int) -> None:
+    """The three command variants of :func:`command_timing`, interleaved, into ``out``."""
     import statistics
 
-    from origami.sim.run import simulate
-    from origami.sim.scene import builtin_scene_path
-
-    here = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
-    trees = {"after": (sys.executable, here)}
-    if before:
-        trees["before"] = (os.path.join(before, ".venv", "bin", "python"), before)
-    out: dict = {"bytecode_cached": not os.environ.get("PYTHONDONTWRITEBYTECODE"),
-                 "trees": {k: v[1] for k, v in trees.items()}}
-    for label, extra in (("no_render", ["--no-render"]), ("with_render", [])):
+    variants = (("no_render", ["--no-render"], None), ("with_render", [], None),
+                ("with_render_bytecode_cached", [], envs))
+    for label, extra, env in variants:
         runs: dict = {k: ([], [], []) for k in trees}
         for i in range(repeats):
             names = list(trees) if i % 2 == 0 else list(trees)[::-1]
             for name in names:
-                for acc, v in zip(runs[name], _run_command(*trees[name], extra), strict=True):
+                for acc, v in zip(runs[name], _run_command(*trees[name], extra,
+                                                           env and env[name]), strict=True):
                     acc.append(v)
-        row: dict = {}
+        row: dict = {"bytecode_cached": True} if env else {}
         for name, (walls, cpus, rtf_wall) in runs.items():
             row[name] = {"wall_s": round(statistics.median(walls), 3),
                          "cpu_s": round(statistics.median(cpus), 3),
@@ -593,6 +587,49 @@ def command_timing(repeats: int = 3, before: str | None = None) -> dict:
         out[label] = row
         print(f"  origami simulate ({label}): {text} (medians of {repeats}, interleaved)",
               flush=True)
+
+
+def command_timing(repeats: int = 3, before: str | None = None) -> dict:
+    """The default ``origami simulate`` (the seed-paper main scene): the whole command's wall
+    and CPU time (a child process, ``--no-render`` and with the final image), and the
+    real-time factor of the run itself from CPU time (``simulate`` in this process) next to
+    the command's own wall-clock figure (its ``summary.json``).  The README's real-time
+    factor comes from this file.
+
+    ``before`` is another checkout of the package with its own ``.venv`` (e.g. the tree this
+    branch started from): its command runs interleaved with this tree's, round by round
+    (the order alternating), and the rows give both and their ratio.  The children of
+    ``no_render`` and ``with_render`` inherit this environment as it is (with
+    ``PYTHONDONTWRITEBYTECODE=1`` and no ``__pycache__`` the package's own modules are
+    compiled from source in every run; ``bytecode_cached`` says which);
+    ``with_render_bytecode_cached`` runs with the bytecode cached in a temporary
+    ``PYTHONPYCACHEPREFIX`` per tree, filled by one untimed warm-up run (what a user's
+    install does from its second run on)."""
+    import statistics
+
+    from origami.sim.run import simulate
+    from origami.sim.scene import builtin_scene_path
+
+    here = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+    trees = {"after": (sys.executable, here)}
+    if before:
+        trees["before"] = (os.path.join(before, ".venv", "bin", "python"), before)
+    import shutil
+    import tempfile
+
+    out: dict = {"bytecode_cached": not os.environ.get("PYTHONDONTWRITEBYTECODE"),
+                 "trees": {k: v[1] for k, v in trees.items()}, "load_start": os.getloadavg()}
+    # the third variant: the image, with the package's bytecode cached in a temporary
+    # PYTHONPYCACHEPREFIX per tree (filled by one warm-up run each, not timed)
+    caches = {k: tempfile.mkdtemp(prefix=f"pyc-{k}-") for k in trees}
+    envs = {k: _cached_bytecode_env(caches[k]) for k in trees}
+    try:
+        for name in trees:
+            _run_command(*trees[name], ["--no-render"], envs[name])
+        _command_rows(out, trees, envs, repeats)
+    finally:
+        for c in caches.values():
+            shutil.rmtree(c, ignore_errors=True)
     scene = load_scene(builtin_scene_path("main_scene"))
     cpu = []
     for _ in range(repeats):
