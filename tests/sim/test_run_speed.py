@@ -195,3 +195,14 @@ def test_loading_the_main_scene_does_not_import_shapely():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout.split()
     assert out == ["False"]
+
+
+def test_simulate_command_imports_no_scipy_sympy_networkx_or_shapely(tmp_path):
+    """``origami simulate`` of the Fig. 1 scene needs none of them: none is imported."""
+    code = ("import sys; from origami.cli import main; "
+            f"main(['simulate', '--no-render', '--duration', '0.02', '-o', {str(tmp_path)!r}]); "
+            "print(*[m in sys.modules for m in ('scipy', 'sympy', 'networkx', 'shapely', "
+            "'origami.gui', 'origami.studies', 'origami.validate', 'origami.kinematics')])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.split()
+    assert out[-8:] == ["False"] * 8
