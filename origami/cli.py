@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 from origami.errors import OrigamiError
@@ -83,9 +84,19 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     return parser
 
 
+#: Commands whose NumPy work is small-array only: OpenBLAS is started with one thread
+#: (unless the user set ``OPENBLAS_NUM_THREADS``).  Its idle threads spin on the other
+#: core after every small BLAS call: ``origami simulate`` of the Fig. 1 scene stepped in
+#: 0.46-0.50 s with one thread against 0.60-0.87 s with the default (2 cores, quiet), and
+#: its image worker thread competes with them too.
+SINGLE_BLAS_THREAD = frozenset({"simulate"})
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the CLI; return the exit status (0 ok, 2 bad input or failed run)."""
     argv = sys.argv[1:] if argv is None else list(argv)
+    if _command_of(argv) in SINGLE_BLAS_THREAD and "numpy" not in sys.modules:
+        os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # read when numpy is imported
     parser = build_parser(argv)
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):

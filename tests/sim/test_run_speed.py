@@ -206,3 +206,23 @@ def test_simulate_command_imports_no_scipy_sympy_networkx_or_shapely(tmp_path):
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout.split()
     assert out[-8:] == ["False"] * 8
+
+
+@pytest.mark.parametrize(("command", "preset", "want"), [
+    ("simulate", None, "1"), ("simulate", "3", "3"), ("info", None, "unset")])
+def test_simulate_starts_openblas_with_one_thread_unless_the_user_chose(tmp_path, command,
+                                                                        preset, want):
+    import os
+
+    args = (["simulate", "--no-render", "--duration", "0.02", "-o", str(tmp_path)]
+            if command == "simulate" else ["info", "miura_ori"])
+    code = ("import os; from origami.cli import main; import contextlib, io; "
+            f"f = io.StringIO(); c = contextlib.redirect_stdout(f); c.__enter__(); "
+            f"main({args!r}); c.__exit__(None, None, None); "
+            "print(os.environ.get('OPENBLAS_NUM_THREADS', 'unset'))")
+    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+    if preset is not None:
+        env["OPENBLAS_NUM_THREADS"] = preset
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, env=env).stdout.split()
+    assert out[-1] == want
