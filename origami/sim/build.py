@@ -238,8 +238,9 @@ def build_spec(scene: Scene, *, layout: str | None = None):
     o.integrator = {"discrete": mujoco.mjtIntegrator.mjINT_DISCRETE,
                     "euler": mujoco.mjtIntegrator.mjINT_EULER,
                     "rk4": mujoco.mjtIntegrator.mjINT_RK4}[scene.sim.integrator]
-    o.solver = mujoco.mjtSolver.mjSOL_CG if scene.sim.solver == "CG" else (
-        mujoco.mjtSolver.mjSOL_NEWTON)
+    # "auto" starts on CG (origami.sim.solver_choice), so an exported model does too
+    o.solver = mujoco.mjtSolver.mjSOL_NEWTON if scene.sim.solver == "Newton" else (
+        mujoco.mjtSolver.mjSOL_CG)
     o.iterations = scene.sim.iterations
     o.gravity = list(scene.gravity)
     contact = has_contact(scene)

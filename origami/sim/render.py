@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import os
 import struct
+import threading
 import zlib
 from pathlib import Path
 
@@ -34,11 +35,14 @@ from origami.atomic import atomic_output, atomic_write_bytes
 from origami.errors import SimulationError
 
 __all__ = [
+    "ImageWorker",
     "open_renderer",
     "render_animation",
     "render_image",
     "rendering_available",
+    "scene_capacity",
     "set_sample_state",
+    "spare_core",
     "write_png",
 ]
 
@@ -75,12 +79,14 @@ def _casts_shadows(m: mujoco.MjModel) -> bool:
     return bool(m.nlight and np.any(m.light_castshadow))
 
 
-def open_renderer(m: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer:
+def open_renderer(m: mujoco.MjModel, height: int, width: int, *,
+                  max_geom: int = 10000) -> mujoco.Renderer:
     """A :class:`mujoco.Renderer` for ``m`` (close it, or use it in a ``with`` block).
 
     Without shadow-casting lights the shadow map is not allocated (``shadowsize`` 0 while
-    the context is made; ``m`` is left as it was).  Records the answer of
-    :func:`rendering_available`.
+    the context is made; ``m`` is left as it was).  ``max_geom`` is the visual scene's
+    geom capacity (:func:`scene_capacity` gives what a state needs).  Records the answer
+    of :func:`rendering_available`.
 
     Raises
     ------
@@ -95,7 +101,7 @@ def open_renderer(m: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer
     if not _casts_shadows(m):
         q.shadowsize = 0
     try:
-        r = mujoco.Renderer(m, height, width)
+        r = mujoco.Renderer(m, height, width, max_geom=max_geom)
     except Exception as exc:  # any GL failure means: no rendering here
         _STATUS = _unavailable(exc)
         raise SimulationError(_STATUS[1]) from None
@@ -103,6 +109,32 @@ def open_renderer(m: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer
         q.shadowsize = shadow
     _STATUS = (True, os.environ.get("MUJOCO_GL", "") or "default")
     return r
+
+
+def scene_capacity(m: mujoco.MjModel, d: mujoco.MjData, camera: mujoco.MjvCamera, *,
+                   start: int | None = None) -> int:
+    """A visual-scene geom capacity that holds state ``d`` seen from ``camera``.
+
+    :class:`mujoco.Renderer` allocates 10,000 geoms by default, which takes ~0.1 s here; the
+    Fig. 1 scene draws 3.  A dry :func:`mujoco.mjv_updateScene` (no OpenGL) with the
+    renderer's default options counts them; the capacity is grown until the scene is not
+    full, so every geom is drawn as with the default (the same pixels; a test compares
+    them).  ``start`` is the first capacity tried (default ``2 (ngeom + nsite) + 64``).
+    """
+    cap = max(1, int(start)) if start is not None else 2 * (int(m.ngeom) + int(m.nsite)) + 64
+    said: list[str] = []  # a full scene makes MuJoCo warn ("... buffer is full"): hold it
+    prev = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(said.append)
+    try:
+        while True:
+            scn = mujoco.MjvScene(m, maxgeom=cap)
+            mujoco.mjv_updateScene(m, d, mujoco.MjvOption(), None, camera,
+                                   mujoco.mjtCatBit.mjCAT_ALL, scn)
+            if scn.ngeom < cap:
+                return cap
+            cap *= 4
+    finally:
+        mujoco.set_mju_user_warning(prev)
 
 
 def write_png(path: str | os.PathLike, rgb: np.ndarray) -> None:
@@ -173,12 +205,133 @@ def render_image(sim, path: str | os.PathLike | None = None, *, width: int = 640
     w = min(width, int(m.vis.global_.offwidth))
     h = min(height, int(m.vis.global_.offheight))
     objs = np.array([p for p, _ in sim.object_poses().values()]) if sim.built.object_body else None
-    with open_renderer(m, h, w) as r:
-        r.update_scene(sim.data, camera=_camera(sim.vertex_positions(), objs))
+    cam = _camera(sim.vertex_positions(), objs)
+    with open_renderer(m, h, w, max_geom=scene_capacity(m, sim.data, cam)) as r:
+        r.update_scene(sim.data, camera=cam)
         img = r.render().copy()
     if path is not None:
         write_png(path, img)
     return img
+
+
+class ImageWorker:
+    """One image of a simulation rendered in a worker thread, its OpenGL context and first
+    frame made while the caller simulates (``origami simulate``).
+
+    On Mesa's llvmpipe the context, MuJoCo's render context and the first frame (shader
+    compilation) cost ~0.3 s; the worker makes them from the model's start state (a private
+    :class:`mujoco.MjData`) as soon as it is created, while ``mj_step`` (which releases the
+    GIL) runs in the caller's thread.  Every OpenGL call happens in the worker's own thread.
+    :meth:`start` hands it the final state; :meth:`result` waits for the image, written to
+    ``path``, with the pixels :func:`render_image` gives for that state (a test compares
+    them).  Always end with :meth:`result` or :meth:`cancel`.
+
+    Parameters
+    ----------
+    model : mujoco.MjModel
+    start_positions : (V, 3) float
+        The sheet's start shape (frames the warm-up picture, like :func:`render_image`).
+    width, height : int
+        Clipped to the model's offscreen buffer.
+    threaded : bool or None
+        Work in a thread (True), or render in :meth:`result` in the caller's thread with
+        no warm-up frame (False).  None (default): a thread when a CPU core is idle by the
+        one-minute load average (:func:`spare_core`); on a busy machine the thread only
+        competes with the stepping (and ``MjrContext`` creation holds the GIL).
+    """
+
+    def __init__(self, model: mujoco.MjModel, start_positions: np.ndarray, *,
+                 width: int = 640, height: int = 480, threaded: bool | None = None):
+        self._m = model
+        self._w = min(width, int(model.vis.global_.offwidth))
+        self._h = min(height, int(model.vis.global_.offheight))
+        d0 = mujoco.MjData(model)
+        mujoco.mj_forward(model, d0)
+        cam0 = _camera(np.asarray(start_positions, dtype=float), None)
+        # sized here, in the caller's thread: the dry run swaps MuJoCo's warning callback,
+        # which the caller's stepping uses
+        self._cap = scene_capacity(model, d0, cam0)
+        self._warm = (d0, cam0)
+        self._go = threading.Event()
+        self._job: tuple | None = None
+        self._image: np.ndarray | None = None
+        self._error: BaseException | None = None
+        self.threaded = spare_core() if threaded is None else bool(threaded)
+        self._thread = None
+        if self.threaded:
+            self._thread = threading.Thread(target=self._work, name="origami-image",
+                                            daemon=True)
+            self._thread.start()
+
+    def _work(self) -> None:
+        r = None
+        try:
+            r = open_renderer(self._m, self._h, self._w, max_geom=self._cap)
+            if self.threaded:
+                d0, cam0 = self._warm
+                r.update_scene(d0, camera=cam0)
+                r.render()  # the first frame compiles the shaders; its pixels are not used
+            self._go.wait()
+            if self._job is None:
+                return
+            d, cam, path, cap = self._job
+            if cap > self._cap:  # (the final state draws more geoms than the start)
+                r.close()
+                r = open_renderer(self._m, self._h, self._w, max_geom=cap)
+            r.update_scene(d, camera=cam)
+            self._image = r.render().copy()
+            write_png(path, self._image)
+        except BaseException as exc:  # handed to the caller by result()
+            self._error = exc
+        finally:
+            if r is not None:
+                r.close()
+
+    def start(self, sim, path: str | os.PathLike) -> None:
+        """Render ``sim``'s current state (as :func:`render_image` frames it) into ``path``;
+        ``sim.data`` must not change until :meth:`result` returns."""
+        objs = (np.array([p for p, _ in sim.object_poses().values()])
+                if sim.built.object_body else None)
+        cam = _camera(sim.vertex_positions(), objs)
+        self._job = (sim.data, cam, path, scene_capacity(self._m, sim.data, cam))
+        self._go.set()
+
+    def result(self) -> np.ndarray:
+        """The image (H, W, 3) uint8, once written.
+
+        Raises
+        ------
+        SimulationError
+            When offscreen rendering is unavailable (the message says what to install).
+        """
+        if self._thread is None:
+            if self._job is not None and self._image is None and self._error is None:
+                self._work()
+        else:
+            self._thread.join()
+        if self._error is not None:
+            raise self._error
+        return self._image
+
+    def cancel(self) -> None:
+        """Stop the worker without rendering (its context is freed in its thread)."""
+        self._job = None
+        self._go.set()
+        if self._thread is not None:
+            self._thread.join()
+
+
+def spare_core() -> bool:
+    """Whether a CPU core is idle: the one-minute load average is at most the cores - 1.
+
+    >>> isinstance(spare_core(), bool)
+    True
+    """
+    try:
+        load = os.getloadavg()[0]
+    except OSError:  # (no load average on this platform)
+        return False
+    return load <= (os.cpu_count() or 1) - 1
 
 
 def render_animation(sim, result, path: str | os.PathLike, *, max_frames: int = 60,

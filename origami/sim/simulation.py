@@ -59,8 +59,10 @@ from origami.sim.measure import (
     contact_forces,
     edge_strain,
     face_flatness,
+    fold_angle_stencil,
     fold_spring_energy,
     sheet_fold_angles,
+    stencil_fold_angles,
 )
 from origami.sim.scene import Scene, load_scene
 from origami.sim.solver_choice import auto_solver
@@ -70,7 +72,8 @@ __all__ = ["CHECK_WALL_S", "Simulation"]
 #: Longest stretch of wall time (s) stepped between two stability checks.
 CHECK_WALL_S = 0.2
 _MAX_CHUNK = 1 << 20
-_CTRL_BLOCK = 4096  # steps whose controls are evaluated at once
+_CTRL_BLOCK = 4096  # steps whose controls are evaluated at once, at most
+_CTRL_MIN_BLOCK = 512  # ... and at least (kept across step calls, see _controls)
 _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 _MAX_MESSAGE = 300
 
@@ -138,10 +141,17 @@ class Simulation:
         self._nfaces = int(mesh.triangle_face.max()) + 1 if len(mesh.triangle_face) else 0
         self._panel_rest = sheet_fold_angles(built.start, mesh.triangles, self._panel_e,
                                              self._panel_p)
+        # fold and panel edges in one precomputed stencil: one evaluation per record
+        self._nfold = len(self._fold_e)
+        self._stencil = fold_angle_stencil(mesh.triangles,
+                                           np.vstack([self._fold_e, self._panel_e]),
+                                           np.vstack([self._fold_p, self._panel_p]))
         self._moving = np.flatnonzero(built.vertex_body >= 0)
         self._bodies = built.vertex_body[self._moving]
         self._signals = [a.signal for a in self.scene.actuators]
         self._held: dict[int, float] = {}
+        self._ctrl_block: tuple | None = None  # (times, controls, dt): see _controls
+        self._ctrl_next = 0
         self._unwrap = Unwrapper()
         scale = max(mesh.pattern.scale, 1e-9)
         g = float(np.linalg.norm(self.scene.gravity))
@@ -192,6 +202,7 @@ class Simulation:
     def set_ctrl(self, name: str, value: float) -> None:
         """Hold actuator ``name`` at ``value`` (overrides its signal until clear_ctrl)."""
         self._held[self._actuator(name)] = float(value)
+        self._ctrl_block = None
         self._apply_ctrl()
 
     def clear_ctrl(self, name: str | None = None) -> None:
@@ -200,6 +211,7 @@ class Simulation:
             self._held.clear()
         else:
             self._held.pop(self._actuator(name), None)
+        self._ctrl_block = None
 
     def _apply_ctrl(self) -> None:
         if not self._signals:
@@ -216,20 +228,40 @@ class Simulation:
             return
         # the controls of a block of steps are evaluated at once (signal_values), then
         # applied before each step: the same values as calling _apply_ctrl every step
-        dt = float(m.opt.timestep)
         ctrl = d.ctrl
         while n > 0:
-            k = min(n, _CTRL_BLOCK)
-            steps = np.full(k, dt)
-            steps[0] = d.time
-            times = np.cumsum(steps)  # sequential sums: MuJoCo's own time += timestep
-            u = np.empty((k, len(self._signals)))
-            for i, s in enumerate(self._signals):
-                u[:, i] = self._held[i] if i in self._held else signal_values(s, times)
+            u = self._controls(n)
             for row in u:
                 ctrl[:] = row
                 self._mj_step(m, d)
-            n -= k
+            n -= len(u)
+
+    def _controls(self, n: int) -> np.ndarray:
+        """(k, nu) controls of the next k <= n steps, from a block of
+        :data:`_CTRL_MIN_BLOCK` to :data:`_CTRL_BLOCK` steps evaluated at once and kept
+        across calls (a batch run advances ~20-40 steps between records).  The block is
+        used only while the data's time equals its next step time exactly (its times are
+        MuJoCo's own sequential sums) and the timestep is the block's, so a reset, a
+        restored state or a new timestep starts a new one; so does a changed held value
+        (set_ctrl, clear_ctrl)."""
+        d = self.data
+        dt = float(self.model.opt.timestep)
+        block = self._ctrl_block
+        if (block is None or self._ctrl_next >= len(block[0]) or block[2] != dt
+                or block[0][self._ctrl_next] != d.time):
+            size = min(_CTRL_BLOCK, max(int(n), _CTRL_MIN_BLOCK))
+            steps = np.full(size, dt)
+            steps[0] = d.time
+            times = np.cumsum(steps)  # sequential sums: MuJoCo's own time += timestep
+            u = np.empty((size, len(self._signals)))
+            for i, s in enumerate(self._signals):
+                u[:, i] = self._held[i] if i in self._held else signal_values(s, times)
+            block = self._ctrl_block = (times, u, dt)
+            self._ctrl_next = 0
+        j = self._ctrl_next
+        k = min(n, len(block[0]) - j)
+        self._ctrl_next = j + k
+        return block[1][j: j + k]
 
     def _warning_counts(self) -> np.ndarray:
         return self.data.warning.number.copy()
@@ -318,9 +350,17 @@ class Simulation:
         x[self._moving] = self.data.xpos[self._bodies]
         return x
 
+    def _sheet_angles(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(raw fold angles (N,), panel-edge dihedrals (P,)) of positions ``x``, rad."""
+        if self._stencil is not None:
+            a = stencil_fold_angles(x, self._stencil)
+            return a[: self._nfold], a[self._nfold:]
+        tri = self.built.mesh.triangles
+        return (sheet_fold_angles(x, tri, self._fold_e, self._fold_p),
+                sheet_fold_angles(x, tri, self._panel_e, self._panel_p))
+
     def _raw_fold_angles(self) -> np.ndarray:
-        return sheet_fold_angles(self.vertex_positions(), self.built.mesh.triangles, self._fold_e,
-                                 self._fold_p)
+        return self._sheet_angles(self.vertex_positions())[0]
 
     def fold_angles(self) -> np.ndarray:
         """(N,) fold angles (rad, valley +) of ``built.fold_edges``, unwrapped through +-pi
@@ -331,11 +371,12 @@ class Simulation:
         """(E,) strain of every triangulated edge relative to the start shape."""
         return edge_strain(self.vertex_positions(), self._edges, self.built.rest_lengths)
 
+    def _flatness(self, panel_angles: np.ndarray) -> np.ndarray:
+        return face_flatness(panel_angles, self._panel_rest, self._panel_face, self._nfaces)
+
     def face_flatness(self) -> np.ndarray:
         """(F,) largest change (rad) of a panel-edge dihedral within each face."""
-        a = sheet_fold_angles(self.vertex_positions(), self.built.mesh.triangles, self._panel_e,
-                              self._panel_p)
-        return face_flatness(a, self._panel_rest, self._panel_face, self._nfaces)
+        return self._flatness(self._sheet_angles(self.vertex_positions())[1])
 
     def object_poses(self) -> dict:
         """``{name: (pos (3,), quat (4,))}`` of the rigid objects."""
@@ -350,6 +391,9 @@ class Simulation:
     def energies(self) -> dict:
         """Kinetic, gravitational+spring potential (MuJoCo, when the energy flag is on) and
         fold-spring energies, J."""
+        return self._energies(self._raw_fold_angles())
+
+    def _energies(self, raw_fold_angles: np.ndarray) -> dict:
         out = {}
         m, d = self.model, self.data
         if m.opt.enableflags & mujoco.mjtEnableBit.mjENBL_ENERGY:
@@ -359,7 +403,7 @@ class Simulation:
             v = np.zeros(m.nv)
             mujoco.mj_mulM(m, d, v, d.qvel)
             out["kinetic"] = 0.5 * float(d.qvel @ v)
-        out["fold"] = fold_spring_energy(self._raw_fold_angles(), self.built.fold_rest,
+        out["fold"] = fold_spring_energy(raw_fold_angles, self.built.fold_rest,
                                          self.built.fold_k)
         return out
 
