@@ -174,6 +174,10 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     print(f"simulated {s['duration']:g} s in {s['steps']} steps of {s['timestep']:g} s "
           f"({s['timestep_reason']}): {s['wall_time_s']:.3g} s wall, "
           f"{s['steps_per_s']:.0f} steps/s, {s['realtime_factor']:.3g}x real time")
+    if s["record_rate_recorded"] < s["record_rate"] * (1 - 1e-9):
+        print(f"recorded every step, {s['record_rate_recorded']:.3g} samples/s: "
+              f"sim.record_rate asks {s['record_rate']:g}, more than one per "
+              f"{s['timestep']:g} s step (set sim.timestep for finer records)")
     folds = list(s["final_fold_angles_deg"].items())
     shown = ", ".join(f"{k} {v:+.2f}" for k, v in folds[:12])
     more = f", ... ({len(folds)} folds, all in summary.json)" if len(folds) > 12 else ""

@@ -52,3 +52,30 @@ def test_split_fold_pieces_share_the_fold_stiffness():
     keys = list(res.summary["final_fold_angles_deg"])
     assert keys[0] == "edge6" and len(keys) == len(b.fold_edges)
     assert keys[1:] == [f"edge6.{j}" for j in range(1, len(keys))]
+
+
+@pytest.mark.parametrize("dt, rate, recorded, samples", [
+    (1e-3, 100.0, 100.0, 11),   # one sample every 10 steps, as asked
+    (0.05, 100.0, 20.0, 3),     # a step longer than 1 / rate: every step, and said so
+])
+def test_summary_states_the_rate_actually_recorded(dt, rate, recorded, samples, tmp_path,
+                                                   capsys):
+    """At most one sample per step: a run whose step is longer than ``1 / record_rate``
+    (a sheet holding its shape gets up to 50 ms) records every step, and the summary and
+    the command line say so instead of implying the asked rate."""
+    doc = {"version": 1, "pattern": {"fold": SQUARE, "scale": 0.1},
+           "joints": [{"vertices": [0, 2, 3], "type": "pinned"}],
+           "sim": {"duration": 0.1, "timestep": dt, "record_rate": rate}}
+    res = simulate(load_scene(doc))
+    assert res.summary["record_rate"] == rate
+    assert res.summary["record_rate_recorded"] == pytest.approx(recorded, rel=1e-12)
+    assert len(res["time"]) == samples
+    np.testing.assert_allclose(np.diff(res["time"]), 1.0 / recorded, rtol=1e-9, atol=0)
+
+    from origami.cli import main
+
+    path = tmp_path / "s.json"
+    path.write_text(__import__("json").dumps(doc))
+    assert main(["simulate", str(path), "--out", str(tmp_path / "o"), "--no-render"]) == 0
+    said = "recorded every step" in capsys.readouterr().out
+    assert said == (recorded < rate)
