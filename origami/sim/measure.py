@@ -58,19 +58,10 @@ def sheet_fold_angles(positions: np.ndarray, triangles: np.ndarray, edges: np.nd
     (normals of all triangles, ``np.cross``) cost several times more on small sheets.  A
     test compares the two.
     """
-    p = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
-    if not len(p) or (p < 0).any():
+    stencil = fold_angle_stencil(triangles, edges, pairs) if len(pairs) else None
+    if stencil is None:
         return fold_angles(positions, triangles, edges, pairs)
-    x = np.asarray(positions, dtype=float)
-    e = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
-    t = np.asarray(triangles, dtype=np.int64)
-    tl, tr = t[p[:, 0]], t[p[:, 1]]
-    nl = _unit(_cross(x[tl[:, 1]] - x[tl[:, 0]], x[tl[:, 2]] - x[tl[:, 0]]))
-    nr = _unit(_cross(x[tr[:, 1]] - x[tr[:, 0]], x[tr[:, 2]] - x[tr[:, 0]]))
-    ev = _unit(x[e[:, 1]] - x[e[:, 0]])
-    s = -(_cross(nl, nr) * ev).sum(axis=1)
-    c = (nl * nr).sum(axis=1)
-    return np.arctan2(s, c)
+    return stencil_fold_angles(positions, stencil)
 
 
 def fold_angle_stencil(triangles: np.ndarray, edges: np.ndarray,
@@ -106,12 +97,10 @@ def fold_angle_stencil(triangles: np.ndarray, edges: np.ndarray,
 
 
 def stencil_fold_angles(positions: np.ndarray, stencil: np.ndarray) -> np.ndarray:
-    """:func:`sheet_fold_angles` on a precomputed :func:`fold_angle_stencil`.
-
-    The same arithmetic, operation for operation (so the same values to the last bit; a
-    test compares them), with the index look-ups done once per sheet instead of per call
-    and the two triangles' normals computed together: a simulation evaluates it at every
-    record and check.
+    """:func:`sheet_fold_angles` on a precomputed :func:`fold_angle_stencil` (which
+    :func:`sheet_fold_angles` itself builds per call): a simulation gathers the stencil once
+    per sheet and evaluates this at every record and check, the two triangles' normals
+    computed together.
 
     Parameters
     ----------
@@ -154,10 +143,6 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
     out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
     return out
-
-
-def _unit(a: np.ndarray) -> np.ndarray:
-    return a / np.sqrt((a * a).sum(axis=1))[:, None]
 
 
 def check_start_shape(positions, edges, triangles, *, rtol: float = GEOMETRY_RTOL) -> None:

@@ -158,6 +158,13 @@ def write_png(path: str | os.PathLike, rgb: np.ndarray) -> None:
     atomic_write_bytes(path, png)
 
 
+def _sim_camera(sim) -> mujoco.MjvCamera:
+    """:func:`_camera` framing ``sim``'s current sheet and rigid objects."""
+    objs = (np.array([p for p, _ in sim.object_poses().values()])
+            if sim.built.object_body else None)
+    return _camera(sim.vertex_positions(), objs)
+
+
 def _camera(positions: np.ndarray, objects: np.ndarray | None) -> mujoco.MjvCamera:
     pts = positions if objects is None or not len(objects) else np.vstack([positions, objects])
     cam = mujoco.MjvCamera()
@@ -204,8 +211,7 @@ def render_image(sim, path: str | os.PathLike | None = None, *, width: int = 640
     m = sim.model
     w = min(width, int(m.vis.global_.offwidth))
     h = min(height, int(m.vis.global_.offheight))
-    objs = np.array([p for p, _ in sim.object_poses().values()]) if sim.built.object_body else None
-    cam = _camera(sim.vertex_positions(), objs)
+    cam = _sim_camera(sim)
     with open_renderer(m, h, w, max_geom=scene_capacity(m, sim.data, cam)) as r:
         r.update_scene(sim.data, camera=cam)
         img = r.render().copy()
@@ -290,9 +296,7 @@ class ImageWorker:
     def start(self, sim, path: str | os.PathLike) -> None:
         """Render ``sim``'s current state (as :func:`render_image` frames it) into ``path``;
         ``sim.data`` must not change until :meth:`result` returns."""
-        objs = (np.array([p for p, _ in sim.object_poses().values()])
-                if sim.built.object_body else None)
-        cam = _camera(sim.vertex_positions(), objs)
+        cam = _sim_camera(sim)
         self._job = (sim.data, cam, path, scene_capacity(self._m, sim.data, cam))
         self._go.set()
 

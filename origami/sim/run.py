@@ -92,7 +92,7 @@ def simulate(scene: Scene | BuiltModel | Mapping | str | os.PathLike, *,
         raise SceneError(f"must be a finite number > 0, got {total}", key="sim.duration")
     dt = sim.timestep
     nsteps = max(1, int(math.ceil(total / dt - 1e-9)))
-    every = max(1, int(round(1.0 / (sc.sim.record_rate * dt))))  # as _recorded_rate
+    every = _record_every(sc.sim.record_rate, dt)
     rec = set(sc.sim.record)
     series: dict[str, list] = {k: [] for k in (
         "time", "positions", "fold_angles", "strain", "flatness", "contact_objects",
@@ -199,14 +199,14 @@ def _fold_angle_table(src: np.ndarray, fold_edges: np.ndarray, fa: np.ndarray) -
     return out
 
 
-def _recorded_rate(rate: float, dt: float) -> float:
-    """Samples per simulated second that ``simulate`` records: one every
-    ``max(1, round(1 / (rate dt)))`` steps (the same rule as the loop above).
+def _record_every(rate: float, dt: float) -> int:
+    """Steps between two records of :func:`simulate`: ``max(1, round(1 / (rate dt)))``
+    (at most one sample per step, so a step longer than ``1 / rate`` records every step).
 
-    >>> _recorded_rate(100.0, 1e-3), _recorded_rate(100.0, 0.05)
-    (100.0, 20.0)
+    >>> _record_every(100.0, 1e-3), _record_every(100.0, 0.05)
+    (10, 1)
     """
-    return 1.0 / (max(1, int(round(1.0 / (rate * dt)))) * dt)
+    return max(1, int(round(1.0 / (rate * dt))))
 
 
 def _summary(sim: Simulation, nsteps: int, wall: float, total: float, max_strain: float,
@@ -233,7 +233,8 @@ def _summary(sim: Simulation, nsteps: int, wall: float, total: float, max_strain
         # step longer than 1 / record_rate (e.g. a sheet holding its shape, 50 ms) records
         # every step, more slowly than asked
         "record_rate": float(sc.sim.record_rate),
-        "record_rate_recorded": _recorded_rate(sc.sim.record_rate, float(m.opt.timestep)),
+        "record_rate_recorded": 1.0 / (_record_every(sc.sim.record_rate, float(m.opt.timestep))
+                                       * float(m.opt.timestep)),
         "wall_time_s": round(wall, 4),
         "steps_per_s": round(nsteps / wall, 1) if wall > 0 else None,
         "realtime_factor": round(total / wall, 3) if wall > 0 else None,

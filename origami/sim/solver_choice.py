@@ -221,10 +221,7 @@ class AutoSolver:
                     self._kept("Newton")
                     self._to_newton(probing)
                 else:
-                    self.steps["CG"] += 1
-                    if self._last != "CG":
-                        self.switches += 1
-                        self._last = "CG"
+                    self._kept("CG")
                     if n > self.switch_iterations:
                         self._to_newton(probing)
                     else:
@@ -241,7 +238,7 @@ class AutoSolver:
 
     def _kept(self, solver: str) -> None:
         self.steps[solver] += 1
-        if solver is not self._last:
+        if solver != self._last:
             self.switches += 1
             self._last = solver
 
@@ -258,7 +255,7 @@ def auto_solver(scene, model: mujoco.MjModel, **options) -> AutoSolver | None:
     """The :class:`AutoSolver` of a scene whose ``sim.solver`` is ``"auto"``, else None.
 
     ``options`` go to :class:`AutoSolver`.  The builder compiles an ``"auto"`` scene with
-    whatever solver it maps the value to; the chooser sets CG for the first step.
+    CG, the chooser's first solver (so an exported model matches the run's start).
     """
     if str(scene.sim.solver).lower() != AUTO:
         return None

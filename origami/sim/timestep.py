@@ -175,6 +175,8 @@ EDGE_DMAX = 0.9999
 #: Largest derived ``d_min`` (the hardest edges; 0.998 costs the CPU time of 0.995 at
 #: 1024 vertices and 50 ms, 23.9 / 23.2 ms a step, with half the strain).
 EDGE_DMIN_MAX = 0.998
+#: MuJoCo's default ``solimp[0]``, the softest ``d_min`` :func:`holding_edge_solimp` gives.
+_MUJOCO_DMIN = 0.9
 #: ``C`` of the sag law ``strain = C (1 - d) / d  g dt^2 / l_min`` of the edge constraints
 #: (``d`` their impedance ``d_min``).  Measured at rest on the ground after 2 s (largest
 #: edge strain) with ``d`` = 0.998: ``C`` = 0.12 / 0.08 / 0.04 at 1024 vertices and 20 / 50
@@ -467,10 +469,9 @@ def holding_edge_solimp(mesh: SheetMesh, dt: float, g: float) -> tuple:
     ((0.9, 0.9999), 0.998)
     """
     l_min = _shortest_edge(mesh)
-    lo, hi = (1.0 - EDGE_DMIN_MAX) / EDGE_DMIN_MAX, (1.0 - 0.9) / 0.9
-    q = SAG_STRAIN * l_min / (SAG_IMPEDANCE_COEFF * g * dt**2) if g > 0 else hi
-    q = min(max(q, lo), hi)
-    d_min = EDGE_DMIN_MAX if q == lo else (0.9 if q == hi else 1.0 / (1.0 + q))
+    d = (1.0 / (1.0 + SAG_STRAIN * l_min / (SAG_IMPEDANCE_COEFF * g * dt**2)) if g > 0
+         else _MUJOCO_DMIN)
+    d_min = min(max(d, _MUJOCO_DMIN), EDGE_DMIN_MAX)
     return (d_min, EDGE_DMAX, SAG_STRAIN * l_min, 0.5, 2.0)
 
 

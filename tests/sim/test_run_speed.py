@@ -117,9 +117,10 @@ def test_sheet_fold_angles_match_geometry_on_random_shapes():
     assert np.isnan(got[3]) and np.isfinite(np.delete(got, 3)).all()
 
 
-def test_stencil_fold_angles_equal_sheet_fold_angles_bit_for_bit():
-    """The precomputed-stencil path a simulation records with gives the values of
-    :func:`sheet_fold_angles` exactly (same operations), on random shapes and sizes."""
+def test_stencil_fold_angles_match_geometry_on_random_shapes():
+    """The precomputed-stencil path a simulation records with (and which
+    :func:`sheet_fold_angles` uses) against :func:`origami.pattern.geometry.fold_angles`
+    (all triangles' normals by ``np.cross``), on random shapes and sizes."""
     rng = np.random.default_rng(11)
     for n in (1, 3, 200):
         x = rng.normal(size=(40, 3))
@@ -127,8 +128,9 @@ def test_stencil_fold_angles_equal_sheet_fold_angles_bit_for_bit():
         pairs = rng.integers(0, len(tri), size=(n, 2))
         edges = tri[pairs[:, 0], :2]
         st = fold_angle_stencil(tri, edges, pairs)
-        np.testing.assert_array_equal(stencil_fold_angles(x, st),
-                                      sheet_fold_angles(x, tri, edges, pairs))
+        np.testing.assert_allclose(stencil_fold_angles(x, st),
+                                   geometry_fold_angles(x, tri, edges, pairs), rtol=0,
+                                   atol=1e-12)
     pairs[0, 1] = -1  # no second triangle: no stencil (the caller falls back)
     assert fold_angle_stencil(tri, edges, pairs) is None
 
