@@ -211,6 +211,13 @@ def _sheet_run(doc: dict, steps: int, *, ground: bool):
     return run
 
 
+def _main_scene_doc() -> dict:
+    from origami.documents import read_document
+    from origami.sim.scene import builtin_scene_path
+
+    return read_document(builtin_scene_path("main_scene"))
+
+
 def _case_run(name: str):
     def run(solver: str, tol: float | None = None):
         from origami.validate.cases import run_case
@@ -279,6 +286,8 @@ def main(argv=None) -> int:
     p.add_argument("--sections", default="breakeven,cases")
     p.add_argument("--rounds", type=int, default=None, help="rounds of the cases (default 2)")
     p.add_argument("--json", default=None, help="output file name in benchmarks/out")
+    p.add_argument("--cases", default=None,
+                   help="comma-separated names of the whole-run cases to run (default all)")
     args = p.parse_args(argv)
     sections = set(args.sections.split(","))
     out = {"uptime_before": _uptime(), "quick": args.quick, "mujoco": mujoco.__version__}
@@ -313,7 +322,13 @@ def main(argv=None) -> int:
                      ("flat_spring_1024", _sheet_run(flat_spring_miura(31), 100,
                                                      ground=False)),
                      ("ground_1024", _sheet_run(miura_scene(31, contact=True, layout="single",
-                                                            solver="CG"), 200, ground=True))]
+                                                            solver="CG"), 200, ground=True)),
+                     # the main job's Fig. 1 scene (4 s at its own 1 ms step): small steps,
+                     # where auto's one-step-at-a-time loop and state saves cost most
+                     ("main_scene", _sheet_run(_main_scene_doc(), 4000, ground=False))]
+        if args.cases:
+            wanted = set(args.cases.split(","))
+            cases = [c for c in cases if c[0] in wanted]
         print(f"whole runs, CPU s, {rounds} round(s) interleaved", flush=True)
         out["cases"] = run_cases(cases, rounds)
     out["cpu_s"] = time.process_time() - c_all

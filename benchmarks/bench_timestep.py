@@ -323,24 +323,31 @@ def default_table(sizes, durations=(1.0, 2.5), contacts=(False, True)) -> list[d
     return rows
 
 
-def option_table(m_: int = 31, duration: float = 2.5, repeats: int = 2) -> list[dict]:
+def option_table(m_: int = 31, duration: float = 2.5, repeats: int = 2,
+                 variants=("default", "elliptic", "newton", "sleep", "mujoco_edges",
+                           "contacts_2dt"), dts=()) -> list[dict]:
     """The ``m_`` x ``m_`` sheet on the ground at its derived step with one MuJoCo option
     changed at a time, interleaved round by round (CPU time): ``default`` (the package's
     model), ``elliptic`` (elliptic friction cones: 3 rows a contact instead of the
     pyramid's 4), ``newton`` (the Newton solver), ``sleep`` (MuJoCo 4's ``mjENBL_SLEEP``:
     resting vertex bodies stop being simulated; the row reports the steps awake and
-    asleep) and ``mujoco_edges`` (MuJoCo's default edge ``solimp`` instead of the holding
-    sheet's near-hard edges).  Each row carries the measurements of :func:`sweep_row`."""
+    asleep), ``mujoco_edges`` (MuJoCo's default edge ``solimp`` instead of the holding
+    sheet's near-hard edges) and ``contacts_2dt`` (contact ``solref [max(0.02, 2 dt), 1]``,
+    the rule of the other scenes, instead of MuJoCo's 0.02 s; ``dts`` adds steps to try it
+    at).  Each row carries the measurements of :func:`sweep_row`."""
     from origami.sim.timestep import derive_options
 
     doc = miura_scene(m_, contact=True, layout="single", solver="CG")
     doc["sim"]["duration"] = duration
-    dt = derive_options(load_scene(doc)).timestep
-    variants = ("default", "elliptic", "newton", "sleep", "mujoco_edges")
+    derived = derive_options(load_scene(doc)).timestep
+    runs = [(name, derived) for name in variants] + [
+        (name, t) for t in dts for name in ("default", "contacts_2dt") if t != derived]
     rows = []
     for rep in range(repeats):
-        for name in variants[rep % len(variants):] + variants[:rep % len(variants)]:
+        for name, dt in runs[rep % len(runs):] + runs[:rep % len(runs)]:
             d = json.loads(json.dumps(doc))
+            if dt != derived:
+                d["sim"]["timestep"] = dt
             if name == "newton":
                 d["sim"]["solver"] = "Newton"
             built = build_model(load_scene(d))
@@ -353,6 +360,10 @@ def option_table(m_: int = 31, duration: float = 2.5, repeats: int = 2) -> list[
                 for i in range(mo.neq):
                     if mo.eq_type[i] == mujoco.mjtEq.mjEQ_FLEX:
                         mo.eq_solimp[i] = [0.9, 0.95, 0.001, 0.5, 2.0]
+            elif name == "contacts_2dt":
+                tau = max(0.02, 2 * dt)
+                mo.geom_solref[:] = [tau, 1.0]
+                mo.flex_solref[:] = [tau, 1.0]
             row = sweep_row(built, m_, dt, duration, 1, True, timers=True)
             row.update({"variant": name, "round": rep, "load": os.getloadavg()[0]})
             rows.append(row)
@@ -391,6 +402,12 @@ def main(argv=None) -> int:
                     help="defaults table: only the sheets on the ground")
     ap.add_argument("--in-planes", default="inextensible,elastic",
                     help="models table: in-plane models (default inextensible,elastic)")
+    ap.add_argument("--option-variants", default=None,
+                    help="options table: comma-separated variants (default all: default, "
+                         "elliptic, newton, sleep, mujoco_edges, contacts_2dt)")
+    ap.add_argument("--option-dts", default=None,
+                    help="options table: further steps (s) at which default and "
+                         "contacts_2dt also run, e.g. 0.025,0.03")
     ap.add_argument("--repeats", type=int, default=2,
                     help="rounds of the options table (interleaved; default 2)")
     ap.add_argument("--json", default=os.path.join(os.path.dirname(__file__), "out",
@@ -412,7 +429,12 @@ def main(argv=None) -> int:
     if "options" in sections:
         print("the 1024-vertex sheet on the ground at its derived step, one MuJoCo option "
               "changed at a time (interleaved):")
-        out["options"] = option_table(31, repeats=1 if args.quick else args.repeats)
+        kw = {}
+        if args.option_variants:
+            kw["variants"] = tuple(args.option_variants.split(","))
+        if args.option_dts:
+            kw["dts"] = tuple(float(t) for t in args.option_dts.split(","))
+        out["options"] = option_table(31, repeats=1 if args.quick else args.repeats, **kw)
     if "models" in sections:
         sizes = given or ([9, 20] if args.quick else [9, 20, 31, 50, 70])
         print("largest stable discrete step per size and model (folded Miura, springs at "

@@ -50,9 +50,9 @@ a Newton run converged to 1e-14: where auto switches, 3e-8 / 7e-8 degree (CG: 1.
 2.5e-5); where it stays on CG, CG's own (0.10 degree on the corner-driven 9 x 9 after a
 2 s ramp, 2.5e-3 on the self-folding Miura, against 1e-8 and 2e-7 for Newton at the
 default tolerance).  It is not the default: a run with auto steps one step at a time in
-Python and saves the state before each CG step, which made the main scene (then 8000 steps of
-0.5 ms, each about 0.1 ms of CPU; servos and a ball) 1.14-1.6 times slower than CG in the
-same run.
+Python and saves the state before each CG step, which made the main scene (4000 steps of
+1 ms, servos and a ball) 1.20 times slower than CG (``benchmarks/bench_solver.py --sections
+cases --cases main_scene``, ``bench_solver_main_scene.json``, 3 rounds interleaved).
 
 Examples
 --------

@@ -66,7 +66,8 @@
   (their damper is stable only for ``tau > dt``).
 * Contacts: ``solref = [max(0.02, 2 dt), 1]``; for a sheet holding its shape ``[0.02, 1]``
   (MuJoCo's default) at every step, so the sheet sinks into the ground as at 1 ms
-  (0.375 mm; with ``2 dt`` it sank 2.3 / 3.3 / 7.4 mm at 25 / 30 / 50 ms), and its edge
+  (0.375 mm; with ``2 dt`` it sank 2.3 / 3.3 / 7.1 mm at 25 / 30 / 50 ms, ``bench_timestep.py
+  --sections options``, ``bench_timestep_contacts.json``), and its edge
   constraints get ``solimp`` :func:`holding_edge_solimp`.
 * A position servo without ``kv`` gets the critical damping ``kv = 2 sqrt(kp m_a)``.
 
